@@ -5,19 +5,22 @@
  * and holds it there.
  *
  * Defaults for the shipped cell: delay 5 ms and deceleration qdot_max / 0.30 s
- * per joint, capped at 1.95 qddot_max: joints 1-3 brake at 667 deg/s^2 and
+ * per joint, capped at 2 qddot_max: joints 1-3 brake at 667 deg/s^2 and
  * stand still 0.305 s after torque off from their 200 deg/s, joints 4-6 at
- * 877.5 deg/s^2 and 0.347 s from 300 deg/s, inside stop_time_s = 0.35 s.
+ * 900 deg/s^2 and 0.338 s from 300 deg/s: 12 ms inside stop_time_s = 0.35 s
+ * for the PLC's detection (one cycle) and reaction.
  *
  * Why the cap: the PLC's input stage (docs/CHECKS.md) takes a drive velocity
  * that differs from the position difference by more than qddot_max T
  * + 2 µrad / T + 1 mrad/s for a sensor fault. Braking at a constant rate a
- * makes that difference a T / 2 (plus up to 0.75 mrad/s of quantisation), so
- * any brake harder than about 2 qddot_max (921 deg/s^2 here) is an input
- * fault to the PLC, which then trips even when torque was only withheld
- * (enabling device released). qdot_max / 0.30 s would be 1000 deg/s^2 for
- * joints 4-6: too hard. Stopping 300 deg/s within 0.35 s needs at least
- * 857 deg/s^2, so the window is narrow: 857 to 921 deg/s^2. The motion is exact
+ * makes that difference a T / 2 (plus up to 1 µrad / T + 0.5 mrad/s of
+ * quantisation), so any brake harder than 2 qddot_max plus the quantisation
+ * allowance (921 deg/s^2 at 4 ms, 906 at 20 ms) is an input fault to the PLC,
+ * which then trips even when torque was only withheld (enabling device
+ * released). qdot_max / 0.30 s would be 1000 deg/s^2 for joints 4-6: too hard.
+ * Stopping 300 deg/s within 0.35 s needs at least 857 deg/s^2, so the window
+ * is narrow; exactly 2 qddot_max sits in it at every cycle time of the cell
+ * range, its margin to the tolerance being the quantisation allowance itself. The motion is exact
  * (piecewise polynomial in time), not integrated, so the instant of standstill
  * is known to the microsecond. The joint range ends are hard stops.
  */
@@ -40,7 +43,7 @@ struct BrakeParams {
  */
 [[nodiscard]] BrakeParams default_brake_params(const plc::RobotConfig& robot,
                                                double engage_delay_s = 0.005, double ramp_s = 0.30,
-                                               double cap_qddot_max = 1.95);
+                                               double cap_qddot_max = 2.0);
 
 /// Longest time from torque off to standstill over the joints, each from qdot_max.
 [[nodiscard]] double worst_case_stop_s(const BrakeParams& brake, const plc::RobotConfig& robot);

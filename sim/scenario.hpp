@@ -110,7 +110,7 @@ struct Scenario {
   OperatorParams op{};
   double brake_delay_s{0.005};
   double brake_ramp_s{0.30};
-  double brake_cap_qddot_max{1.95};
+  double brake_cap_qddot_max{2.0};
   std::vector<Phase> phases;
 };
 
