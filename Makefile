@@ -164,6 +164,10 @@ $(VCAN_TESTS): $(TESTBIN)/vcan/%: $(OBJ)/tests/vcan/%.o $(TEST_SUPPORT_OBJ) $(PR
 
 -include $(shell find $(OBJ) -name '*.d' 2>/dev/null)
 
+# Test tools and campaigns with rules of their own (each fragment documents
+# its targets): the fault injector, the fuzz harnesses, the availability runs.
+include $(wildcard tests/inject/inject.mk tests/fuzz/fuzz.mk tests/availability/availability.mk tests/faults/faults.mk)
+
 # ---------------------------------------------------------------- entry points
 deps:
 	@scripts/deps
