@@ -84,15 +84,33 @@ void CycleEngine::emit(std::uint64_t t, const char* event, const char* check, do
   sink_->emit(e);
 }
 
+bool CycleEngine::may_log_rejection(std::uint64_t t_us) {
+  const std::uint64_t second = t_us / 1000000U;
+  if (second != event_second_) {
+    event_second_ = second;
+    events_this_second_ = 0U;
+  }
+  return ++events_this_second_ <= kMaxRejectionEventsPerSecond;
+}
+
 void CycleEngine::on_field_frame(const hal::RxFrame& rx) {
+  if ((rx.frame.flags & hal::kFlagError) != 0U) {
+    // A bus error is a doubt about every frame on the bus: the next cycle is
+    // decided with its inputs not ok.
+    (void)router_.on_frame(rx.frame, rx.rx_time_us);  // counted as a bus error
+    note_field_doubt("error_frame");
+    if (may_log_rejection(rx.rx_time_us)) {
+      emit(rx.rx_time_us, "bus", "error_frame", kNoValue, kNoValue, "field", rx.frame.id);
+    }
+    return;
+  }
   const canp::RoutedEvent ev = router_.on_frame(rx.frame, rx.rx_time_us);
   if (ev.event.kind == canp::PairEvent::Kind::kRejected) {
-    const std::uint64_t second = rx.rx_time_us / 1000000U;
-    if (second != event_second_) {
-      event_second_ = second;
-      events_this_second_ = 0U;
-    }
-    if (++events_this_second_ <= kMaxRejectionEventsPerSecond) {
+    // A rejected frame of a safety object means a faulty or hostile sender,
+    // even when the object's genuine pair also arrived (a repetition, an
+    // insertion, a masquerade): any doubt means safe torque off.
+    note_field_doubt(canp::rejection_name(ev.event.cause));
+    if (may_log_rejection(rx.rx_time_us)) {
       emit(rx.rx_time_us, "rejected", canp::rejection_name(ev.event.cause), kNoValue, kNoValue, "",
            rx.frame.id);
     }
@@ -154,9 +172,15 @@ void CycleEngine::decide(std::uint8_t counter, const EncoderCycle& data, std::ui
   const bool handle_present =
       have_handle_ && !router_.receiver(canp::kHandleSrdoIndex).timed_out(now_us);
   std::uint8_t bits = static_cast<std::uint8_t>(r.verdict.bits & kAllChecks);
-  if (r.inputs_ok && data.complete && encoders_fresh) {
+  if (r.inputs_ok && data.complete && encoders_fresh && field_doubt_ == nullptr) {
     bits = static_cast<std::uint8_t>(bits | kBitInputs);
   }
+  if (field_doubt_ != nullptr && !field_doubt_episode_) {
+    // Logged once per episode: the rejections themselves are logged too.
+    emit(now_us, "doubt", field_doubt_, kNoValue, kNoValue, "field", counter);
+  }
+  field_doubt_episode_ = field_doubt_ != nullptr;
+  field_doubt_ = nullptr;
   if (handle_present && handle_.enabling == canp::Enabling::kEnabled && handle_.estop_healthy) {
     bits = static_cast<std::uint8_t>(bits | kBitHandle);
   }
@@ -205,12 +229,21 @@ const CycleEngine::PeerVerdict* CycleEngine::peer_for(std::uint8_t counter) cons
 void CycleEngine::on_link_frame(const hal::RxFrame& rx) {
   canp::LinkVerdict v;
   const canp::LinkFault f = canp::decode_link_verdict(id_ == ChannelId::kB, rx.frame, v);
+  // A rejected link frame is a doubt about the peer's verdicts: the pending
+  // vote counts the peer as missing (a latched trip).
   if (f != canp::LinkFault::kNone) {
-    emit(rx.rx_time_us, "rejected", "link_frame", kNoValue, kNoValue, "", rx.frame.id);
+    link_doubt_ = link_doubt_ != nullptr ? link_doubt_ : "link_frame";
+    if (may_log_rejection(rx.rx_time_us)) {
+      emit(rx.rx_time_us, "rejected", "link_frame", kNoValue, kNoValue, "", rx.frame.id);
+    }
     return;
   }
   if (peer_for(v.counter) != nullptr) {
-    emit(rx.rx_time_us, "rejected", "link_counter_repeated", kNoValue, kNoValue, "", rx.frame.id);
+    link_doubt_ = link_doubt_ != nullptr ? link_doubt_ : "link_counter_repeated";
+    if (may_log_rejection(rx.rx_time_us)) {
+      emit(rx.rx_time_us, "rejected", "link_counter_repeated", kNoValue, kNoValue, "",
+           rx.frame.id);
+    }
     return;
   }
   peer_[peer_next_ % peer_.size()] = PeerVerdict{true, v, rx.rx_time_us};
@@ -270,7 +303,12 @@ void CycleEngine::vote(std::uint64_t now_us) {
     return;
   }
   vote_pending_ = false;
-  const PeerVerdict* peer = peer_for(pending_counter_);
+  const PeerVerdict* peer = link_doubt_ == nullptr ? peer_for(pending_counter_) : nullptr;
+  if (link_doubt_ != nullptr && !link_doubt_episode_) {
+    emit(now_us, "doubt", link_doubt_, kNoValue, kNoValue, "link", pending_counter_);
+  }
+  link_doubt_episode_ = link_doubt_ != nullptr;
+  link_doubt_ = nullptr;
   VoteInput in;
   in.time_us = now_us;
   in.own_bits = pending_bits_;

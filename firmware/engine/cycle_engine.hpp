@@ -118,6 +118,12 @@ class CycleEngine {
             const char* detail, std::uint32_t number);
   void report_trip(const VoteOutput& out, std::uint64_t now_us);
   void resync_timed_out(std::uint64_t now_us);
+  /// Remember the first doubt about the field bus until the next decision.
+  void note_field_doubt(const char* cause) {
+    field_doubt_ = field_doubt_ != nullptr ? field_doubt_ : cause;
+  }
+  /// Rejection and bus-error events are rate-limited per second of time.
+  [[nodiscard]] bool may_log_rejection(std::uint64_t t_us);
   [[nodiscard]] const PeerVerdict* peer_for(std::uint8_t counter) const;
   /// How long to wait for the peer's verdict: 3/4 of the cycle, so that the
   /// STO half for k leaves before cycle k + 1 is due.
@@ -143,6 +149,14 @@ class CycleEngine {
   bool have_data_decision_{false};
   std::uint8_t last_data_counter_{0U};
   bool peer_seen_{true};
+  /// A rejected frame or a bus error on the field bus since the last
+  /// decision (its cause; nullptr: none): the next cycle's inputs are not ok.
+  const char* field_doubt_{nullptr};
+  /// A rejected link frame since the last vote (its cause; nullptr: none):
+  /// the next vote counts the peer as missing.
+  const char* link_doubt_{nullptr};
+  bool field_doubt_episode_{false};  ///< the last decision had a field doubt (logged)
+  bool link_doubt_episode_{false};   ///< the last vote had a link doubt (logged)
   std::uint8_t next_counter_{0U};
   std::uint64_t watchdog_us_{0U};
 

@@ -78,6 +78,8 @@ void VirtualPlc::drain(std::uint64_t now_us) {
       drive_.state = s.state;
       drive_.counter = s.counter;
       drive_.pair_time_us = e.time_us;
+    } else if (e.kind == canp::PairEvent::Kind::kRejected) {
+      drive_.command = canp::kSafeTorqueOff;  // the ICD: a rejected pair means torque off
     }
   }
   if (a_alive_) {

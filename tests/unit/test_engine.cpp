@@ -3,7 +3,8 @@
  * @brief Both channels' cycle engines and the voter end to end in virtual
  * time: start-up, reset, trips on the cycle of the violating frames, the
  * enabling device, the e-stop, a lost channel, the peer deadline, a
- * configuration fault, missing inputs.
+ * configuration fault, missing inputs, and any rejected frame or bus error
+ * (a doubt) tripping even when the genuine data arrived.
  */
 #include <memory>
 #include <string>
@@ -253,6 +254,94 @@ void with_no_inputs_at_all_the_watchdog_still_sends_sto(void** /*state*/) {
   assert_false(r.plc->drive().torque_permitted);
 }
 
+
+// ---- any doubt about a frame means safe torque off (docs/SAFETY.md) ----
+
+void a_repeated_encoder_pair_trips_though_the_genuine_pair_arrived(void** /*state*/) {
+  Rig r;
+  r.start_running();
+  // Axis 2's pair of the next cycle arrives twice (axis 2 stands at 0, so the
+  // copy is exact): the genuine copy completes the cycle, the repetition is
+  // rejected and must still trip.
+  canp::FramePair copy;
+  (void)canp::encode_encoder(
+      2U, canp::EncoderSample{0, 0, static_cast<std::uint8_t>(r.producer.last_counter() + 1U)},
+      copy);
+  assert_true(r.plc->inject(copy.normal, r.t + 2000U));
+  assert_true(r.plc->inject(copy.inverted, r.t + 2010U));
+  (void)r.run(1, Handle{}, kSafe_rad_s);
+  const plc::DriveView d = r.run(1, Handle{}, kSafe_rad_s);
+  assert_false(d.torque_permitted);
+  assert_int_equal(d.state, 1U);
+  assert_true(r.ev_a.has("doubt:counter_repeated"));
+  assert_true(r.ev_b.has("doubt:counter_repeated"));
+}
+
+void a_forged_pair_with_a_valid_crc_and_a_stale_counter_trips(void** /*state*/) {
+  Rig r;
+  r.start_running();
+  canp::FramePair forged;
+  (void)canp::encode_encoder(
+      3U, canp::EncoderSample{0, 0, static_cast<std::uint8_t>(r.producer.last_counter() - 3U)},
+      forged);
+  assert_true(r.plc->inject(forged.normal, r.t + 2000U));
+  assert_true(r.plc->inject(forged.inverted, r.t + 2010U));
+  (void)r.run(1, Handle{}, kSafe_rad_s);
+  const plc::DriveView d = r.run(1, Handle{}, kSafe_rad_s);
+  assert_false(d.torque_permitted);
+  assert_int_equal(d.state, 1U);
+  assert_true(r.ev_a.has("doubt:counter_skipped"));
+}
+
+void an_error_frame_on_the_field_bus_trips(void** /*state*/) {
+  Rig r;
+  r.start_running();
+  hal::CanFrame err;
+  err.id = 0x008U;  // protocol violation (CAN_ERR_PROT), as SocketCAN reports it
+  err.flags = hal::kFlagError;
+  err.len = 8U;
+  assert_true(r.plc->inject(err, r.t + 1000U));
+  (void)r.run(1, Handle{}, kSafe_rad_s);
+  const plc::DriveView d = r.run(1, Handle{}, kSafe_rad_s);
+  assert_false(d.torque_permitted);
+  assert_true(r.ev_a.has("bus:error_frame"));
+  assert_true(r.ev_b.has("doubt:error_frame"));
+}
+
+void a_bus_off_report_takes_torque_off_at_the_drive_within_sct(void** /*state*/) {
+  Rig r;
+  r.start_running();
+  hal::CanFrame err;
+  err.id = 0x040U;  // bus-off (CAN_ERR_BUSOFF): the node cannot send any more
+  err.flags = hal::kFlagError;
+  err.len = 8U;
+  assert_true(r.plc->inject(err, r.t + 1000U));
+  const plc::DriveView d = r.run(4, Handle{}, kSafe_rad_s);
+  assert_false(d.torque_permitted);
+  assert_true(r.ev_a.has("doubt:error_frame"));
+}
+
+void a_repeated_link_verdict_trips_as_a_missing_peer(void** /*state*/) {
+  Rig r;
+  r.start_running();
+  assert_true(r.plc->link_bus().add_fault(
+      hal::FaultRule{0x182U, hal::FaultKind::kDuplicate, 50U, 0U, 1U}));
+  (void)r.run(1, Handle{}, kSafe_rad_s);
+  const plc::DriveView d = r.run(1, Handle{}, kSafe_rad_s);
+  // Channel A's half says 0x00, channel B's still 0xA5: no valid pair.
+  assert_false(d.torque_permitted);
+  assert_true(r.ev_a.has("doubt:link_counter_repeated"));
+  assert_true(r.ev_a.has("trip:peer_missing"));
+}
+
+void without_any_rejection_a_long_run_keeps_torque(void** /*state*/) {
+  Rig r;
+  r.start_running();
+  const plc::DriveView d = r.run(500, Handle{}, kSafe_rad_s);
+  assert_true(d.torque_permitted);
+  assert_false(r.ev_a.has("doubt:counter_repeated"));
+}
+
 }  // namespace
 
 int main() {
@@ -274,6 +363,12 @@ int main() {
       cmocka_unit_test(an_sto_half_leaves_every_cycle_while_torque_is_off),
       cmocka_unit_test(a_producer_starting_with_any_counter_is_taken_up_at_once),
       cmocka_unit_test(with_no_inputs_at_all_the_watchdog_still_sends_sto),
+      cmocka_unit_test(a_repeated_encoder_pair_trips_though_the_genuine_pair_arrived),
+      cmocka_unit_test(a_forged_pair_with_a_valid_crc_and_a_stale_counter_trips),
+      cmocka_unit_test(an_error_frame_on_the_field_bus_trips),
+      cmocka_unit_test(a_bus_off_report_takes_torque_off_at_the_drive_within_sct),
+      cmocka_unit_test(a_repeated_link_verdict_trips_as_a_missing_peer),
+      cmocka_unit_test(without_any_rejection_a_long_run_keeps_torque),
   };
   return cmocka_run_group_tests_name("cycle engines and voter in virtual time", tests, nullptr,
                                      nullptr);
