@@ -23,6 +23,9 @@
 #include "firmware/linux/realtime.hpp"
 #include "hal/linux_clock.hpp"
 #include "hal/socketcan_port.hpp"
+#ifdef PLC_FAULT_INJECTION
+#include "firmware/app/fault_injection.hpp"
+#endif
 
 namespace {
 
@@ -44,6 +47,7 @@ struct Options {
   const char* field{nullptr};
   const char* link{nullptr};
   const char* events{nullptr};
+  const char* fault{nullptr};  ///< --fi (plc-fi only)
 };
 
 bool parse(int argc, char** argv, Options& o) {
@@ -61,6 +65,10 @@ bool parse(int argc, char** argv, Options& o) {
       o.link = value;
     } else if (std::strcmp(key, "--events") == 0) {
       o.events = value;
+#ifdef PLC_FAULT_INJECTION
+    } else if (std::strcmp(key, "--fi") == 0) {
+      o.fault = value;
+#endif
     } else {
       return false;
     }
@@ -118,8 +126,20 @@ int main(int argc, char** argv) {
   static plc::JsonEventLog log{events, opt.channel};
   static plc::CoreA core_a;
   static plc::CoreB core_b;
-  plc::ChannelCore& core = opt.channel == 'a' ? static_cast<plc::ChannelCore&>(core_a)
-                                              : static_cast<plc::ChannelCore&>(core_b);
+  plc::ChannelCore& real_core = opt.channel == 'a' ? static_cast<plc::ChannelCore&>(core_a)
+                                                   : static_cast<plc::ChannelCore&>(core_b);
+#ifdef PLC_FAULT_INJECTION
+  plc::FaultPlan plan;
+  if (opt.fault != nullptr && !plc::parse_fault_plan(opt.fault, plan)) {
+    (void)std::fprintf(stderr, "plc-fi: bad --fi %s (wrong-result:N, stuck-safe:N, slow:N:US)\n",
+                       opt.fault);
+    return 2;
+  }
+  static plc::FaultyCore faulty{real_core, plan};
+  plc::ChannelCore& core = faulty;
+#else
+  plc::ChannelCore& core = real_core;
+#endif
   static plc::CycleEngine engine;
   const hal::MonotonicClock clock;
   if (!engine.init(cell, opt.channel == 'a' ? plc::ChannelId::kA : plc::ChannelId::kB, core, field,

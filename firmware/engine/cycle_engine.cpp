@@ -164,7 +164,7 @@ void CycleEngine::decide(std::uint8_t counter, const EncoderCycle& data, std::ui
   if (vote_pending_) {
     vote(now_us);  // the previous cycle's peer verdict is overdue
   }
-  const CoreResult r = core_->cycle(data);
+  CoreResult r = core_->cycle(data);
   bool encoders_fresh = true;
   for (std::size_t i = 0U; i < canp::kAxisCount; ++i) {
     encoders_fresh = encoders_fresh && !router_.receiver(i).timed_out(now_us);
@@ -174,6 +174,13 @@ void CycleEngine::decide(std::uint8_t counter, const EncoderCycle& data, std::ui
   std::uint8_t bits = static_cast<std::uint8_t>(r.verdict.bits & kAllChecks);
   if (r.inputs_ok && data.complete && encoders_fresh && field_doubt_ == nullptr) {
     bits = static_cast<std::uint8_t>(bits | kBitInputs);
+  }
+  if ((bits & kBitInputs) == 0U && r.inputs_ok) {
+    // The channel's own input stage passed: name what failed around it.
+    r.input_fault = !data.complete            ? "incomplete_cycle"
+                    : !encoders_fresh         ? "encoder_timeout"
+                    : field_doubt_ != nullptr ? field_doubt_
+                                              : "inputs";
   }
   if (field_doubt_ != nullptr && !field_doubt_episode_) {
     // Logged once per episode: the rejections themselves are logged too.
@@ -241,8 +248,7 @@ void CycleEngine::on_link_frame(const hal::RxFrame& rx) {
   if (peer_for(v.counter) != nullptr) {
     link_doubt_ = link_doubt_ != nullptr ? link_doubt_ : "link_counter_repeated";
     if (may_log_rejection(rx.rx_time_us)) {
-      emit(rx.rx_time_us, "rejected", "link_counter_repeated", kNoValue, kNoValue, "",
-           rx.frame.id);
+      emit(rx.rx_time_us, "rejected", "link_counter_repeated", kNoValue, kNoValue, "", rx.frame.id);
     }
     return;
   }
