@@ -28,7 +28,7 @@ LinkFault decode_link_verdict(bool from_a, const hal::CanFrame& f, LinkVerdict& 
   if (f.id != (from_a ? kLinkVerdictA : kLinkVerdictB)) {
     return LinkFault::kWrongId;
   }
-  if ((f.flags & (hal::kFlagExtended | hal::kFlagRemote | hal::kFlagError | hal::kFlagFd)) != 0U) {
+  if (f.flags != 0U) {  // a classic data frame carries no flag at all
     return LinkFault::kWrongFormat;
   }
   if (f.len != kLinkDlc) {

@@ -11,8 +11,9 @@ namespace canp {
 namespace {
 
 constexpr std::uint32_t kMaxStandardId = 0x7FFU;
-constexpr std::uint8_t kNotClassicData =
-    hal::kFlagExtended | hal::kFlagRemote | hal::kFlagError | hal::kFlagFd;
+/// Any flag at all: a classic data frame carries none (a BRS or ESI bit
+/// without FD, or a bit hal does not define, is not a classic frame either).
+constexpr std::uint8_t kNotClassicData = 0xFFU;
 
 /// later - earlier, or 0 when time ran backwards (never an underflow).
 std::uint64_t elapsed(std::uint64_t later, std::uint64_t earlier) {

@@ -16,6 +16,10 @@
 
 // toml++ follows the compiler: with -fno-exceptions it reports parse errors
 // through toml::parse_result, and nothing is thrown into the firmware.
+// toml++ 3.3's own assertion in parse_key() fires on input as short as "[,"
+// (marzer/tomlplusplus#301; its error path follows the assertion): off, as
+// toml++ itself does under NDEBUG, so a bad file is refused, not aborted on.
+#define TOML_ASSERT(expr) static_assert(true)
 #include <toml++/toml.h>
 #if TOML_EXCEPTIONS
 #error "the loader must be built with -fno-exceptions: toml++ then reports errors by value"
@@ -440,6 +444,21 @@ bool load_operator(Checker& chk, const toml::table& t, OperatorConfig& o) {
 bool load_cell_text(const char* text, std::size_t length, const char* source_name, CellConfig& cell,
                     LoadError& error) {
   Checker chk{source_name, error};
+  // The cell file is ASCII (docs/CONFIG.md): toml++ 3.3 has undefined
+  // behaviour on some non-ASCII whitespace code points (upstream #295), so
+  // such bytes are refused before it parses anything.
+  std::uint32_t line = 1U;
+  for (std::size_t i = 0U; i < length; ++i) {
+    const auto byte = static_cast<unsigned char>(text[i]);
+    if (byte == static_cast<unsigned char>('\n')) {
+      ++line;
+    } else if (byte > 0x7FU) {
+      (void)std::snprintf(error.message.data(), error.message.size(),
+                          "%s:%u: not ASCII (byte 0x%02X): the cell file must be ASCII",
+                          source_name, static_cast<unsigned>(line), static_cast<unsigned>(byte));
+      return false;
+    }
+  }
   toml::parse_result parsed =
       toml::parse(std::string_view{text, length}, std::string_view{source_name});
   if (!parsed) {

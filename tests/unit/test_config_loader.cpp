@@ -105,6 +105,22 @@ void a_file_that_is_not_toml_is_refused_with_the_parser_line(void** /*state*/) {
   assert_non_null(std::strstr(error.message.data(), "not_toml.toml:46:"));
 }
 
+void a_byte_that_is_not_ascii_is_refused_with_its_line(void** /*state*/) {
+  plc::CellConfig cell{};
+  plc::LoadError error{};
+  static const char kText[] = "# caf\xC3\xA9\n[cycle]\n";
+  assert_false(plc::load_cell_text(kText, sizeof kText - 1U, "cell.toml", cell, error));
+  assert_non_null(std::strstr(error.message.data(), "cell.toml:1: not ASCII (byte 0xC3)"));
+}
+
+void a_truncated_table_header_is_refused_not_aborted_on(void** /*state*/) {
+  plc::CellConfig cell{};
+  plc::LoadError error{};
+  // "[," made toml++ 3.3 assert (found by tests/fuzz): it must be a refusal.
+  assert_false(plc::load_cell_text("[,", 2U, "cell.toml", cell, error));
+  assert_non_null(std::strstr(error.message.data(), "not valid TOML"));
+}
+
 void a_refused_file_leaves_the_output_untouched(void** /*state*/) {
   plc::CellConfig cell{};
   cell.cycle.period_us = 1234U;
@@ -166,6 +182,8 @@ int main() {
       cmocka_unit_test(absent_optional_limits_are_left_for_the_channels_to_derive),
       cmocka_unit_test(a_missing_file_is_refused_naming_the_path),
       cmocka_unit_test(a_file_that_is_not_toml_is_refused_with_the_parser_line),
+      cmocka_unit_test(a_byte_that_is_not_ascii_is_refused_with_its_line),
+      cmocka_unit_test(a_truncated_table_header_is_refused_not_aborted_on),
       cmocka_unit_test(a_refused_file_leaves_the_output_untouched),
       cmocka_unit_test(the_message_gives_the_line_of_the_offending_value),
       cmocka_unit_test(an_unknown_table_is_refused),
