@@ -53,6 +53,14 @@ void SrdoRouter::poll(std::uint64_t now_us) {
   }
 }
 
+std::uint32_t SrdoRouter::rejections(Rejection cause) const {
+  std::uint32_t n = 0U;
+  for (std::size_t i = 0U; i < count_; ++i) {
+    n += rx_[i].diagnostics().count(cause);
+  }
+  return n;
+}
+
 void SrdoRouter::reset_all(std::uint64_t now_us) {
   for (std::size_t i = 0U; i < count_; ++i) {
     rx_[i].reset(now_us);

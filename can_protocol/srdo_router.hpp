@@ -52,6 +52,8 @@ class SrdoRouter {
   [[nodiscard]] std::size_t size() const { return count_; }
   /// Receiver @p index (index < size()).
   [[nodiscard]] const SrdoReceiver& receiver(std::size_t index) const { return rx_[index]; }
+  /// Rejections with @p cause over all receivers since start (their counters).
+  [[nodiscard]] std::uint32_t rejections(Rejection cause) const;
   /// Frames with a COB-ID that no receiver owns.
   [[nodiscard]] std::uint32_t unknown_cob_ids() const { return unknown_; }
   /// Error frames reported by the controller.

@@ -93,7 +93,26 @@ bool CycleEngine::may_log_rejection(std::uint64_t t_us) {
   return ++events_this_second_ <= kMaxRejectionEventsPerSecond;
 }
 
+void CycleEngine::note_expired_halves(std::uint64_t t_us) {
+  // A half whose partner never came is rejected when time passes, inside the
+  // receiver (srvt_timeout): seen here by its counter. A lone forged or
+  // repeated half is a doubt like any other rejection.
+  const std::uint32_t n = router_.rejections(canp::Rejection::kSrvtTimeout);
+  if (n != srvt_rejections_) {
+    srvt_rejections_ = n;
+    note_field_doubt("srvt_timeout");
+    if (may_log_rejection(t_us)) {
+      emit(t_us, "rejected", "srvt_timeout", kNoValue, kNoValue, "", 0U);
+    }
+  }
+}
+
 void CycleEngine::on_field_frame(const hal::RxFrame& rx) {
+  on_field_frame_routed(rx);
+  note_expired_halves(rx.rx_time_us);
+}
+
+void CycleEngine::on_field_frame_routed(const hal::RxFrame& rx) {
   if ((rx.frame.flags & hal::kFlagError) != 0U) {
     // A bus error is a doubt about every frame on the bus: the next cycle is
     // decided with its inputs not ok.
@@ -375,6 +394,7 @@ void CycleEngine::resync_timed_out(std::uint64_t now_us) {
 
 void CycleEngine::poll(std::uint64_t now_us) {
   router_.poll(now_us);
+  note_expired_halves(now_us);
   resync_timed_out(now_us);
   if (vote_pending_ && now_us >= peer_deadline_us_) {
     vote(now_us);

@@ -254,7 +254,6 @@ void with_no_inputs_at_all_the_watchdog_still_sends_sto(void** /*state*/) {
   assert_false(r.plc->drive().torque_permitted);
 }
 
-
 // ---- any doubt about a frame means safe torque off (docs/SAFETY.md) ----
 
 void a_repeated_encoder_pair_trips_though_the_genuine_pair_arrived(void** /*state*/) {
@@ -293,6 +292,22 @@ void a_forged_pair_with_a_valid_crc_and_a_stale_counter_trips(void** /*state*/) 
   assert_true(r.ev_a.has("doubt:counter_skipped"));
 }
 
+void a_lone_inserted_half_that_expires_trips(void** /*state*/) {
+  Rig r;
+  r.start_running();
+  // A normal frame on axis 1's COB-ID whose partner never comes: the
+  // receiver drops it SRVT later by itself; that is a doubt too.
+  hal::CanFrame lone;
+  lone.id = 0x103U;
+  lone.len = 8U;
+  assert_true(r.plc->inject(lone, r.t + 1500U));
+  (void)r.run(1, Handle{}, kSafe_rad_s);
+  const plc::DriveView d = r.run(1, Handle{}, kSafe_rad_s);
+  assert_false(d.torque_permitted);
+  assert_true(r.ev_a.has("doubt:srvt_timeout"));
+  assert_true(r.ev_b.has("doubt:srvt_timeout"));
+}
+
 void an_error_frame_on_the_field_bus_trips(void** /*state*/) {
   Rig r;
   r.start_running();
@@ -324,8 +339,8 @@ void a_bus_off_report_takes_torque_off_at_the_drive_within_sct(void** /*state*/)
 void a_repeated_link_verdict_trips_as_a_missing_peer(void** /*state*/) {
   Rig r;
   r.start_running();
-  assert_true(r.plc->link_bus().add_fault(
-      hal::FaultRule{0x182U, hal::FaultKind::kDuplicate, 50U, 0U, 1U}));
+  assert_true(
+      r.plc->link_bus().add_fault(hal::FaultRule{0x182U, hal::FaultKind::kDuplicate, 50U, 0U, 1U}));
   (void)r.run(1, Handle{}, kSafe_rad_s);
   const plc::DriveView d = r.run(1, Handle{}, kSafe_rad_s);
   // Channel A's half says 0x00, channel B's still 0xA5: no valid pair.
@@ -365,6 +380,7 @@ int main() {
       cmocka_unit_test(with_no_inputs_at_all_the_watchdog_still_sends_sto),
       cmocka_unit_test(a_repeated_encoder_pair_trips_though_the_genuine_pair_arrived),
       cmocka_unit_test(a_forged_pair_with_a_valid_crc_and_a_stale_counter_trips),
+      cmocka_unit_test(a_lone_inserted_half_that_expires_trips),
       cmocka_unit_test(an_error_frame_on_the_field_bus_trips),
       cmocka_unit_test(a_bus_off_report_takes_torque_off_at_the_drive_within_sct),
       cmocka_unit_test(a_repeated_link_verdict_trips_as_a_missing_peer),
