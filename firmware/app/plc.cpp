@@ -47,7 +47,9 @@ struct Options {
   const char* field{nullptr};
   const char* link{nullptr};
   const char* events{nullptr};
+#ifdef PLC_FAULT_INJECTION
   const char* fault{nullptr};  ///< --fi (plc-fi only)
+#endif
 };
 
 bool parse(int argc, char** argv, Options& o) {

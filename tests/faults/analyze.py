@@ -254,6 +254,7 @@ def analyse(d, case, period_us, sct_us):
     row["ok"] = False
     if t_fault is None:
         row["note"] = "the fault's time was not found (not injected?)"
+        row["void"] = True
         return row
     on_before = False
     for t, p, _ in drive.events:
@@ -262,6 +263,7 @@ def analyse(d, case, period_us, sct_us):
         on_before = p
     if not on_before:
         row["note"] = "torque was not permitted when the fault came"
+        row["void"] = True
         return row
     offs = [(t, c) for t, p, c in drive.events if t >= t_fault and not p]
     if not offs:
@@ -283,9 +285,14 @@ def analyse(d, case, period_us, sct_us):
 
 def main(argv):
     md = None
+    void_file = None
     if "--md" in argv:
         i = argv.index("--md")
         md = argv[i + 1]
+        del argv[i:i + 2]
+    if "--void" in argv:
+        i = argv.index("--void")
+        void_file = argv[i + 1]
         del argv[i:i + 2]
     out, table, period_ms, sct_ms = argv[1], argv[2], float(argv[3]), float(argv[4])
     names = argv[5:]
@@ -308,6 +315,14 @@ def main(argv):
             r["name"], r["category"], r["where"], "yes" if r["detected"] else "NO", rt,
             r["bound_ms"], r["state"], r["cause"] or "-", res))
     passed = sum(1 for r in rows if r["ok"])
+    if void_file:
+        # Runs whose precondition failed (torque was not on when the fault
+        # came: a false trip before it, or the fault never injected): the
+        # case says nothing about detection and may be run again.
+        with open(void_file, "w") as f:
+            for r in rows:
+                if not r["ok"] and r.get("void"):
+                    f.write(r["name"] + "\n")
     worst = max([r["reaction_ms"] for r in rows if r["reaction_ms"] is not None] or [0.0])
     summary = ("%d of %d faults led to torque off within the bound with the cause named; "
                "worst reaction %.1f ms (bound SCT + T = %.0f ms at T = %.0f ms)"

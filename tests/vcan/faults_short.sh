@@ -14,6 +14,16 @@ if [ "$period" = cell ]; then t_ms=4; sct_ms=10; else t_ms=$period; sct_ms=$((pe
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 tests/faults/run-cases "$build" "$tmp" "$period" tests/faults/cases.tsv "${cases[@]}" >/dev/null
+# A void run (torque not on when the fault came: a false trip before it) says
+# nothing about detection: run it again, at most twice, visibly.
+for attempt in 1 2; do
+  python3 tests/faults/analyze.py "$tmp" tests/faults/cases.tsv "$t_ms" "$sct_ms" \
+    --void "$tmp/void" "${cases[@]}" >/dev/null
+  mapfile -t again <"$tmp/void"
+  [ ${#again[@]} -eq 0 ] && break
+  echo "[ RETRY    ] void runs (torque was not on when the fault came): ${again[*]}"
+  tests/faults/run-cases "$build" "$tmp" "$period" tests/faults/cases.tsv "${again[@]}" >/dev/null
+done
 if python3 tests/faults/analyze.py "$tmp" tests/faults/cases.tsv "$t_ms" "$sct_ms" "${cases[@]}"; then
   echo "faults_short.sh: ${#cases[@]} passed, 0 failed"
 else
