@@ -1,7 +1,7 @@
 /**
  * @file app_main.cpp
  * @brief `sim --config FILE --scenario FILE [--field IF] [--record LOG]
- * [--csv FILE] [--program FILE] [--fast] [--latency-us N]`: the plant
+ * [--csv FILE] [--program FILE] [--fast] [--latency-us N] [--truth]`: the plant
  * simulator (issue 6).
  *
  * Plays the robot's six drives and the hand-guiding handle for the PLC over
@@ -14,8 +14,10 @@
  * both PLC channels in-process in virtual time instead. --csv writes one row
  * per cycle (runner.hpp), --record a candump log of the field bus, --program
  * the taught program. --config may be left out when the scenario names its
- * cell. Prints a one-line summary; exit 0 when the outcome is the expected
- * one, 1 when it is not, 2 on bad input.
+ * cell. Prints a one-line summary (with --truth, first a line with the
+ * simulator's own truth: the first check that failed in its computation and
+ * the peak joint ratios); exit 0 when the outcome is the expected one, 1 when
+ * it is not, 2 on bad input.
  */
 #include <sched.h>
 #include <sys/mman.h>
@@ -55,7 +57,8 @@ constexpr int kDefaultPriority = 90;
 int usage() {
   (void)std::fprintf(stderr,
                      "usage: sim --config FILE --scenario FILE [--field IF] [--record LOG] "
-                     "[--csv FILE] [--program FILE] [--fast] [--latency-us N] [--rt-priority P]\n");
+                     "[--csv FILE] [--program FILE] [--fast] [--latency-us N] [--rt-priority P] "
+                     "[--truth]\n");
   return 2;
 }
 
@@ -65,12 +68,17 @@ int main(int argc, char** argv) {
   std::string config;
   std::string scenario_path;
   bool fast = false;
+  bool truth = false;
   int rt_priority = kDefaultPriority;
   sim::RunOptions opt;
   for (int i = 1; i < argc; ++i) {
     const std::string key = argv[i];
     if (key == "--fast") {
       fast = true;
+      continue;
+    }
+    if (key == "--truth") {
+      truth = true;
       continue;
     }
     if (i + 1 >= argc) {
@@ -140,6 +148,9 @@ int main(int argc, char** argv) {
   if (!r.ran) {
     (void)std::fprintf(stderr, "sim: %s\n", r.error.c_str());
     return 2;
+  }
+  if (truth) {
+    (void)std::printf("%s\n", sim::truth_line(scenario, r.observed).c_str());
   }
   (void)std::printf("%s\n", r.summary.c_str());
   return r.matches ? 0 : 1;

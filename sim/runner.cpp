@@ -29,8 +29,8 @@ namespace {
 constexpr std::uint64_t kVirtualStartUs = 1000000U;  ///< virtual time of cycle 0
 constexpr std::uint64_t kRealtimeLeadUs = 20000U;    ///< first release after start-up
 constexpr double kTailMax_s = 1.0;                   ///< after the last phase, at most this long
-constexpr double kMaxRun_s = 600.0;                  ///< no scenario runs longer
-constexpr double kWaitForTorque_s = 1.0;             ///< a motion phase waits this long for torque
+constexpr double kMaxRun_s = 4000.0;            ///< no scenario runs longer (1 h: availability)
+constexpr double kWaitForTorque_s = 1.0;        ///< a motion phase waits this long for torque
 constexpr double kHoldDecelShare = 0.5;         ///< hold: brake the arm at this share of eq. (2)
 constexpr std::uint32_t kRing = 256U;           ///< cycles remembered (the counter's period)
 constexpr std::uint32_t kFrameSpacingUs = 10U;  ///< between the frames a cycle sends
@@ -845,6 +845,35 @@ void Simulation::evaluate(double t_s, const std::array<canp::EncoderSample, kJoi
   }
 
   Observed& o = out_.observed;
+  if (!first_event_seen_) {
+    if (o.first_failed_check.empty()) {
+      for (std::size_t cause = 0U; cause < kCauseCount; ++cause) {
+        if (info.failed[cause]) {
+          o.first_failed_check = kCauseNames[cause];
+          o.first_failed_cycle = cycle_;
+          o.first_failed_time_s = t_s;
+          o.first_failed_value = info.value[cause];
+          o.first_failed_bound = info.bound[cause];
+          break;
+        }
+      }
+    }
+    if (!(c.joint_vel_ratio <= o.peak_joint_vel_ratio)) {
+      o.peak_joint_vel_ratio = c.joint_vel_ratio;
+      o.peak_joint_vel_joint = c.joint_vel_joint;
+    }
+    if (have_prev_sample_ && !(c.joint_acc_ratio <= o.peak_joint_acc_ratio)) {
+      o.peak_joint_acc_ratio = c.joint_acc_ratio;
+      o.peak_joint_acc_joint = c.joint_acc_joint;
+    }
+    const bool first = cycle_ == 0U;
+    o.truth_peak_tcp_m_s =
+        first ? c.tcp_speed_m_s : std::max(o.truth_peak_tcp_m_s, c.tcp_speed_m_s);
+    o.truth_min_distance_m =
+        first ? c.human.min_distance_m : std::min(o.truth_min_distance_m, c.human.min_distance_m);
+    o.truth_max_approach_m_s = first ? c.human.max_approach_m_s
+                                     : std::max(o.truth_max_approach_m_s, c.human.max_approach_m_s);
+  }
   if (!min_max_init_) {
     min_max_init_ = true;
     o.peak_tcp_speed_m_s = c.tcp_speed_m_s;
@@ -1099,6 +1128,30 @@ std::string summary_line(const Scenario& s, const Observed& o, bool matches,
                       o.peak_tcp_speed_m_s, o.min_distance_m, o.max_approach_m_s, o.cycles);
   line += buf;
   line += matches ? " -> PASS" : " -> FAIL: " + why;
+  return line;
+}
+
+std::string truth_line(const Scenario& s, const Observed& o) {
+  char buf[320];
+  std::string line = "sim: " + s.name + ": truth: ";
+  if (o.first_failed_check.empty()) {
+    line += "every check passed";
+  } else {
+    (void)std::snprintf(buf, sizeof buf,
+                        "first failed %s at %.3f s, cycle %u, value %.4f (bound %.4f)",
+                        o.first_failed_check.c_str(), o.first_failed_time_s, o.first_failed_cycle,
+                        o.first_failed_value, o.first_failed_bound);
+    line += buf;
+  }
+  (void)std::snprintf(buf, sizeof buf,
+                      "; peak joint velocity %.4f (joint %u), peak joint acceleration %.4f "
+                      "(joint %u) of their bounds; peak TCP %.4f m/s, min distance %.4f m, max "
+                      "approach %.4f m/s",
+                      o.peak_joint_vel_ratio, o.peak_joint_vel_joint, o.peak_joint_acc_ratio,
+                      o.peak_joint_acc_joint, o.truth_peak_tcp_m_s, o.truth_min_distance_m,
+                      o.truth_max_approach_m_s);
+  line += buf;
+  line += o.tripped || o.torque_off_without_trip ? ", before the PLC took torque away" : "";
   return line;
 }
 

@@ -88,6 +88,21 @@ struct Observed {
   double max_approach_m_s{0.0};
   std::uint32_t cycles{0U};
   std::uint8_t final_state{3U};
+  // The simulator's own truth, whatever the PLC did, on the cycles before the
+  // PLC first took torque away (trip or torque off), or on all of them when it
+  // never did (tests/availability: a missed trip is a failure here without one).
+  std::string first_failed_check;  ///< "" when every check passed on those cycles
+  std::uint32_t first_failed_cycle{0U};
+  double first_failed_time_s{0.0};
+  double first_failed_value{0.0};  ///< that check's value and bound on that cycle
+  double first_failed_bound{0.0};
+  double peak_joint_vel_ratio{0.0};        ///< max |qd_k| / qdot_ub_k on those cycles
+  std::uint32_t peak_joint_vel_joint{0U};  ///< its joint (1..6)
+  double peak_joint_acc_ratio{0.0};        ///< max |qdd_k| / qddot_ub_k on those cycles
+  std::uint32_t peak_joint_acc_joint{0U};
+  double truth_peak_tcp_m_s{0.0};  ///< as peak_tcp_speed_m_s etc., on those cycles
+  double truth_min_distance_m{0.0};
+  double truth_max_approach_m_s{0.0};
 };
 
 /// The outcome of a run.
@@ -126,5 +141,8 @@ struct RunResult {
 /// The one-line summary of a run.
 [[nodiscard]] std::string summary_line(const Scenario& s, const Observed& o, bool matches,
                                        const std::string& why);
+
+/// The simulator's own truth of a run (Observed::first_failed_*, peak joint ratios), one line.
+[[nodiscard]] std::string truth_line(const Scenario& s, const Observed& o);
 
 }  // namespace sim

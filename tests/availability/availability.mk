@@ -1,0 +1,23 @@
+# Availability evidence (issue 7, item 4), included by the Makefile.
+#
+#   make availability   one simulated hour of nominal walk-through (virtual time,
+#                       shipped cell, 4 ms: 900,000 cycles), 1000 nominal and 1000
+#                       violating randomized runs (virtual time, seeded), and 600 s
+#                       of nominal walk-through in real time on vcan against both PLC
+#                       processes (scripts/with-vcan, cell re-timed to 20 ms); prints
+#                       the report and writes it to out/availability.md (every run in
+#                       out/availability_runs.csv); exits non-zero on any false,
+#                       missed or late trip. About 14 minutes, the vcan part 11 of them.
+#
+# AVAILABILITY_ARGS passes options to tests/availability/availability.py, e.g.
+#   make availability AVAILABILITY_ARGS="--vcan 0"           (virtual time only)
+#   make availability AVAILABILITY_ARGS="--seed other --nominal 5000"
+# The short version runs in `make test`: tests/cli/availability_short.sh.
+
+.PHONY: availability
+
+AVAILABILITY_ARGS ?=
+
+availability: deps
+	@$(MAKE) --no-print-directory all
+	@python3 tests/availability/availability.py --build $(BUILD) --out out $(AVAILABILITY_ARGS)
