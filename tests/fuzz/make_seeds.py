@@ -28,18 +28,15 @@ Input layouts (see the harness sources, which are the reference):
 import pathlib
 import re
 import struct
+import sys
 
 ROOT = pathlib.Path(__file__).resolve().parent
 CORPUS = ROOT / "corpus"
 
 
-def crc8_autosar(data: bytes) -> int:
-    crc = 0xFF
-    for b in data:
-        crc ^= b
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x2F) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
-    return crc ^ 0xFF
+# The ICD's CRC as the third-party producer (written from the ICD alone) has it.
+sys.path.insert(0, str(ROOT.parent / "thirdparty"))
+from icd_producer import crc8_autosar  # noqa: E402
 
 
 def icd_crc(cob_id: int, payload: bytes) -> int:

@@ -233,13 +233,9 @@ def check(ok, what):
 def note(what):
     print("  note: " + what)
 
-def crc8(data):
-    crc = 0xFF
-    for b in data:
-        crc ^= b
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x2F) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
-    return crc ^ 0xFF
+sys.path.insert(0, "tests/thirdparty")
+from icd_producer import crc8_autosar as crc8  # the ICD's CRC, written from the ICD alone
+
 
 def producer_out(path):
     phases, over, end = [], None, None
