@@ -166,7 +166,7 @@ $(VCAN_TESTS): $(TESTBIN)/vcan/%: $(OBJ)/tests/vcan/%.o $(TEST_SUPPORT_OBJ) $(PR
 
 # Test tools and campaigns with rules of their own (each fragment documents
 # its targets): the fault injector, the fuzz harnesses, the availability runs.
-include $(wildcard tests/inject/inject.mk tests/fuzz/fuzz.mk tests/availability/availability.mk tests/faults/faults.mk)
+include $(wildcard tests/inject/inject.mk tests/fuzz/fuzz.mk tests/availability/availability.mk tests/faults/faults.mk tests/bench/bench.mk)
 
 # ---------------------------------------------------------------- entry points
 deps:
@@ -185,10 +185,6 @@ test: deps
 demo: deps
 	@$(MAKE) --no-print-directory all
 	@scripts/demo $(BUILD)
-
-bench: deps
-	@$(MAKE) --no-print-directory all
-	@echo "bench: no benchmarks yet (issue 8 brings them)"
 
 # ASan + UBSan, built by clang. The vcan suites run inside the user-mode-linux
 # guest, where ASan cannot map its shadow memory: there they run from the

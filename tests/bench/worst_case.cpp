@@ -1,0 +1,206 @@
+/**
+ * @file worst_case.cpp
+ * @brief Issue 8: worst-case cycle times of both channels. Pinned to one core,
+ * memory locked, warmed up, then >= 1,000,000 full cycles per channel
+ * (CoreA::cycle / CoreB::cycle, input stage included) on a smooth,
+ * consecutive trajectory, timed by CLOCK_MONOTONIC per cycle. Heap
+ * allocations during the timed cycles are counted as in
+ * tests/unit/test_no_heap.cpp (must be 0). Reported, never asserted.
+ */
+#include <sched.h>
+#include <sys/mman.h>
+#include <time.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <vector>
+
+#include "firmware/adapt/channel_cores.hpp"
+#include "tests/bench/bench_pool.hpp"
+#include "tests/support/cells.hpp"
+
+namespace {
+bool g_counting = false;
+std::uint64_t g_allocations = 0U;
+}  // namespace
+
+// glibc's own entry points, so that the interposers below can forward.
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* __libc_calloc(std::size_t, std::size_t);
+extern "C" void* __libc_realloc(void*, std::size_t);
+extern "C" void* __libc_memalign(std::size_t, std::size_t);
+
+extern "C" void* malloc(std::size_t n) {
+  g_allocations += g_counting ? 1U : 0U;
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(std::size_t n, std::size_t size) {
+  g_allocations += g_counting ? 1U : 0U;
+  return __libc_calloc(n, size);
+}
+extern "C" void* realloc(void* p, std::size_t n) {
+  g_allocations += g_counting ? 1U : 0U;
+  return __libc_realloc(p, n);
+}
+extern "C" void* aligned_alloc(std::size_t alignment, std::size_t n) {
+  g_allocations += g_counting ? 1U : 0U;
+  return __libc_memalign(alignment, n);
+}
+
+namespace {
+
+constexpr std::size_t kCycles = 1000000U;
+constexpr std::size_t kWarmup = 20000U;
+constexpr int kCore = 1;
+
+std::int64_t now_ns() {
+  timespec t{};
+  (void)clock_gettime(CLOCK_MONOTONIC, &t);
+  return static_cast<std::int64_t>(t.tv_sec) * 1000000000LL + t.tv_nsec;
+}
+
+/// Cycle n of a smooth motion of every joint: q_k = c_k + A_k sin(w_k t + phi_k)
+/// with A_k w_k = 0.15 qdot_max and A_k w_k^2 <= 0.15 qddot_max, so that the
+/// input stages accept every cycle and the checks run every time.
+plc::EncoderCycle trajectory(const plc::CellConfig& cell, std::size_t n) {
+  plc::EncoderCycle e;
+  const double t = static_cast<double>(n) * static_cast<double>(cell.cycle.period_us) * 1e-6;
+  for (std::size_t k = 0U; k < plc::kJointCount; ++k) {
+    const double qd_max = cell.robot.qdot_max_rad_s[k];
+    const double qdd_max = cell.robot.qddot_max_rad_s2[k];
+    const double lo = cell.robot.q_min_rad[k];
+    const double hi = cell.robot.q_max_rad[k];
+    const double amp_max = 0.45 * (hi - lo);
+    // w from the acceleration bound at the velocity amplitude, A from the velocity.
+    double w = qdd_max / qd_max;
+    double amp = 0.15 * qd_max / w;
+    if (amp > amp_max) {
+      amp = amp_max;
+      w = 0.15 * qd_max / amp;
+    }
+    const double phase = 1.7 * static_cast<double>(k);
+    const double q = 0.5 * (lo + hi) + amp * std::sin(w * t + phase);
+    const double qd = amp * w * std::cos(w * t + phase);
+    e.position_urad[k] = static_cast<std::int32_t>(std::lround(q * 1e6));
+    e.velocity_mrad_s[k] = static_cast<std::int16_t>(std::lround(qd * 1e3));
+  }
+  e.counter = static_cast<std::uint8_t>(n);
+  e.complete = true;
+  return e;
+}
+
+struct Run {
+  double p50{0.0};
+  double p99{0.0};
+  double p999{0.0};
+  double max{0.0};
+  std::uint64_t allocations{0U};
+  std::size_t safe{0U};
+  std::size_t inputs_ok{0U};
+};
+
+double at(const std::vector<double>& sorted, double q) {
+  return sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1U))];
+}
+
+/// @p next(n) gives the cycles to feed; those with prime set are fed untimed.
+template <class Core, class Next>
+Run measure(Core& core, std::vector<double>& ns, Next&& next) {
+  Run r;
+  for (std::size_t n = 0U; n < kWarmup; ++n) {
+    (void)next(n, core);
+  }
+  core.reset();
+  ns.clear();
+  const std::uint64_t before = g_allocations;
+  g_counting = true;
+  for (std::size_t n = 0U; n < kCycles; ++n) {
+    const plc::EncoderCycle e = next(n, core);
+    const std::int64_t t0 = now_ns();
+    const plc::CoreResult out = core.cycle(e);
+    const std::int64_t t1 = now_ns();
+    ns.push_back(static_cast<double>(t1 - t0));  // capacity reserved: no allocation
+    r.safe += (out.inputs_ok && out.verdict.bits == plc::kAllChecks) ? 1U : 0U;
+    r.inputs_ok += out.inputs_ok ? 1U : 0U;
+  }
+  g_counting = false;
+  r.allocations = g_allocations - before;
+  std::sort(ns.begin(), ns.end());
+  r.p50 = at(ns, 0.5);
+  r.p99 = at(ns, 0.99);
+  r.p999 = at(ns, 0.999);
+  r.max = ns.back();
+  return r;
+}
+
+void print(const char* name, const Run& r) {
+  std::printf(
+      "%-28s p50 %7.0f  p99 %7.0f  p99.9 %7.0f  max %8.0f ns | allocations %llu"
+      " | inputs ok %zu, safe %zu of %zu\n",
+      name, r.p50, r.p99, r.p999, r.max, static_cast<unsigned long long>(r.allocations),
+      r.inputs_ok, r.safe, kCycles);
+}
+
+long vm_kib(const char* key) {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (f == nullptr) {
+    return -1;
+  }
+  char line[256];
+  long v = -1;
+  const std::size_t n = std::strlen(key);
+  while (std::fgets(line, sizeof line, f) != nullptr) {
+    if (std::strncmp(line, key, n) == 0) {
+      v = std::strtol(line + n + 1, nullptr, 10);
+    }
+  }
+  (void)std::fclose(f);
+  return v;
+}
+
+}  // namespace
+
+int main() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(kCore, &set);
+  const bool pinned = sched_setaffinity(0, sizeof set, &set) == 0;
+  const plc::CellConfig& cell = testcells::shipped();
+  const bench::Pool pool = bench::make_pool(cell, bench::kPoolSeed);
+  static plc::CoreA a;
+  static plc::CoreB b;
+  if (!a.init(cell) || !b.init(cell)) {
+    std::fprintf(stderr, "worst_case: a channel refused the shipped cell\n");
+    return 1;
+  }
+  std::vector<double> ns;
+  ns.reserve(kCycles);
+  // Lock after the big allocations, so the timed cycles take no page fault.
+  const bool locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
+  std::printf(
+      "pinned to core %d: %s; mlockall: %s; %zu warm-up cycles, %zu timed, CLOCK_MONOTONIC\n",
+      kCore, pinned ? "yes" : "NO", locked ? "yes" : "NO", kWarmup, kCycles);
+
+  const auto smooth = [&cell](std::size_t n, plc::ChannelCore&) { return trajectory(cell, n); };
+  // The pool: each state primed by its two preceding cycles after a reset
+  // (untimed), then its own cycle timed; the pool is passed ~100 times.
+  const auto pooled = [&pool](std::size_t n, plc::ChannelCore& core) {
+    const bench::PoolState& p = pool.states[n % pool.states.size()];
+    core.reset();
+    (void)core.cycle(p.prime[0]);
+    (void)core.cycle(p.prime[1]);
+    return p.cycle;
+  };
+  print("A, smooth trajectory", measure(a, ns, smooth));
+  print("B, smooth trajectory", measure(b, ns, smooth));
+  print("A, pool (all regimes)", measure(a, ns, pooled));
+  print("B, pool (all regimes)", measure(b, ns, pooled));
+
+  std::printf("state sizes: CoreA %zu B (cha::Channel %zu), CoreB %zu B (chb::ChannelB %zu)\n",
+              sizeof(plc::CoreA), sizeof(cha::Channel), sizeof(plc::CoreB), sizeof(chb::ChannelB));
+  std::printf("this harness: VmRSS %ld KiB, VmLck %ld KiB\n", vm_kib("VmRSS:"), vm_kib("VmLck:"));
+  return 0;
+}
