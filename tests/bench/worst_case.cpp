@@ -21,34 +21,7 @@
 #include "firmware/adapt/channel_cores.hpp"
 #include "tests/bench/bench_pool.hpp"
 #include "tests/support/cells.hpp"
-
-namespace {
-bool g_counting = false;
-std::uint64_t g_allocations = 0U;
-}  // namespace
-
-// glibc's own entry points, so that the interposers below can forward.
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
-extern "C" void* __libc_memalign(std::size_t, std::size_t);
-
-extern "C" void* malloc(std::size_t n) {
-  g_allocations += g_counting ? 1U : 0U;
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(std::size_t n, std::size_t size) {
-  g_allocations += g_counting ? 1U : 0U;
-  return __libc_calloc(n, size);
-}
-extern "C" void* realloc(void* p, std::size_t n) {
-  g_allocations += g_counting ? 1U : 0U;
-  return __libc_realloc(p, n);
-}
-extern "C" void* aligned_alloc(std::size_t alignment, std::size_t n) {
-  g_allocations += g_counting ? 1U : 0U;
-  return __libc_memalign(alignment, n);
-}
+#include "tests/support/counting_malloc.hpp"
 
 namespace {
 
@@ -115,8 +88,8 @@ Run measure(Core& core, std::vector<double>& ns, Next&& next) {
   }
   core.reset();
   ns.clear();
-  const std::uint64_t before = g_allocations;
-  g_counting = true;
+  const std::uint64_t before = alloccount::allocations;
+  alloccount::counting = true;
   for (std::size_t n = 0U; n < kCycles; ++n) {
     const plc::EncoderCycle e = next(n, core);
     const std::int64_t t0 = now_ns();
@@ -126,8 +99,8 @@ Run measure(Core& core, std::vector<double>& ns, Next&& next) {
     r.safe += (out.inputs_ok && out.verdict.bits == plc::kAllChecks) ? 1U : 0U;
     r.inputs_ok += out.inputs_ok ? 1U : 0U;
   }
-  g_counting = false;
-  r.allocations = g_allocations - before;
+  alloccount::counting = false;
+  r.allocations = alloccount::allocations - before;
   std::sort(ns.begin(), ns.end());
   r.p50 = at(ns, 0.5);
   r.p99 = at(ns, 0.99);

@@ -24,33 +24,7 @@
 #endif
 
 #ifndef NO_HEAP_UNDER_ASAN
-namespace {
-bool g_counting = false;
-std::uint64_t g_allocations = 0U;
-}  // namespace
-
-// glibc's own entry points, so that the interposers below can forward.
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
-extern "C" void* __libc_memalign(std::size_t, std::size_t);
-
-extern "C" void* malloc(std::size_t n) {
-  g_allocations += g_counting ? 1U : 0U;
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(std::size_t n, std::size_t size) {
-  g_allocations += g_counting ? 1U : 0U;
-  return __libc_calloc(n, size);
-}
-extern "C" void* realloc(void* p, std::size_t n) {
-  g_allocations += g_counting ? 1U : 0U;
-  return __libc_realloc(p, n);
-}
-extern "C" void* aligned_alloc(std::size_t alignment, std::size_t n) {
-  g_allocations += g_counting ? 1U : 0U;
-  return __libc_memalign(alignment, n);
-}
+#include "tests/support/counting_malloc.hpp"
 #endif
 
 namespace {
@@ -63,7 +37,7 @@ void skip_under_asan() {
 
 std::uint64_t allocations() {
 #ifndef NO_HEAP_UNDER_ASAN
-  return g_allocations;
+  return alloccount::allocations;
 #else
   return 0U;
 #endif
@@ -71,7 +45,7 @@ std::uint64_t allocations() {
 
 void set_counting(bool on) {
 #ifndef NO_HEAP_UNDER_ASAN
-  g_counting = on;
+  alloccount::counting = on;
 #else
   (void)on;
 #endif
@@ -81,7 +55,9 @@ void the_counter_sees_an_allocation(void** /*state*/) {
   skip_under_asan();
   const std::uint64_t before = allocations();
   set_counting(true);
-  auto* p = new int(3);  // the control: must be counted
+  // The control: must be counted (through a volatile pointer, which a
+  // compiler may not elide as it may a new/delete pair).
+  int* volatile p = new int(3);
   set_counting(false);
   delete p;
   assert_int_equal(allocations() - before, 1U);
