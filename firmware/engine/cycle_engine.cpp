@@ -93,6 +93,21 @@ bool CycleEngine::may_log_rejection(std::uint64_t t_us) {
   return ++events_this_second_ <= kMaxRejectionEventsPerSecond;
 }
 
+void CycleEngine::field_doubt(std::uint64_t t_us, const char* event, const char* cause,
+                              const char* detail, std::uint32_t id) {
+  field_doubt_ = field_doubt_ != nullptr ? field_doubt_ : cause;
+  if (may_log_rejection(t_us)) {
+    emit(t_us, event, cause, kNoValue, kNoValue, detail, id);
+  }
+}
+
+void CycleEngine::link_doubt(std::uint64_t t_us, const char* cause, std::uint32_t id) {
+  link_doubt_ = link_doubt_ != nullptr ? link_doubt_ : cause;
+  if (may_log_rejection(t_us)) {
+    emit(t_us, "rejected", cause, kNoValue, kNoValue, "", id);
+  }
+}
+
 void CycleEngine::note_expired_halves(std::uint64_t t_us) {
   // A half whose partner never came is rejected when time passes, inside the
   // receiver (srvt_timeout): seen here by its counter. A lone forged or
@@ -100,10 +115,7 @@ void CycleEngine::note_expired_halves(std::uint64_t t_us) {
   const std::uint32_t n = router_.rejections(canp::Rejection::kSrvtTimeout);
   if (n != srvt_rejections_) {
     srvt_rejections_ = n;
-    note_field_doubt("srvt_timeout");
-    if (may_log_rejection(t_us)) {
-      emit(t_us, "rejected", "srvt_timeout", kNoValue, kNoValue, "", 0U);
-    }
+    field_doubt(t_us, "rejected", "srvt_timeout", "", 0U);
   }
 }
 
@@ -117,10 +129,7 @@ void CycleEngine::on_field_frame_routed(const hal::RxFrame& rx) {
     // A bus error is a doubt about every frame on the bus: the next cycle is
     // decided with its inputs not ok.
     (void)router_.on_frame(rx.frame, rx.rx_time_us);  // counted as a bus error
-    note_field_doubt("error_frame");
-    if (may_log_rejection(rx.rx_time_us)) {
-      emit(rx.rx_time_us, "bus", "error_frame", kNoValue, kNoValue, "field", rx.frame.id);
-    }
+    field_doubt(rx.rx_time_us, "bus", "error_frame", "field", rx.frame.id);
     return;
   }
   const canp::RoutedEvent ev = router_.on_frame(rx.frame, rx.rx_time_us);
@@ -128,11 +137,7 @@ void CycleEngine::on_field_frame_routed(const hal::RxFrame& rx) {
     // A rejected frame of a safety object means a faulty or hostile sender,
     // even when the object's genuine pair also arrived (a repetition, an
     // insertion, a masquerade): any doubt means safe torque off.
-    note_field_doubt(canp::rejection_name(ev.event.cause));
-    if (may_log_rejection(rx.rx_time_us)) {
-      emit(rx.rx_time_us, "rejected", canp::rejection_name(ev.event.cause), kNoValue, kNoValue, "",
-           rx.frame.id);
-    }
+    field_doubt(rx.rx_time_us, "rejected", canp::rejection_name(ev.event.cause), "", rx.frame.id);
     return;
   }
   if (ev.event.kind != canp::PairEvent::Kind::kAccepted) {
@@ -258,17 +263,11 @@ void CycleEngine::on_link_frame(const hal::RxFrame& rx) {
   // A rejected link frame is a doubt about the peer's verdicts: the pending
   // vote counts the peer as missing (a latched trip).
   if (f != canp::LinkFault::kNone) {
-    link_doubt_ = link_doubt_ != nullptr ? link_doubt_ : "link_frame";
-    if (may_log_rejection(rx.rx_time_us)) {
-      emit(rx.rx_time_us, "rejected", "link_frame", kNoValue, kNoValue, "", rx.frame.id);
-    }
+    link_doubt(rx.rx_time_us, "link_frame", rx.frame.id);
     return;
   }
   if (peer_for(v.counter) != nullptr) {
-    link_doubt_ = link_doubt_ != nullptr ? link_doubt_ : "link_counter_repeated";
-    if (may_log_rejection(rx.rx_time_us)) {
-      emit(rx.rx_time_us, "rejected", "link_counter_repeated", kNoValue, kNoValue, "", rx.frame.id);
-    }
+    link_doubt(rx.rx_time_us, "link_counter_repeated", rx.frame.id);
     return;
   }
   peer_[peer_next_ % peer_.size()] = PeerVerdict{true, v, rx.rx_time_us};

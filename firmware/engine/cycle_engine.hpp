@@ -118,10 +118,15 @@ class CycleEngine {
             const char* detail, std::uint32_t number);
   void report_trip(const VoteOutput& out, std::uint64_t now_us);
   void resync_timed_out(std::uint64_t now_us);
-  /// Remember the first doubt about the field bus until the next decision.
-  void note_field_doubt(const char* cause) {
-    field_doubt_ = field_doubt_ != nullptr ? field_doubt_ : cause;
-  }
+  /**
+   * @brief A doubt about the field bus (a rejection or a bus error): kept,
+   * the first of them, until the next decision, and logged as @p event with
+   * @p detail (rate-limited).
+   */
+  void field_doubt(std::uint64_t t_us, const char* event, const char* cause, const char* detail,
+                   std::uint32_t id);
+  /// The same for the internal link, until the next vote.
+  void link_doubt(std::uint64_t t_us, const char* cause, std::uint32_t id);
   /// The routing of one field-bus frame (on_field_frame adds the expiries).
   void on_field_frame_routed(const hal::RxFrame& rx);
   /// Halves the receivers rejected on their own as time passed (srvt_timeout).
