@@ -1,6 +1,6 @@
 /**
  * @file monitor.cpp
- * @brief Channel B: checks by velocity propagation and GJK.
+ * @brief Channel B: checks by velocity propagation and libccd (MPR).
  */
 #include "channel_b/monitor.hpp"
 

@@ -1,7 +1,14 @@
 /**
  * @file proximity.cpp
  * @brief Capsule support mapping for libccd and the MPR intersection query,
- * with a budget on the search so that every query ends.
+ * with a budget on the search so that every query ends, behind cheap tests
+ * that settle the pairs far from the margin.
+ *
+ * Everything here works in libccd's double: the capsules are converted once
+ * per query, and the cheap tests run on the converted values (channel B's
+ * long double would cost more than the search it saves: x87 arithmetic).
+ * Rounding to double moves a point by about 1e-16 m, far inside MPR's own
+ * tolerance, so the tests and the search judge the same shapes.
  */
 #include "channel_b/proximity.hpp"
 
@@ -21,19 +28,32 @@ struct CcdCapsule {
   unsigned long* support_calls;
 };
 
-ccd_vec3_t to_ccd(const Vec3& v) {
-  ccd_vec3_t out;
+/// The converted value, or false when it is not finite in double (a long
+/// double beyond double's range included: such a query is not trusted).
+bool to_ccd(const Vec3& v, ccd_vec3_t& out) {
   out.v[0] = static_cast<ccd_real_t>(v.x);
   out.v[1] = static_cast<ccd_real_t>(v.y);
   out.v[2] = static_cast<ccd_real_t>(v.z);
-  return out;
+  return std::isfinite(out.v[0]) && std::isfinite(out.v[1]) && std::isfinite(out.v[2]);
+}
+
+/// Both capsules as libccd sees them, b grown by the margin; false when any
+/// input is not finite.
+bool to_ccd(const Capsule& a, const Capsule& b, real margin_m, unsigned long* calls,
+            CcdCapsule& ca, CcdCapsule& cb) {
+  ca = CcdCapsule{{}, {}, static_cast<ccd_real_t>(a.radius_m), calls};
+  cb = CcdCapsule{{}, {}, static_cast<ccd_real_t>(b.radius_m + margin_m), calls};
+  const bool points = to_ccd(a.from, ca.from) && to_ccd(a.to, ca.to) && to_ccd(b.from, cb.from) &&
+                      to_ccd(b.to, cb.to);
+  return points && std::isfinite(ca.radius) && std::isfinite(cb.radius) &&
+         std::isfinite(static_cast<ccd_real_t>(margin_m));
 }
 
 /// Support point of a capsule in direction dir: the farther end plus the
 /// radius along dir. Once the query's budget is spent it answers a point far
 /// behind dir instead, which makes every libccd loop stop with "no
-/// intersection"; capsules_within() then sees the spent budget and does not
-/// trust that answer.
+/// intersection"; search() then sees the spent budget and does not trust
+/// that answer.
 void capsule_support(const void* obj, const ccd_vec3_t* dir, ccd_vec3_t* out) {
   const auto* c = static_cast<const CcdCapsule*>(obj);
   const unsigned long calls = ++*c->support_calls;
@@ -58,22 +78,8 @@ void capsule_centre(const void* obj, ccd_vec3_t* out) {
   }
 }
 
-bool finite(const Vec3& v) {
-  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
-
-}  // namespace
-
-Proximity capsules_within(const Capsule& a, const Capsule& b, real margin_m) {
-  if (!finite(a.from) || !finite(a.to) || !finite(b.from) || !finite(b.to) ||
-      !std::isfinite(a.radius_m) || !std::isfinite(b.radius_m) || !std::isfinite(margin_m)) {
-    return Proximity::kInvalid;
-  }
-  // Both shapes count into one budget: each MPR step asks each shape once.
-  unsigned long calls = 0UL;
-  const CcdCapsule ca{to_ccd(a.from), to_ccd(a.to), static_cast<ccd_real_t>(a.radius_m), &calls};
-  const CcdCapsule cb{to_ccd(b.from), to_ccd(b.to), static_cast<ccd_real_t>(b.radius_m + margin_m),
-                      &calls};
+/// The MPR search on converted capsules.
+Proximity search(const CcdCapsule& ca, const CcdCapsule& cb, const unsigned long& calls) {
   ccd_t ccd;
   CCD_INIT(&ccd);
   ccd.support1 = capsule_support;
@@ -85,6 +91,71 @@ Proximity capsules_within(const Capsule& a, const Capsule& b, real margin_m) {
     return Proximity::kWithin;
   }
   return calls > 2UL * kSupportBudget ? Proximity::kUndecided : Proximity::kClear;
+}
+
+/// The bounding boxes of a and b (each grown by its radius) are apart on axis i.
+bool boxes_apart(const CcdCapsule& a, const CcdCapsule& b, int i) {
+  const ccd_real_t a_lo = (a.from.v[i] < a.to.v[i] ? a.from.v[i] : a.to.v[i]) - a.radius;
+  const ccd_real_t a_hi = (a.from.v[i] < a.to.v[i] ? a.to.v[i] : a.from.v[i]) + a.radius;
+  const ccd_real_t b_lo = (b.from.v[i] < b.to.v[i] ? b.from.v[i] : b.to.v[i]) - b.radius;
+  const ccd_real_t b_hi = (b.from.v[i] < b.to.v[i] ? b.to.v[i] : b.from.v[i]) + b.radius;
+  return a_lo > b_hi || b_lo > a_hi;
+}
+
+/// Whether p is within sqrt(reach2) of the segment [from, to]; the squared
+/// distance to the line is scaled by |to - from|^2 so that no division is needed.
+bool point_near_segment(const ccd_vec3_t& p, const ccd_vec3_t& from, const ccd_vec3_t& to,
+                        ccd_real_t reach2) {
+  ccd_vec3_t d;
+  ccd_vec3_t w;
+  ccdVec3Sub2(&d, &to, &from);
+  ccdVec3Sub2(&w, &p, &from);
+  const ccd_real_t along = ccdVec3Dot(&w, &d);
+  if (along <= 0.0) {
+    return ccdVec3Dot(&w, &w) <= reach2;
+  }
+  const ccd_real_t dd = ccdVec3Dot(&d, &d);
+  if (along >= dd) {
+    return ccdVec3Dist2(&p, &to) <= reach2;
+  }
+  return ccdVec3Dot(&w, &w) * dd - along * along <= reach2 * dd;
+}
+
+}  // namespace
+
+Proximity capsules_within(const Capsule& a, const Capsule& b, real margin_m) {
+  unsigned long calls = 0UL;
+  CcdCapsule ca{};
+  CcdCapsule cb{};
+  if (!to_ccd(a, b, margin_m, &calls, ca, cb)) {
+    return Proximity::kInvalid;
+  }
+  // Clear: the bounding boxes are apart on an axis (each box holds its capsule).
+  if (boxes_apart(ca, cb, 0) || boxes_apart(ca, cb, 1) || boxes_apart(ca, cb, 2)) {
+    return Proximity::kClear;
+  }
+  // Within: an end of one core segment is within both radii of the other
+  // segment (b's radius holds the margin).
+  const ccd_real_t reach = ca.radius + cb.radius;
+  const ccd_real_t reach2 = reach * reach;
+  if (point_near_segment(ca.from, cb.from, cb.to, reach2) ||
+      point_near_segment(ca.to, cb.from, cb.to, reach2) ||
+      point_near_segment(cb.from, ca.from, ca.to, reach2) ||
+      point_near_segment(cb.to, ca.from, ca.to, reach2)) {
+    return Proximity::kWithin;
+  }
+  return search(ca, cb, calls);
+}
+
+Proximity mpr_within(const Capsule& a, const Capsule& b, real margin_m) {
+  // Both shapes count into one budget: each MPR step asks each shape once.
+  unsigned long calls = 0UL;
+  CcdCapsule ca{};
+  CcdCapsule cb{};
+  if (!to_ccd(a, b, margin_m, &calls, ca, cb)) {
+    return Proximity::kInvalid;
+  }
+  return search(ca, cb, calls);
 }
 
 }  // namespace chb

@@ -1,9 +1,14 @@
 /**
  * @file proximity.hpp
  * @brief Channel B's distance check: do two capsules come closer than a
- * margin? Answered by libccd's MPR (Minkowski portal refinement) intersection
- * test of the first capsule with the second inflated by the margin: a yes/no
- * test, no distance value.
+ * margin? A yes/no test, no distance value: libccd's MPR (Minkowski portal
+ * refinement) intersection test of the first capsule with the second
+ * inflated by the margin, after two cheap tests that settle most pairs
+ * without a search and can only give the right answer: bounding boxes apart
+ * on an axis (clear), an end of one core segment within both radii plus the
+ * margin of the other segment (within). On the benchmark's pool they settle
+ * 85 % of the pairs; pairs near the threshold with interior closest points
+ * go to the search (BENCHMARKS.md).
  *
  * Why MPR and not libccd's GJK: on curved shapes GJK's termination in libccd
  * 2.1 reports "no intersection" for penetrations of up to millimetres (seen
@@ -47,5 +52,12 @@ inline constexpr unsigned long kSupportBudget = 400UL;
  * must be taken as "too close".
  */
 [[nodiscard]] Proximity capsules_within(const Capsule& a, const Capsule& b, real margin_m);
+
+/**
+ * @brief The same question answered by the MPR search alone, without the
+ * cheap tests; capsules_within() asks it for the pairs they do not settle.
+ * Public so that the tests can hold the search itself to its contract.
+ */
+[[nodiscard]] Proximity mpr_within(const Capsule& a, const Capsule& b, real margin_m);
 
 }  // namespace chb

@@ -12,6 +12,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -134,6 +135,75 @@ long vm_kib(const char* key) {
   return v;
 }
 
+/// Which checks the two channels judge differently on the smooth trajectory,
+/// and how close to its bound each such cycle is. Untimed: both cores in
+/// lockstep on the same cycles. For the distance check only channel A has a
+/// value (channel B answers yes/no), so A's margin is what is reported.
+void print_disagreements(const plc::CellConfig& cell, plc::CoreA& a, plc::CoreB& b) {
+  struct Kind {
+    const char* name;
+    std::uint8_t bit;
+    std::size_t a_only_fails{0U};  ///< A says unsafe, B safe (the safe side wins: trip)
+    std::size_t b_only_fails{0U};
+    double worst_margin{0.0};      ///< largest |value / bound - 1| among them
+  };
+  std::array<Kind, 5> kinds{{{"tcp_speed", plc::kTcpSpeedBit},
+                             {"joint_velocity", plc::kJointVelBit},
+                             {"joint_acceleration", plc::kJointAccBit},
+                             {"min_distance", plc::kRelDistBit},
+                             {"approach_velocity", plc::kRelVelBit}}};
+  const plc::ChannelLimits& lim = a.limits();
+  a.reset();
+  b.reset();
+  std::size_t cycles_differing = 0U;
+  std::size_t inputs_differing = 0U;
+  for (std::size_t n = 0U; n < kCycles; ++n) {
+    const plc::EncoderCycle e = trajectory(cell, n);
+    const plc::CoreResult ra = a.cycle(e);
+    const plc::CoreResult rb = b.cycle(e);
+    if (ra.inputs_ok != rb.inputs_ok) {
+      ++inputs_differing;
+      ++cycles_differing;
+      continue;
+    }
+    if (!ra.inputs_ok || ra.verdict.bits == rb.verdict.bits) {
+      continue;
+    }
+    ++cycles_differing;
+    for (Kind& k : kinds) {
+      const bool a_ok = (ra.verdict.bits & k.bit) != 0U;
+      const bool b_ok = (rb.verdict.bits & k.bit) != 0U;
+      if (a_ok == b_ok) {
+        continue;
+      }
+      (a_ok ? k.b_only_fails : k.a_only_fails) += 1U;
+      double share = 0.0;
+      if (k.bit == plc::kTcpSpeedBit) {
+        share = ra.verdict.tcp_speed_m_s / cell.limits.tcp_speed_max_m_s;
+      } else if (k.bit == plc::kJointVelBit) {
+        share = ra.verdict.worst_joint_vel_ratio;
+      } else if (k.bit == plc::kJointAccBit) {
+        share = std::max(ra.verdict.worst_joint_acc_ratio, rb.verdict.worst_joint_acc_ratio);
+      } else if (k.bit == plc::kRelDistBit) {
+        share = ra.verdict.min_distance_m / lim.min_distance_m;
+      } else {
+        share = ra.verdict.max_approach_m_s / lim.max_rel_velocity_m_s;
+      }
+      k.worst_margin = std::max(k.worst_margin, std::fabs(share - 1.0));
+    }
+  }
+  std::printf("A/B agreement on the smooth trajectory (%zu cycles, untimed): %zu cycles differ"
+              " (%zu in inputs_ok)\n",
+              kCycles, cycles_differing, inputs_differing);
+  for (const Kind& k : kinds) {
+    if (k.a_only_fails + k.b_only_fails == 0U) {
+      continue;
+    }
+    std::printf("  %-19s only A fails %zu, only B fails %zu; all within %.4f %% of the bound\n",
+                k.name, k.a_only_fails, k.b_only_fails, 100.0 * k.worst_margin);
+  }
+}
+
 }  // namespace
 
 int main() {
@@ -172,6 +242,7 @@ int main() {
   print("A, pool (all regimes)", measure(a, ns, pooled));
   print("B, pool (all regimes)", measure(b, ns, pooled));
 
+  print_disagreements(cell, a, b);
   std::printf("state sizes: CoreA %zu B (cha::Channel %zu), CoreB %zu B (chb::ChannelB %zu)\n",
               sizeof(plc::CoreA), sizeof(cha::Channel), sizeof(plc::CoreB), sizeof(chb::ChannelB));
   std::printf("this harness: VmRSS %ld KiB, VmLck %ld KiB\n", vm_kib("VmRSS:"), vm_kib("VmLck:"));
