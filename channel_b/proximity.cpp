@@ -39,8 +39,8 @@ bool to_ccd(const Vec3& v, ccd_vec3_t& out) {
 
 /// Both capsules as libccd sees them, b grown by the margin; false when any
 /// input is not finite.
-bool to_ccd(const Capsule& a, const Capsule& b, real margin_m, unsigned long* calls,
-            CcdCapsule& ca, CcdCapsule& cb) {
+bool to_ccd(const Capsule& a, const Capsule& b, real margin_m, unsigned long* calls, CcdCapsule& ca,
+            CcdCapsule& cb) {
   ca = CcdCapsule{{}, {}, static_cast<ccd_real_t>(a.radius_m), calls};
   cb = CcdCapsule{{}, {}, static_cast<ccd_real_t>(b.radius_m + margin_m), calls};
   const bool points = to_ccd(a.from, ca.from) && to_ccd(a.to, ca.to) && to_ccd(b.from, cb.from) &&

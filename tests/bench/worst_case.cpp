@@ -145,7 +145,7 @@ void print_disagreements(const plc::CellConfig& cell, plc::CoreA& a, plc::CoreB&
     std::uint8_t bit;
     std::size_t a_only_fails{0U};  ///< A says unsafe, B safe (the safe side wins: trip)
     std::size_t b_only_fails{0U};
-    double worst_margin{0.0};      ///< largest |value / bound - 1| among them
+    double worst_margin{0.0};  ///< largest |value / bound - 1| among them
   };
   std::array<Kind, 5> kinds{{{"tcp_speed", plc::kTcpSpeedBit},
                              {"joint_velocity", plc::kJointVelBit},
@@ -192,9 +192,10 @@ void print_disagreements(const plc::CellConfig& cell, plc::CoreA& a, plc::CoreB&
       k.worst_margin = std::max(k.worst_margin, std::fabs(share - 1.0));
     }
   }
-  std::printf("A/B agreement on the smooth trajectory (%zu cycles, untimed): %zu cycles differ"
-              " (%zu in inputs_ok)\n",
-              kCycles, cycles_differing, inputs_differing);
+  std::printf(
+      "A/B agreement on the smooth trajectory (%zu cycles, untimed): %zu cycles differ"
+      " (%zu in inputs_ok)\n",
+      kCycles, cycles_differing, inputs_differing);
   for (const Kind& k : kinds) {
     if (k.a_only_fails + k.b_only_fails == 0U) {
       continue;

@@ -146,8 +146,7 @@ void an_end_just_inside_the_reach_of_the_other_segment_is_within(void** /*state*
                    static_cast<int>(Proximity::kClear));
 }
 
-void boxes_apart_by_a_hair_on_one_axis_are_clear_and_touching_boxes_are_within(
-    void** /*state*/) {
+void boxes_apart_by_a_hair_on_one_axis_are_clear_and_touching_boxes_are_within(void** /*state*/) {
   // Two spheres on the z axis: their boxes touch exactly at gap = margin.
   const Capsule low{{0.0L, 0.0L, 0.0L}, {0.0L, 0.0L, 0.0L}, 0.1L};
   const chb::real top = 0.1L + 0.2L + kMargin;
@@ -240,11 +239,13 @@ int main() {
       cmocka_unit_test(random_pairs_a_hair_either_side_of_the_margin_are_judged_right),
       cmocka_unit_test(an_end_just_inside_the_reach_of_the_other_segment_is_within),
       cmocka_unit_test(boxes_apart_by_a_hair_on_one_axis_are_clear_and_touching_boxes_are_within),
-      cmocka_unit_test(overlapping_boxes_of_clear_diagonal_capsules_are_left_to_the_search_and_clear),
+      cmocka_unit_test(
+          overlapping_boxes_of_clear_diagonal_capsules_are_left_to_the_search_and_clear),
       cmocka_unit_test(side_by_side_capsules_are_judged_by_their_axis_distance),
       cmocka_unit_test(a_zero_length_capsule_is_a_sphere),
       cmocka_unit_test(crossing_capsules_are_within),
       cmocka_unit_test(a_non_finite_input_is_invalid),
   };
-  return cmocka_run_group_tests_name("channel B capsule query (cheap tests + MPR)", tests, nullptr, nullptr);
+  return cmocka_run_group_tests_name("channel B capsule query (cheap tests + MPR)", tests, nullptr,
+                                     nullptr);
 }
