@@ -4,8 +4,18 @@
 #                     and run them: per-stage timings of both channels with KDL
 #                     and FCL as peers on the same states, then the worst-case
 #                     harness (pinned, mlockall, >= 1,000,000 cycles per
-#                     channel) with allocations per cycle and state sizes.
-#   make bench-build  only build them.
+#                     channel) with allocations per cycle and state sizes,
+#                     then bench-e2e (below).
+#   make bench-build  only build them (and build/bench/e2e_reaction).
+#   make bench-e2e    build `all` and build/bench/e2e_reaction and run the
+#                     end-to-end reaction benchmark on vcan: both PLC processes
+#                     and the drives/handle player, E2E_BENCH_TRIPS trips
+#                     (default 1000), inside scripts/with-vcan
+#                     (tests/bench/e2e_reaction.sh; results in out/bench-e2e).
+#                     E2E_BENCH_PERIOD: the cycle the cell is re-timed to, in
+#                     ms (default 20, for the user-mode-linux guest), or
+#                     `cell` for the cell's own 4 ms on a host with native vcan.
+#                     `make bench` runs it last.
 #
 # Not part of `make all`: the benchmarks need Google Benchmark and FCL, and
 # `make test` must not wait for them. Objects come from the generic
@@ -13,9 +23,9 @@
 
 BENCH_DIR := $(BUILD)/bench
 BENCH_SUPPORT_OBJ := $(OBJ)/tests/bench/bench_pool.o
-BENCH_BINS := $(BENCH_DIR)/bench_channels $(BENCH_DIR)/worst_case
+BENCH_BINS := $(BENCH_DIR)/bench_channels $(BENCH_DIR)/worst_case $(BENCH_DIR)/e2e_reaction
 
-.PHONY: bench-build
+.PHONY: bench-build bench-e2e
 
 $(BENCH_DIR)/bench_channels: $(OBJ)/tests/bench/bench_channels.o $(BENCH_SUPPORT_OBJ) $(TEST_SUPPORT_OBJ) $(PROJECT_LIBS)
 	@mkdir -p $(@D)
@@ -28,7 +38,21 @@ $(BENCH_DIR)/worst_case: $(OBJ)/tests/bench/worst_case.o $(BENCH_SUPPORT_OBJ) $(
 	@echo "  LD    $@"
 	$(Q)$(CXX_A) $(LDFLAGS) $< $(BENCH_SUPPORT_OBJ) $(TEST_SUPPORT_OBJ) $(PROJECT_LIBS) $(LDLIBS) -o $@
 
+# The end-to-end player: no Google Benchmark, only the project's libraries.
+$(BENCH_DIR)/e2e_reaction: $(OBJ)/tests/bench/e2e_reaction.o $(PROJECT_LIBS)
+	@mkdir -p $(@D)
+	@echo "  LD    $@"
+	$(Q)$(CXX_A) $(LDFLAGS) $< $(PROJECT_LIBS) $(LDLIBS) -o $@
+
 bench-build: $(BENCH_BINS)
+
+# The guest boots in ~3 s; 1000 trips at 20 ms (about 6 cycles each) take
+# about 2 minutes.
+bench-e2e: deps
+	@$(MAKE) --no-print-directory all $(BENCH_DIR)/e2e_reaction
+	@echo "== e2e_reaction (vcan, E2E_BENCH_PERIOD=$${E2E_BENCH_PERIOD:-20})"
+	@WITH_VCAN_TIMEOUT=$${WITH_VCAN_TIMEOUT:-900} \
+	  scripts/with-vcan bash tests/bench/e2e_reaction.sh $(BUILD) out/bench-e2e
 
 bench: deps
 	@$(MAKE) --no-print-directory bench-build
@@ -36,3 +60,4 @@ bench: deps
 	@$(BENCH_DIR)/bench_channels --benchmark_counters_tabular=true
 	@echo "== worst_case"
 	@$(BENCH_DIR)/worst_case
+	@$(MAKE) --no-print-directory bench-e2e

@@ -1,0 +1,842 @@
+/**
+ * @file e2e_reaction.cpp
+ * @brief Issue 8, item 3: end-to-end reaction of the two PLC processes on
+ * SocketCAN (vcan), from the kernel receive timestamp of the last frame of a
+ * violating encoder cycle to that of the STO pair that turns torque off.
+ *
+ *   e2e_reaction --config CELL [--iface vcan0] [--trips N] [--csv FILE]
+ *                [--summary FILE] [--rt-priority P] [--velocity-deg-s V]
+ *                [--joint J] [--rest-cycles N] [--reset-cycles N]
+ *                [--confirm-cycles N] [--rearm-timeout-cycles N]
+ *                [--decide-timeout-cycles N] [--max-failures N]
+ *
+ * One process plays the six drives and the handle on the field bus (frames
+ * per can_protocol/ICD.md, built by can_protocol's encoders), one cycle per
+ * period of the cell on absolute deadlines (clock_nanosleep TIMER_ABSTIME on
+ * CLOCK_MONOTONIC; SCHED_FIFO --rt-priority when permitted). Each cycle it
+ * sends, in this order and in one sendmmsg(2): the handle pair (0x10F,
+ * 0x110), then the encoder pairs of axes 1..6 (0x103, 0x104, ..., 0x10D,
+ * 0x10E), all with the same counter. A second raw socket on the same
+ * interface (the observer: SO_TIMESTAMPNS, SO_RXQ_OVFL) receives every frame
+ * the producer sent and the STO halves of both channels (0x101 from A, 0x102
+ * from B), each with its kernel receive timestamp.
+ *
+ * Per trip:
+ *   re-arm   enabling device middle, e-stop healthy, every joint at rest; the
+ *            reset button pressed for --reset-cycles cycles (a rising edge),
+ *            then released; wait for --confirm-cycles consecutive valid STO
+ *            pairs 0xA5 / state 0 deciding on cycles from the reset on; after
+ *            --rearm-timeout-cycles without them the re-arm counts as failed
+ *            and is tried again (a release, a new rising edge);
+ *   violate  one cycle in which joint J reports velocity +-V and its position
+ *            advanced by V*T (position difference and drive velocity agree,
+ *            the input stage's plausibility passes; the one-cycle
+ *            acceleration V/T, 1000 deg/s^2 at 20 deg/s and T = 20 ms, is far
+ *            above the cell's derived bound); the next cycles at rest at the
+ *            new position; the sign alternates from trip to trip;
+ *   measure  t0 = observer timestamp of the last frame of the violating
+ *            cycle (0x10E, the inverted encoder frame of axis 6), t1 = the
+ *            later half of the first valid STO pair (both DLC 4, bytes
+ *            inverted, CRC right, state <= 3) with byte 0 = 0x00 deciding on
+ *            the violating cycle's counter or later. reaction = t1 - t0; also
+ *            t(0x101) - t0 and t(0x102) - t0. A decision on a later counter
+ *            is a late decision; a torque-off pair deciding on a cycle
+ *            between the re-arm and the violation voids the trip (a failed
+ *            re-arm: tried again); no torque-off pair within
+ *            --decide-timeout-cycles is a missed trip (reported; tried again);
+ *   rest     --rest-cycles cycles at rest, then the next trip.
+ * Writes the per-trip CSV (trip,counter,reaction_us,a_us,b_us,deciding_counter)
+ * and a summary (also on stdout). Exit status: 0 when all N trips were
+ * measured and every decision was on the violating cycle; 1 otherwise; 2 on
+ * bad usage or when the sockets cannot be opened.
+ *
+ * A test tool: exceptions and the heap are allowed here (not in the firmware).
+ */
+#include <linux/can.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <poll.h>
+#include <sched.h>
+#include <sys/ioctl.h>
+#include <sys/mman.h>
+#include <sys/socket.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "can_protocol/crc8.hpp"
+#include "can_protocol/icd.hpp"
+#include "firmware/config/config_loader.hpp"
+
+namespace {
+
+constexpr std::uint32_t kStoA = 0x101U;
+constexpr std::uint32_t kStoB = 0x102U;
+constexpr std::uint32_t kLastFrameId = 0x10EU;  // inverted encoder frame of axis 6
+constexpr std::size_t kFramesPerCycle = 14U;
+constexpr std::size_t kRing = 1024U;   // cycles remembered
+constexpr std::int64_t kMaxAge = 128;  // a counter maps to a cycle at most this old
+constexpr double kPi = 3.14159265358979323846;
+
+struct Options {
+  std::string config;
+  std::string iface{"vcan0"};
+  std::string csv;
+  std::string summary;
+  long trips{1000};
+  int rt_priority{90};
+  double velocity_deg_s{20.0};
+  long joint{1};
+  long rest_cycles{2};
+  long reset_cycles{3};
+  long confirm_cycles{2};
+  long rearm_timeout_cycles{25};
+  long decide_timeout_cycles{10};
+  long max_failures{100};
+};
+
+[[noreturn]] void usage(const char* why) {
+  std::fprintf(stderr,
+               "e2e_reaction: %s\n"
+               "usage: e2e_reaction --config CELL [--iface IF] [--trips N] [--csv FILE] "
+               "[--summary FILE] [--rt-priority P (0: none)] [--velocity-deg-s V] [--joint J] "
+               "[--rest-cycles N] [--reset-cycles N] [--confirm-cycles N] "
+               "[--rearm-timeout-cycles N] [--decide-timeout-cycles N] [--max-failures N]\n",
+               why);
+  std::exit(2);
+}
+
+long to_long(const std::string& key, const char* value, long lo, long hi) {
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(value, &end, 10);
+  if (errno != 0 || end == value || *end != '\0' || v < lo || v > hi) {
+    usage((key + ": not an integer in range: " + value).c_str());
+  }
+  return v;
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; i += 2) {
+    const std::string key = argv[i];
+    if (i + 1 >= argc) {
+      usage((key + " needs a value").c_str());
+    }
+    const char* value = argv[i + 1];
+    if (key == "--config") {
+      o.config = value;
+    } else if (key == "--iface") {
+      o.iface = value;
+    } else if (key == "--csv") {
+      o.csv = value;
+    } else if (key == "--summary") {
+      o.summary = value;
+    } else if (key == "--trips") {
+      o.trips = to_long(key, value, 1, 1000000);
+    } else if (key == "--rt-priority") {
+      o.rt_priority = static_cast<int>(to_long(key, value, 0, 99));
+    } else if (key == "--velocity-deg-s") {
+      char* end = nullptr;
+      o.velocity_deg_s = std::strtod(value, &end);
+      if (end == value || *end != '\0' || !(o.velocity_deg_s > 0.0) || o.velocity_deg_s > 150.0) {
+        usage("--velocity-deg-s: a number in (0, 150]");
+      }
+    } else if (key == "--joint") {
+      o.joint = to_long(key, value, 1, 6);
+    } else if (key == "--rest-cycles") {
+      o.rest_cycles = to_long(key, value, 2, 1000);
+    } else if (key == "--reset-cycles") {
+      o.reset_cycles = to_long(key, value, 1, 1000);
+    } else if (key == "--confirm-cycles") {
+      o.confirm_cycles = to_long(key, value, 1, 1000);
+    } else if (key == "--rearm-timeout-cycles") {
+      o.rearm_timeout_cycles = to_long(key, value, 5, 100000);
+    } else if (key == "--decide-timeout-cycles") {
+      o.decide_timeout_cycles = to_long(key, value, 2, 100000);
+    } else if (key == "--max-failures") {
+      o.max_failures = to_long(key, value, 0, 1000000);
+    } else {
+      usage(("unknown option " + key).c_str());
+    }
+  }
+  if (o.config.empty()) {
+    usage("--config is required");
+  }
+  return o;
+}
+
+std::int64_t mono_ns() {
+  timespec ts{};
+  (void)clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+timespec to_timespec(std::int64_t ns) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(ns / 1000000000LL);
+  ts.tv_nsec = static_cast<long>(ns % 1000000000LL);
+  return ts;
+}
+
+/// A raw CAN socket bound to @p iface (throws on failure).
+int open_raw(const std::string& iface) {
+  const int s = ::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
+  if (s < 0) {
+    throw std::runtime_error(std::string("socket(PF_CAN): ") + std::strerror(errno));
+  }
+  if (iface.size() >= IFNAMSIZ) {
+    throw std::runtime_error("interface name too long: " + iface);
+  }
+  ifreq ifr{};
+  std::memcpy(ifr.ifr_name, iface.c_str(), iface.size() + 1U);
+  if (::ioctl(s, SIOCGIFINDEX, &ifr) != 0) {
+    throw std::runtime_error("no interface " + iface + ": " + std::strerror(errno));
+  }
+  sockaddr_can addr{};
+  addr.can_family = AF_CAN;
+  addr.can_ifindex = ifr.ifr_ifindex;
+  // NOLINTNEXTLINE(cppcoreguidelines-pro-type-reinterpret-cast): the socket API
+  if (::bind(s, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
+    throw std::runtime_error("bind " + iface + ": " + std::strerror(errno));
+  }
+  return s;
+}
+
+/// One STO half as the observer saw it.
+struct Half {
+  bool have{false};
+  std::int64_t t_ns{0};  ///< kernel receive time, CLOCK_REALTIME
+  std::uint8_t len{0U};
+  std::array<std::uint8_t, 8> data{};
+};
+
+/// What the producer sent in one cycle and what came back for it.
+struct Cycle {
+  std::int64_t index{-1};
+  std::uint8_t counter{0U};
+  std::int64_t t_last_ns{0};  ///< observer time of 0x10E of this cycle (0: not seen)
+  int frames_seen{0};
+  Half a;  ///< 0x101 deciding on this cycle
+  Half b;  ///< 0x102 deciding on this cycle
+};
+
+/// A decided STO pair of one cycle.
+struct Pair {
+  bool valid{false};
+  std::uint8_t command{0U};
+  std::uint8_t state{0U};
+  std::int64_t t_a_ns{0};
+  std::int64_t t_b_ns{0};
+};
+
+Pair pair_of(const Cycle& c) {
+  Pair p;
+  if (!c.a.have || !c.b.have || c.a.len != canp::kStoDlc || c.b.len != canp::kStoDlc) {
+    return p;
+  }
+  for (std::size_t i = 0U; i < canp::kStoDlc; ++i) {
+    if (c.b.data[i] != static_cast<std::uint8_t>(~c.a.data[i])) {
+      return p;
+    }
+  }
+  if (canp::icd_crc(canp::kStoCobId, c.a.data.data(), 3U) != c.a.data[3] || c.a.data[1] > 3U) {
+    return p;
+  }
+  p.valid = true;
+  p.command = c.a.data[0];
+  p.state = c.a.data[1];
+  p.t_a_ns = c.a.t_ns;
+  p.t_b_ns = c.b.t_ns;
+  return p;
+}
+
+/// Producer and observer on one interface.
+class Bench {
+ public:
+  explicit Bench(const Options& o) : opt_{o} {
+    tx_ = open_raw(o.iface);
+    // The producer receives nothing.
+    if (::setsockopt(tx_, SOL_CAN_RAW, CAN_RAW_FILTER, nullptr, 0) != 0) {
+      throw std::runtime_error(std::string("CAN_RAW_FILTER: ") + std::strerror(errno));
+    }
+    rx_ = open_raw(o.iface);
+    const can_filter f{0x100U, CAN_EFF_FLAG | CAN_RTR_FLAG | 0x7E0U};  // 0x100..0x11F, data frames
+    const int on = 1;
+    const int buf = 4 * 1024 * 1024;
+    if (::setsockopt(rx_, SOL_CAN_RAW, CAN_RAW_FILTER, &f, sizeof f) != 0 ||
+        ::setsockopt(rx_, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on) != 0 ||
+        ::setsockopt(rx_, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) != 0) {
+      throw std::runtime_error(std::string("observer socket options: ") + std::strerror(errno));
+    }
+    if (::setsockopt(rx_, SOL_SOCKET, SO_RCVBUFFORCE, &buf, sizeof buf) != 0) {
+      (void)::setsockopt(rx_, SOL_SOCKET, SO_RCVBUF, &buf, sizeof buf);
+    }
+    ring_.resize(kRing);
+    last_cycle_of_counter_.fill(-1);
+  }
+  Bench(const Bench&) = delete;
+  Bench& operator=(const Bench&) = delete;
+  Bench(Bench&&) = delete;
+  Bench& operator=(Bench&&) = delete;
+  ~Bench() {
+    (void)::close(tx_);
+    (void)::close(rx_);
+  }
+
+  void set_cycle(std::uint32_t period_us, std::uint32_t srvt_us, std::uint32_t sct_us) {
+    period_us_ = period_us;
+    srvt_us_ = srvt_us;
+    sct_us_ = sct_us;
+  }
+  int run();
+
+ private:
+  enum class Phase { kWarmup, kReset, kWaitArm, kWaitTrip, kRest };
+
+  Cycle& at(std::int64_t index) { return ring_[static_cast<std::size_t>(index) % kRing]; }
+  /// The cycle a counter names (the latest sent with it), or -1.
+  std::int64_t cycle_of(std::uint8_t counter, std::int64_t now) const {
+    const std::int64_t c = last_cycle_of_counter_[counter];
+    return (c >= 0 && c >= now - kMaxAge) ? c : -1;
+  }
+  void drain(std::int64_t now_cycle);
+  void send_cycle(std::int64_t n, bool reset, bool violate);
+  /// Is cycle @p c decided (both halves in) or given up (too old)?
+  bool settled(std::int64_t c, std::int64_t n) {
+    const Cycle& cy = at(c);
+    return (cy.a.have && cy.b.have) || n - c > 4;
+  }
+  void begin_reset(std::int64_t n);
+  void write_summary(double wall_s);
+
+  const Options& opt_;
+  std::uint32_t period_us_{4000U};
+  std::uint32_t srvt_us_{2000U};
+  std::uint32_t sct_us_{10000U};
+  int tx_{-1};
+  int rx_{-1};
+  std::vector<Cycle> ring_;
+  std::array<std::int64_t, 256> last_cycle_of_counter_{};
+
+  // Joint state (urad) and the violation.
+  std::int32_t q_urad_{0};
+  int sign_{1};
+
+  // Results.
+  struct Trip {
+    long trip;
+    unsigned counter;
+    double reaction_us;
+    double a_us;
+    double b_us;
+    unsigned deciding;
+    std::int64_t late_cycles;
+    unsigned state;
+  };
+  std::vector<Trip> trips_;
+  long rearm_timeouts_{0};
+  long pre_trips_{0};
+  long missed_{0};
+  long no_t0_{0};
+  long late_{0};
+  long srvt_apart_{0};
+  long not_tripped_state_{0};
+  long attempts_{0};
+  bool fault_{false};
+  std::uint32_t observer_drops_{0U};
+  long observer_incomplete_{0};
+  std::int64_t cycles_sent_{0};
+  long late_wakeups_{0};
+  long skipped_slots_{0};
+  std::int64_t max_late_ns_{0};
+  std::string rt_note_;
+
+  // State machine.
+  Phase phase_{Phase::kWarmup};
+  std::int64_t phase_start_{0};
+  std::int64_t scan_{0};  ///< next cycle to look at
+  long consecutive_{0};
+  std::int64_t violating_{-1};
+};
+
+void Bench::drain(std::int64_t now_cycle) {
+  constexpr unsigned kBatch = 64U;
+  std::array<can_frame, kBatch> frames{};
+  std::array<iovec, kBatch> iov{};
+  std::array<std::array<char, CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t))>,
+             kBatch>
+      control{};
+  std::array<mmsghdr, kBatch> msgs{};
+  for (;;) {
+    for (unsigned i = 0U; i < kBatch; ++i) {
+      iov[i] = iovec{&frames[i], sizeof(can_frame)};
+      msgs[i] = mmsghdr{};
+      msgs[i].msg_hdr.msg_iov = &iov[i];
+      msgs[i].msg_hdr.msg_iovlen = 1U;
+      msgs[i].msg_hdr.msg_control = control[i].data();
+      msgs[i].msg_hdr.msg_controllen = control[i].size();
+    }
+    const int got = ::recvmmsg(rx_, msgs.data(), kBatch, MSG_DONTWAIT, nullptr);
+    if (got < 0) {
+      if (errno == EAGAIN || errno == EINTR) {
+        return;
+      }
+      throw std::runtime_error(std::string("recvmmsg: ") + std::strerror(errno));
+    }
+    for (unsigned i = 0U; i < static_cast<unsigned>(got); ++i) {
+      std::int64_t t_ns = 0;
+      msghdr& m = msgs[i].msg_hdr;
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wold-style-cast"
+#pragma GCC diagnostic ignored "-Wsign-conversion"
+#pragma GCC diagnostic ignored "-Wcast-align"
+      // CMSG_* are the kernel's macros; they cast internally.
+      for (cmsghdr* c = CMSG_FIRSTHDR(&m); c != nullptr; c = CMSG_NXTHDR(&m, c)) {
+        if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
+          timespec ts{};
+          std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+          t_ns = static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+        } else if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+          std::uint32_t drops = 0U;
+          std::memcpy(&drops, CMSG_DATA(c), sizeof drops);
+          observer_drops_ = drops;
+        }
+      }
+#pragma GCC diagnostic pop
+      if (t_ns == 0) {
+        throw std::runtime_error("a frame without a kernel receive timestamp");
+      }
+      const can_frame& f = frames[i];
+      const std::uint32_t id = f.can_id & CAN_SFF_MASK;
+      if (id == kStoA || id == kStoB) {
+        if (f.len < 3U) {
+          continue;  // no counter: cannot be attributed (and is no valid half)
+        }
+        const auto ctr = static_cast<std::uint8_t>(id == kStoA ? f.data[2] : ~f.data[2]);
+        const std::int64_t c = cycle_of(ctr, now_cycle);
+        if (c < 0) {
+          continue;  // a counter not sent recently (start-up, watchdog ahead)
+        }
+        Half& h = id == kStoA ? at(c).a : at(c).b;
+        if (h.have) {
+          continue;  // the first half for a counter counts
+        }
+        h.have = true;
+        h.t_ns = t_ns;
+        h.len = f.len;
+        std::memcpy(h.data.data(), f.data, std::min<std::size_t>(f.len, 8U));
+      } else if (id >= canp::kHandleCobId - 12U && id <= canp::kHandleCobId + 1U) {
+        // One of our own frames: its counter is byte 6 (encoder) or 2 (handle),
+        // inverted in the inverted frames (even COB-IDs).
+        const std::size_t pos = id >= canp::kHandleCobId ? 2U : 6U;
+        if (f.len <= pos) {
+          continue;
+        }
+        const bool inverted = (id % 2U) == 0U;
+        const auto ctr = static_cast<std::uint8_t>(inverted ? ~f.data[pos] : f.data[pos]);
+        const std::int64_t c = cycle_of(ctr, now_cycle);
+        if (c < 0) {
+          continue;
+        }
+        Cycle& cy = at(c);
+        ++cy.frames_seen;
+        if (id == kLastFrameId) {
+          cy.t_last_ns = t_ns;
+        }
+      }
+    }
+    if (static_cast<unsigned>(got) < kBatch) {
+      return;
+    }
+  }
+}
+
+void Bench::send_cycle(std::int64_t n, bool reset, bool violate) {
+  const auto counter = static_cast<std::uint8_t>(static_cast<std::uint64_t>(n) & 0xFFU);
+  Cycle& cy = at(n);
+  cy = Cycle{};
+  cy.index = n;
+  cy.counter = counter;
+  last_cycle_of_counter_[counter] = n;
+
+  std::array<hal::CanFrame, kFramesPerCycle> out{};
+  canp::FramePair pair;
+  canp::HandleSample h;
+  h.enabling = canp::Enabling::kEnabled;
+  h.estop_healthy = true;
+  h.reset_pressed = reset;
+  h.counter = counter;
+  canp::encode_handle(h, pair);
+  out[0] = pair.normal;
+  out[1] = pair.inverted;
+  std::int16_t vel = 0;
+  if (violate) {
+    const double mrad_s = opt_.velocity_deg_s * kPi / 180.0 * 1000.0;
+    vel = static_cast<std::int16_t>(sign_ * static_cast<int>(std::lround(mrad_s)));
+    // Advance by vel * T exactly, so that the position difference over the
+    // cycle is the drive's velocity (to the quantum).
+    const std::int64_t step = static_cast<std::int64_t>(vel) * period_us_ / 1000;
+    q_urad_ = static_cast<std::int32_t>(q_urad_ + step);
+  }
+  for (std::size_t axis = 1U; axis <= canp::kAxisCount; ++axis) {
+    canp::EncoderSample s;
+    const bool moving = axis == static_cast<std::size_t>(opt_.joint);
+    s.position_urad = moving ? q_urad_ : 0;
+    s.velocity_mrad_s = moving ? vel : std::int16_t{0};
+    s.counter = counter;
+    if (!canp::encode_encoder(axis, s, pair)) {
+      throw std::logic_error("encode_encoder refused an axis");
+    }
+    out[2U * axis] = pair.normal;
+    out[2U * axis + 1U] = pair.inverted;
+  }
+  std::array<can_frame, kFramesPerCycle> raw{};
+  std::array<iovec, kFramesPerCycle> iov{};
+  std::array<mmsghdr, kFramesPerCycle> msgs{};
+  for (std::size_t i = 0U; i < kFramesPerCycle; ++i) {
+    raw[i].can_id = out[i].id & CAN_SFF_MASK;
+    raw[i].len = out[i].len;
+    std::memcpy(raw[i].data, out[i].data.data(), out[i].len);
+    iov[i] = iovec{&raw[i], sizeof(can_frame)};
+    msgs[i].msg_hdr.msg_iov = &iov[i];
+    msgs[i].msg_hdr.msg_iovlen = 1U;
+  }
+  std::size_t done = 0U;
+  int tries = 0;
+  while (done < kFramesPerCycle) {
+    const int r =
+        ::sendmmsg(tx_, msgs.data() + done, static_cast<unsigned>(kFramesPerCycle - done), 0);
+    if (r > 0) {
+      done += static_cast<std::size_t>(r);
+      continue;
+    }
+    if ((errno == EAGAIN || errno == ENOBUFS || errno == EINTR) && ++tries < 100) {
+      pollfd p{tx_, POLLOUT, 0};
+      (void)::poll(&p, 1U, 1);
+      continue;
+    }
+    throw std::runtime_error(std::string("sendmmsg: ") + std::strerror(errno));
+  }
+  ++cycles_sent_;
+}
+
+void Bench::begin_reset(std::int64_t n) {
+  phase_ = Phase::kReset;
+  phase_start_ = n;
+  scan_ = n;
+  consecutive_ = 0;
+}
+
+double quantile(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) {
+    return std::nan("");
+  }
+  // Nearest rank: the smallest value with at least q of the values at or below it.
+  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size())));
+  return sorted[std::clamp<std::size_t>(rank, 1U, sorted.size()) - 1U];
+}
+
+std::string stats_line(const char* what, std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  char line[256];
+  if (v.empty()) {
+    std::snprintf(line, sizeof line, "%-26s none measured", what);
+    return line;
+  }
+  const double mean = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+  std::snprintf(line, sizeof line, "%-26s p50 %8.0f  p99 %8.0f  max %8.0f  min %8.0f  mean %8.0f",
+                what, quantile(v, 0.50), quantile(v, 0.99), v.back(), v.front(), mean);
+  return line;
+}
+
+void Bench::write_summary(double wall_s) {
+  std::vector<double> r;
+  std::vector<double> a;
+  std::vector<double> b;
+  for (const Trip& t : trips_) {
+    r.push_back(t.reaction_us);
+    a.push_back(t.a_us);
+    b.push_back(t.b_us);
+  }
+  std::vector<std::string> lines;
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "e2e_reaction: %s, T = %u us, SRVT = %u us, SCT = %u us; joint %ld at +-%.1f deg/s "
+                "for one cycle (%.0f deg/s^2); handle pair sent first, then encoder pairs 1..6",
+                opt_.config.c_str(), period_us_, srvt_us_, sct_us_, opt_.joint, opt_.velocity_deg_s,
+                opt_.velocity_deg_s * 1e6 / period_us_);
+  lines.emplace_back(buf);
+  lines.emplace_back(
+      "t0 = kernel rx timestamp (observer socket) of 0x10E of the violating cycle; t1 = the later "
+      "half of the first valid STO pair with byte 0 = 0x00 deciding on that counter or later");
+  std::snprintf(buf, sizeof buf,
+                "trips measured: %zu of %ld asked (%ld attempts); failed re-arms: %ld (re-arm "
+                "timeouts %ld, tripped before the violation %ld); late decisions: %ld; missed "
+                "(no torque-off pair in %ld cycles): %ld; t0 not seen: %ld",
+                trips_.size(), opt_.trips, attempts_, rearm_timeouts_ + pre_trips_, rearm_timeouts_,
+                pre_trips_, late_, opt_.decide_timeout_cycles, missed_, no_t0_);
+  lines.emplace_back(buf);
+  lines.push_back(stats_line("reaction t1 - t0 (us):", r));
+  lines.push_back(stats_line("channel A 0x101 - t0 (us):", a));
+  lines.push_back(stats_line("channel B 0x102 - t0 (us):", b));
+  std::snprintf(buf, sizeof buf,
+                "deciding pairs with halves more than SRVT apart: %ld; deciding pairs not in state "
+                "1 (tripped): %ld%s",
+                srvt_apart_, not_tripped_state_, fault_ ? "; the PLC went to FAULT (state 2)" : "");
+  lines.emplace_back(buf);
+  std::snprintf(buf, sizeof buf,
+                "producer: %lld cycles sent, %ld wake-ups later than T/2 (max %.1f ms late), %ld "
+                "cycle slots skipped after a stall; %s",
+                static_cast<long long>(cycles_sent_), late_wakeups_,
+                static_cast<double>(max_late_ns_) / 1e6, skipped_slots_, rt_note_.c_str());
+  lines.emplace_back(buf);
+  std::snprintf(buf, sizeof buf,
+                "observer: %u frames dropped (SO_RXQ_OVFL), %ld cycles with fewer than 14 own "
+                "frames seen; wall time %.1f s",
+                observer_drops_, observer_incomplete_, wall_s);
+  lines.emplace_back(buf);
+  std::FILE* f = opt_.summary.empty() ? nullptr : std::fopen(opt_.summary.c_str(), "w");
+  for (const std::string& l : lines) {
+    std::printf("%s\n", l.c_str());
+    if (f != nullptr) {
+      std::fprintf(f, "%s\n", l.c_str());
+    }
+  }
+  std::fflush(stdout);
+  if (f != nullptr) {
+    std::fclose(f);
+  } else if (!opt_.summary.empty()) {
+    throw std::runtime_error("cannot write " + opt_.summary);
+  }
+  if (!opt_.csv.empty()) {
+    std::FILE* c = std::fopen(opt_.csv.c_str(), "w");
+    if (c == nullptr) {
+      throw std::runtime_error("cannot write " + opt_.csv);
+    }
+    std::fprintf(c, "trip,counter,reaction_us,a_us,b_us,deciding_counter\n");
+    for (const Trip& t : trips_) {
+      std::fprintf(c, "%ld,%u,%.3f,%.3f,%.3f,%u\n", t.trip, t.counter, t.reaction_us, t.a_us,
+                   t.b_us, t.deciding);
+    }
+    if (std::fclose(c) != 0) {
+      throw std::runtime_error("cannot write " + opt_.csv);
+    }
+  }
+}
+
+int Bench::run() {
+  if (opt_.rt_priority > 0) {
+    sched_param p{};
+    p.sched_priority = opt_.rt_priority;
+    if (::sched_setscheduler(0, SCHED_FIFO, &p) == 0) {
+      rt_note_ = "SCHED_FIFO " + std::to_string(opt_.rt_priority);
+      (void)::mlockall(MCL_CURRENT | MCL_FUTURE);
+    } else {
+      rt_note_ = std::string("no SCHED_FIFO (") + std::strerror(errno) + ")";
+    }
+  } else {
+    rt_note_ = "normal priority";
+  }
+  trips_.reserve(static_cast<std::size_t>(opt_.trips));
+  const std::int64_t period_ns = static_cast<std::int64_t>(period_us_) * 1000;
+  const long warmup = 10;
+  const std::int64_t max_cycles =
+      static_cast<std::int64_t>(opt_.trips) *
+          (opt_.rest_cycles + opt_.reset_cycles + opt_.confirm_cycles + 6) * 3 +
+      1000;
+  const std::int64_t start_mono = mono_ns();
+  std::int64_t deadline = start_mono + period_ns;
+  std::int64_t n = 0;
+  bool stop = false;
+  while (!stop && n < max_cycles) {
+    const timespec ts = to_timespec(deadline);
+    while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    }
+    const std::int64_t late = mono_ns() - deadline;
+    max_late_ns_ = std::max(max_late_ns_, late);
+    if (late > period_ns / 2) {
+      ++late_wakeups_;
+    }
+    if (late > period_ns) {
+      // A stall: the missed slots are skipped, the counters stay contiguous.
+      const std::int64_t skip = late / period_ns;
+      skipped_slots_ += static_cast<long>(skip);
+      deadline += skip * period_ns;
+    }
+    deadline += period_ns;
+
+    drain(n);
+    if (n >= 2 && at(n - 2).index == n - 2 &&
+        at(n - 2).frames_seen < static_cast<int>(kFramesPerCycle)) {
+      ++observer_incomplete_;
+    }
+
+    bool reset = false;
+    bool violate = false;
+    switch (phase_) {
+      case Phase::kWarmup:
+        if (n >= warmup) {
+          begin_reset(n);
+          reset = true;
+        }
+        break;
+      case Phase::kReset:
+        if (n - phase_start_ < opt_.reset_cycles) {
+          reset = true;
+          break;
+        }
+        phase_ = Phase::kWaitArm;
+        [[fallthrough]];
+      case Phase::kWaitArm: {
+        while (scan_ < n && settled(scan_, n)) {
+          const Pair p = pair_of(at(scan_));
+          if (p.valid && p.state == 2U) {
+            fault_ = true;
+          }
+          consecutive_ = (p.valid && p.command == canp::kTorquePermitted && p.state == 0U)
+                             ? consecutive_ + 1
+                             : 0;
+          ++scan_;
+        }
+        if (fault_) {
+          stop = true;
+          break;
+        }
+        if (consecutive_ >= opt_.confirm_cycles) {
+          violate = true;
+          violating_ = n;
+          phase_ = Phase::kWaitTrip;
+          ++attempts_;
+          // scan_ stays: cycles after the confirmation up to n - 1 must still
+          // be torque on (else the trip is void).
+        } else if (n - phase_start_ > opt_.rearm_timeout_cycles) {
+          ++rearm_timeouts_;
+          phase_ = Phase::kRest;  // release the button, then a new rising edge
+          phase_start_ = n;
+        }
+        break;
+      }
+      case Phase::kWaitTrip: {
+        bool done = false;
+        while (!done && scan_ < n && settled(scan_, n)) {
+          const Cycle& cy = at(scan_);
+          const Pair p = pair_of(cy);
+          if (p.valid && p.state == 2U) {
+            fault_ = true;
+          }
+          if (scan_ < violating_) {
+            if (!p.valid || p.command != canp::kTorquePermitted) {
+              ++pre_trips_;  // torque went off (or no valid pair) before the violation
+              done = true;
+            }
+          } else if (p.valid && p.command != canp::kTorquePermitted) {
+            const Cycle& v = at(violating_);
+            if (v.t_last_ns == 0) {
+              ++no_t0_;
+            } else {
+              Trip t{};
+              t.trip = static_cast<long>(trips_.size()) + 1;
+              t.counter = v.counter;
+              t.a_us = static_cast<double>(p.t_a_ns - v.t_last_ns) / 1000.0;
+              t.b_us = static_cast<double>(p.t_b_ns - v.t_last_ns) / 1000.0;
+              t.reaction_us = std::max(t.a_us, t.b_us);
+              t.deciding = cy.counter;
+              t.late_cycles = scan_ - violating_;
+              t.state = p.state;
+              if (t.late_cycles != 0) {
+                ++late_;
+              }
+              if (p.state != 1U) {
+                ++not_tripped_state_;
+              }
+              if (std::llabs(p.t_a_ns - p.t_b_ns) > static_cast<long long>(srvt_us_) * 1000) {
+                ++srvt_apart_;
+              }
+              trips_.push_back(t);
+            }
+            done = true;
+          }
+          ++scan_;
+        }
+        if (fault_) {
+          stop = true;
+          break;
+        }
+        if (!done && n - violating_ > opt_.decide_timeout_cycles) {
+          ++missed_;
+          done = true;
+        }
+        if (done) {
+          sign_ = -sign_;
+          phase_ = Phase::kRest;
+          phase_start_ = violating_ + 1;
+          if (static_cast<long>(trips_.size()) >= opt_.trips) {
+            stop = true;
+          } else if (rearm_timeouts_ + pre_trips_ + missed_ + no_t0_ > opt_.max_failures) {
+            std::fprintf(stderr, "e2e_reaction: more than %ld failures: giving up\n",
+                         opt_.max_failures);
+            stop = true;
+          }
+        }
+        break;
+      }
+      case Phase::kRest:
+        if (n - phase_start_ >= opt_.rest_cycles) {
+          begin_reset(n);
+          reset = true;
+        }
+        break;
+    }
+    if (!stop) {
+      send_cycle(n, reset, violate);
+      ++n;
+    }
+  }
+  const double wall_s = static_cast<double>(mono_ns() - start_mono) / 1e9;
+  write_summary(wall_s);
+  const bool ok = static_cast<long>(trips_.size()) >= opt_.trips && late_ == 0 && missed_ == 0 &&
+                  !fault_ && not_tripped_state_ == 0;
+  return ok ? 0 : 1;
+}
+
+}  // namespace
+
+namespace {
+
+int run_main(int argc, char** argv) {
+  const Options opt = parse(argc, argv);
+  static plc::CellConfig cell{};
+  plc::LoadError error{};
+  if (!plc::load_cell_file(opt.config.c_str(), cell, error)) {
+    std::fprintf(stderr, "e2e_reaction: %s refused: %s\n", opt.config.c_str(),
+                 error.message.data());
+    return 2;
+  }
+  Bench bench{opt};
+  bench.set_cycle(cell.cycle.period_us, cell.cycle.srvt_us, cell.cycle.sct_us);
+  return bench.run();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run_main(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "e2e_reaction: %s\n", e.what());
+    return 2;
+  }
+}
