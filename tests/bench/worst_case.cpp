@@ -157,6 +157,8 @@ void print_disagreements(const plc::CellConfig& cell, plc::CoreA& a, plc::CoreB&
   b.reset();
   std::size_t cycles_differing = 0U;
   std::size_t inputs_differing = 0U;
+  std::size_t run = 0U;  // consecutive differing cycles (the voter's discrepancy timer)
+  std::size_t longest_run = 0U;
   for (std::size_t n = 0U; n < kCycles; ++n) {
     const plc::EncoderCycle e = trajectory(cell, n);
     const plc::CoreResult ra = a.cycle(e);
@@ -167,9 +169,11 @@ void print_disagreements(const plc::CellConfig& cell, plc::CoreA& a, plc::CoreB&
       continue;
     }
     if (!ra.inputs_ok || ra.verdict.bits == rb.verdict.bits) {
+      run = 0U;
       continue;
     }
     ++cycles_differing;
+    longest_run = std::max(longest_run, ++run);
     for (Kind& k : kinds) {
       const bool a_ok = (ra.verdict.bits & k.bit) != 0U;
       const bool b_ok = (rb.verdict.bits & k.bit) != 0U;
@@ -194,8 +198,9 @@ void print_disagreements(const plc::CellConfig& cell, plc::CoreA& a, plc::CoreB&
   }
   std::printf(
       "A/B agreement on the smooth trajectory (%zu cycles, untimed): %zu cycles differ"
-      " (%zu in inputs_ok)\n",
-      kCycles, cycles_differing, inputs_differing);
+      " (%zu in inputs_ok); longest run %zu cycles (discrepancy fault after %u us = %u cycles)\n",
+      kCycles, cycles_differing, inputs_differing, longest_run, cell.cycle.discrepancy_us,
+      cell.cycle.discrepancy_us / cell.cycle.period_us);
   for (const Kind& k : kinds) {
     if (k.a_only_fails + k.b_only_fails == 0U) {
       continue;
