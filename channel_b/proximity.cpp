@@ -121,18 +121,12 @@ bool point_near_segment(const ccd_vec3_t& p, const ccd_vec3_t& from, const ccd_v
   return ccdVec3Dot(&w, &w) * dd - along * along <= reach2 * dd;
 }
 
-}  // namespace
-
-Proximity capsules_within(const Capsule& a, const Capsule& b, real margin_m) {
-  unsigned long calls = 0UL;
-  CcdCapsule ca{};
-  CcdCapsule cb{};
-  if (!to_ccd(a, b, margin_m, &calls, ca, cb)) {
-    return Proximity::kInvalid;
-  }
+/// The cheap tests: true with @p out set when they settle the pair.
+bool settled_without_search(const CcdCapsule& ca, const CcdCapsule& cb, Proximity& out) {
   // Clear: the bounding boxes are apart on an axis (each box holds its capsule).
   if (boxes_apart(ca, cb, 0) || boxes_apart(ca, cb, 1) || boxes_apart(ca, cb, 2)) {
-    return Proximity::kClear;
+    out = Proximity::kClear;
+    return true;
   }
   // Within: an end of one core segment is within both radii of the other
   // segment (b's radius holds the margin).
@@ -142,12 +136,13 @@ Proximity capsules_within(const Capsule& a, const Capsule& b, real margin_m) {
       point_near_segment(ca.to, cb.from, cb.to, reach2) ||
       point_near_segment(cb.from, ca.from, ca.to, reach2) ||
       point_near_segment(cb.to, ca.from, ca.to, reach2)) {
-    return Proximity::kWithin;
+    out = Proximity::kWithin;
+    return true;
   }
-  return search(ca, cb, calls);
+  return false;
 }
 
-Proximity mpr_within(const Capsule& a, const Capsule& b, real margin_m) {
+Proximity query(const Capsule& a, const Capsule& b, real margin_m, bool cheap_tests) {
   // Both shapes count into one budget: each MPR step asks each shape once.
   unsigned long calls = 0UL;
   CcdCapsule ca{};
@@ -155,7 +150,21 @@ Proximity mpr_within(const Capsule& a, const Capsule& b, real margin_m) {
   if (!to_ccd(a, b, margin_m, &calls, ca, cb)) {
     return Proximity::kInvalid;
   }
+  Proximity quick = Proximity::kUndecided;
+  if (cheap_tests && settled_without_search(ca, cb, quick)) {
+    return quick;
+  }
   return search(ca, cb, calls);
+}
+
+}  // namespace
+
+Proximity capsules_within(const Capsule& a, const Capsule& b, real margin_m) {
+  return query(a, b, margin_m, true);
+}
+
+Proximity mpr_within(const Capsule& a, const Capsule& b, real margin_m) {
+  return query(a, b, margin_m, false);
 }
 
 }  // namespace chb
