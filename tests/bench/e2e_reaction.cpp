@@ -372,6 +372,10 @@ class Bench {
   std::int64_t violating_{-1};
 };
 
+// The observer reads its socket itself rather than through hal's
+// SocketCanPort: the instrument must not share the receive path it measures
+// (the PLC's), and it needs batches (recvmmsg) and the kernel's drop count
+// (SO_RXQ_OVFL), which hal does not offer.
 void Bench::drain(std::int64_t now_cycle) {
   constexpr unsigned kBatch = 64U;
   std::array<can_frame, kBatch> frames{};
