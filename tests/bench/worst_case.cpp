@@ -166,6 +166,7 @@ void print_disagreements(const plc::CellConfig& cell, plc::CoreA& a, plc::CoreB&
     if (ra.inputs_ok != rb.inputs_ok) {
       ++inputs_differing;
       ++cycles_differing;
+      longest_run = std::max(longest_run, ++run);
       continue;
     }
     if (!ra.inputs_ok || ra.verdict.bits == rb.verdict.bits) {
