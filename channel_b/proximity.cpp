@@ -7,8 +7,9 @@
  * Everything here works in libccd's double: the capsules are converted once
  * per query, and the cheap tests run on the converted values (channel B's
  * long double would cost more than the search it saves: x87 arithmetic).
- * Rounding to double moves a point by about 1e-16 m, far inside MPR's own
- * tolerance, so the tests and the search judge the same shapes.
+ * Inputs are held to kMaxExtent_m, where rounding to double moves a point by
+ * at most 6e-14 m, far inside MPR's own tolerance, so the tests and the
+ * search judge the same shapes (and no product inside MPR can overflow).
  */
 #include "channel_b/proximity.hpp"
 
@@ -28,25 +29,33 @@ struct CcdCapsule {
   unsigned long* support_calls;
 };
 
-/// The converted value, or false when it is not finite in double (a long
-/// double beyond double's range included: such a query is not trusted).
+/// Inside [lo, kMaxExtent_m]; false for NaN too.
+bool in_range(ccd_real_t x, ccd_real_t lo) {
+  return x >= lo && x <= kMaxExtent_m;
+}
+
+/// The converted value, or false when a coordinate is beyond kMaxExtent_m
+/// (non-finite included: such a query is not trusted).
 bool to_ccd(const Vec3& v, ccd_vec3_t& out) {
   out.v[0] = static_cast<ccd_real_t>(v.x);
   out.v[1] = static_cast<ccd_real_t>(v.y);
   out.v[2] = static_cast<ccd_real_t>(v.z);
-  return std::isfinite(out.v[0]) && std::isfinite(out.v[1]) && std::isfinite(out.v[2]);
+  return in_range(std::fabs(out.v[0]), 0.0) && in_range(std::fabs(out.v[1]), 0.0) &&
+         in_range(std::fabs(out.v[2]), 0.0);
 }
 
-/// Both capsules as libccd sees them, b grown by the margin; false when any
-/// input is not finite.
+/// Both capsules as libccd sees them, b grown by the margin; false when a
+/// coordinate, a radius or the margin is out of range (negative radius or
+/// margin included).
 bool to_ccd(const Capsule& a, const Capsule& b, real margin_m, unsigned long* calls, CcdCapsule& ca,
             CcdCapsule& cb) {
+  const auto margin = static_cast<ccd_real_t>(margin_m);
+  const auto radius_b = static_cast<ccd_real_t>(b.radius_m);
   ca = CcdCapsule{{}, {}, static_cast<ccd_real_t>(a.radius_m), calls};
-  cb = CcdCapsule{{}, {}, static_cast<ccd_real_t>(b.radius_m + margin_m), calls};
+  cb = CcdCapsule{{}, {}, radius_b + margin, calls};
   const bool points = to_ccd(a.from, ca.from) && to_ccd(a.to, ca.to) && to_ccd(b.from, cb.from) &&
                       to_ccd(b.to, cb.to);
-  return points && std::isfinite(ca.radius) && std::isfinite(cb.radius) &&
-         std::isfinite(static_cast<ccd_real_t>(margin_m));
+  return points && in_range(ca.radius, 0.0) && in_range(radius_b, 0.0) && in_range(margin, 0.0);
 }
 
 /// Support point of a capsule in direction dir: the farther end plus the
@@ -102,8 +111,10 @@ bool boxes_apart(const CcdCapsule& a, const CcdCapsule& b, int i) {
   return a_lo > b_hi || b_lo > a_hi;
 }
 
-/// Whether p is within sqrt(reach2) of the segment [from, to]; the squared
-/// distance to the line is scaled by |to - from|^2 so that no division is needed.
+/// Whether p is within sqrt(reach2) of the segment [from, to]. Off the ends
+/// the distance to the nearer end; between them the distance to the line as
+/// |w x d|^2 <= reach2 |d|^2: no division, and no cancellation of two nearly
+/// equal terms (which |w|^2 |d|^2 - (w.d)^2 would suffer).
 bool point_near_segment(const ccd_vec3_t& p, const ccd_vec3_t& from, const ccd_vec3_t& to,
                         ccd_real_t reach2) {
   ccd_vec3_t d;
@@ -118,14 +129,18 @@ bool point_near_segment(const ccd_vec3_t& p, const ccd_vec3_t& from, const ccd_v
   if (along >= dd) {
     return ccdVec3Dist2(&p, &to) <= reach2;
   }
-  return ccdVec3Dot(&w, &w) * dd - along * along <= reach2 * dd;
+  ccd_vec3_t off;
+  ccdVec3Cross(&off, &w, &d);
+  return ccdVec3Dot(&off, &off) <= reach2 * dd;
 }
 
-/// The cheap tests: true with @p out set when they settle the pair.
-bool settled_without_search(const CcdCapsule& ca, const CcdCapsule& cb, Proximity& out) {
+/// The cheap tests: true with @p out and @p by set when they settle the pair.
+bool settled_without_search(const CcdCapsule& ca, const CcdCapsule& cb, Proximity& out,
+                            SettledBy& by) {
   // Clear: the bounding boxes are apart on an axis (each box holds its capsule).
   if (boxes_apart(ca, cb, 0) || boxes_apart(ca, cb, 1) || boxes_apart(ca, cb, 2)) {
     out = Proximity::kClear;
+    by = SettledBy::kBoxes;
     return true;
   }
   // Within: an end of one core segment is within both radii of the other
@@ -137,34 +152,44 @@ bool settled_without_search(const CcdCapsule& ca, const CcdCapsule& cb, Proximit
       point_near_segment(cb.from, ca.from, ca.to, reach2) ||
       point_near_segment(cb.to, ca.from, ca.to, reach2)) {
     out = Proximity::kWithin;
+    by = SettledBy::kEnds;
     return true;
   }
   return false;
 }
 
-Proximity query(const Capsule& a, const Capsule& b, real margin_m, bool cheap_tests) {
+Proximity query(const Capsule& a, const Capsule& b, real margin_m, bool cheap_tests,
+                SettledBy& by) {
   // Both shapes count into one budget: each MPR step asks each shape once.
   unsigned long calls = 0UL;
   CcdCapsule ca{};
   CcdCapsule cb{};
+  by = SettledBy::kInput;
   if (!to_ccd(a, b, margin_m, &calls, ca, cb)) {
     return Proximity::kInvalid;
   }
   Proximity quick = Proximity::kUndecided;
-  if (cheap_tests && settled_without_search(ca, cb, quick)) {
+  if (cheap_tests && settled_without_search(ca, cb, quick, by)) {
     return quick;
   }
+  by = SettledBy::kSearch;
   return search(ca, cb, calls);
 }
 
 }  // namespace
 
-Proximity capsules_within(const Capsule& a, const Capsule& b, real margin_m) {
-  return query(a, b, margin_m, true);
+Proximity capsules_within(const Capsule& a, const Capsule& b, real margin_m, SettledBy* by) {
+  SettledBy path = SettledBy::kInput;
+  const Proximity answer = query(a, b, margin_m, true, path);
+  if (by != nullptr) {
+    *by = path;
+  }
+  return answer;
 }
 
 Proximity mpr_within(const Capsule& a, const Capsule& b, real margin_m) {
-  return query(a, b, margin_m, false);
+  SettledBy path = SettledBy::kInput;
+  return query(a, b, margin_m, false, path);
 }
 
 }  // namespace chb

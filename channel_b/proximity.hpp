@@ -35,9 +35,21 @@ struct Capsule {
 enum class Proximity : unsigned char {
   kClear,      ///< further apart than the margin
   kWithin,     ///< closer than the margin (or touching it)
-  kInvalid,    ///< a non-finite coordinate or radius: treat as within
+  kInvalid,    ///< a coordinate, radius or margin out of range: treat as within
   kUndecided,  ///< the search budget ran out: treat as within
 };
+
+/// Which part of the query gave its answer (for the tests and the benchmark).
+enum class SettledBy : unsigned char {
+  kInput,   ///< the input check (kInvalid)
+  kBoxes,   ///< bounding boxes apart on an axis (kClear)
+  kEnds,    ///< an end of one core segment within reach of the other (kWithin)
+  kSearch,  ///< the MPR search
+};
+
+/// Largest coordinate, radius and margin accepted [m]; beyond it (a cell is
+/// a few metres) or below 0 for a radius or the margin, the query is kInvalid.
+inline constexpr double kMaxExtent_m = 1000.0;
 
 /// MPR's boundary tolerance: the answer may be "clear" for shapes that
 /// overlap the margin by less than this [m].
@@ -50,8 +62,10 @@ inline constexpr unsigned long kSupportBudget = 400UL;
  * @brief Whether capsules @p a and @p b are within @p margin_m of each other,
  * i.e. whether a intersects b inflated by the margin. Anything but kClear
  * must be taken as "too close".
+ * @param by when not nullptr, told which part of the query answered
  */
-[[nodiscard]] Proximity capsules_within(const Capsule& a, const Capsule& b, real margin_m);
+[[nodiscard]] Proximity capsules_within(const Capsule& a, const Capsule& b, real margin_m,
+                                        SettledBy* by = nullptr);
 
 /**
  * @brief The same question answered by the MPR search alone, without the

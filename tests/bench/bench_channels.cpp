@@ -513,6 +513,7 @@ void print_agreement() {
   std::size_t pairs = 0U;
   std::size_t a_fcl = 0U;
   std::size_t a_b = 0U;
+  std::array<std::size_t, 4> settled_by{};  // channel B: input check, boxes, ends, search
   fcl::DistanceRequestd request;
   fcl::DistanceResultd result;
   for (std::size_t s = 0U; s < f.pool.states.size(); ++s) {
@@ -527,8 +528,10 @@ void print_agreement() {
       const double df = fcl::distance(&f.cap_link[s][k], f.tf_link[s][k], &f.cap_person,
                                       f.tf_person[s], request, result);
       const chb::Capsule link{c.end_point[k], c.end_point[k + 1U], f.pb.link_radius_m[k]};
+      chb::SettledBy by = chb::SettledBy::kInput;
       const bool clear_b =
-          chb::capsules_within(link, f.person_b[s], f.dmin_b) == chb::Proximity::kClear;
+          chb::capsules_within(link, f.person_b[s], f.dmin_b, &by) == chb::Proximity::kClear;
+      ++settled_by[static_cast<std::size_t>(by)];
       ++pairs;
       a_fcl += ((da >= f.dmin_a) == (df >= f.dmin_a)) ? 1U : 0U;
       a_b += ((da >= f.dmin_a) == clear_b) ? 1U : 0U;
@@ -536,6 +539,10 @@ void print_agreement() {
   }
   std::printf("distance answers on %zu capsule pairs: A = FCL on %zu, A = B on %zu\n", pairs, a_fcl,
               a_b);
+  std::printf(
+      "channel B settled them by: input check %zu, bounding boxes %zu, segment ends %zu, MPR "
+      "search %zu\n",
+      settled_by[0], settled_by[1], settled_by[2], settled_by[3]);
 }
 
 void print_summary() {
