@@ -159,6 +159,7 @@ void print_disagreements(const plc::CellConfig& cell, plc::CoreA& a, plc::CoreB&
   std::size_t inputs_differing = 0U;
   std::size_t run = 0U;  // consecutive differing cycles (the voter's discrepancy timer)
   std::size_t longest_run = 0U;
+  std::size_t other_bits = 0U;  // cycles differing in a verdict bit that is none of the five checks
   for (std::size_t n = 0U; n < kCycles; ++n) {
     const plc::EncoderCycle e = trajectory(cell, n);
     const plc::CoreResult ra = a.cycle(e);
@@ -175,6 +176,8 @@ void print_disagreements(const plc::CellConfig& cell, plc::CoreA& a, plc::CoreB&
     }
     ++cycles_differing;
     longest_run = std::max(longest_run, ++run);
+    const auto diff = static_cast<std::uint8_t>(ra.verdict.bits ^ rb.verdict.bits);
+    other_bits += (diff & static_cast<std::uint8_t>(~plc::kAllChecks)) != 0U ? 1U : 0U;
     for (Kind& k : kinds) {
       const bool a_ok = (ra.verdict.bits & k.bit) != 0U;
       const bool b_ok = (rb.verdict.bits & k.bit) != 0U;
@@ -182,19 +185,27 @@ void print_disagreements(const plc::CellConfig& cell, plc::CoreA& a, plc::CoreB&
         continue;
       }
       (a_ok ? k.b_only_fails : k.a_only_fails) += 1U;
-      double share = 0.0;
-      if (k.bit == plc::kTcpSpeedBit) {
-        share = ra.verdict.tcp_speed_m_s / cell.limits.tcp_speed_max_m_s;
-      } else if (k.bit == plc::kJointVelBit) {
-        share = ra.verdict.worst_joint_vel_ratio;
-      } else if (k.bit == plc::kJointAccBit) {
-        share = std::max(ra.verdict.worst_joint_acc_ratio, rb.verdict.worst_joint_acc_ratio);
-      } else if (k.bit == plc::kRelDistBit) {
-        share = ra.verdict.min_distance_m / lim.min_distance_m;
-      } else {
-        share = ra.verdict.max_approach_m_s / lim.max_rel_velocity_m_s;
+      // Each channel's value over its bound; B has no distance value (NaN).
+      const auto share = [&](const plc::ChannelVerdict& v) {
+        if (k.bit == plc::kTcpSpeedBit) {
+          return v.tcp_speed_m_s / cell.limits.tcp_speed_max_m_s;
+        }
+        if (k.bit == plc::kJointVelBit) {
+          return v.worst_joint_vel_ratio;
+        }
+        if (k.bit == plc::kJointAccBit) {
+          return v.worst_joint_acc_ratio;
+        }
+        if (k.bit == plc::kRelDistBit) {
+          return v.min_distance_m / lim.min_distance_m;
+        }
+        return v.max_approach_m_s / lim.max_rel_velocity_m_s;
+      };
+      for (const double x : {share(ra.verdict), share(rb.verdict)}) {
+        if (std::isfinite(x)) {
+          k.worst_margin = std::max(k.worst_margin, std::fabs(x - 1.0));
+        }
       }
-      k.worst_margin = std::max(k.worst_margin, std::fabs(share - 1.0));
     }
   }
   std::printf(
@@ -202,6 +213,7 @@ void print_disagreements(const plc::CellConfig& cell, plc::CoreA& a, plc::CoreB&
       " (%zu in inputs_ok); longest run %zu cycles (discrepancy fault after %u us = %u cycles)\n",
       kCycles, cycles_differing, inputs_differing, longest_run, cell.cycle.discrepancy_us,
       cell.cycle.discrepancy_us / cell.cycle.period_us);
+  std::printf("  cycles differing in a bit other than the five checks: %zu\n", other_bits);
   for (const Kind& k : kinds) {
     if (k.a_only_fails + k.b_only_fails == 0U) {
       continue;
