@@ -33,22 +33,36 @@
  *            the input stage's plausibility passes; the one-cycle
  *            acceleration V/T, 1000 deg/s^2 at 20 deg/s and T = 20 ms, is far
  *            above the cell's derived bound); the next cycles at rest at the
- *            new position; the sign alternates from trip to trip;
+ *            new position; the sign alternates from trip to trip. At start
+ *            the tool derives channel A's limits for the cell
+ *            (plc::channel_a_limits) and refuses to run (exit 2) unless
+ *            V < qdot_ub of joint J, V*T <= 1.5 qdot_max T (the input stage's
+ *            step limit) and V/T > qddot_ub: only the acceleration check
+ *            may trip;
  *   measure  t0 = observer timestamp of the last frame of the violating
- *            cycle (0x10E, the inverted encoder frame of axis 6), t1 = the
- *            later half of the first valid STO pair (both DLC 4, bytes
- *            inverted, CRC right, state <= 3) with byte 0 = 0x00 deciding on
- *            the violating cycle's counter or later. reaction = t1 - t0; also
- *            t(0x101) - t0 and t(0x102) - t0. A decision on a later counter
- *            is a late decision; a torque-off pair deciding on a cycle
- *            between the re-arm and the violation voids the trip (a failed
- *            re-arm: tried again); no torque-off pair within
- *            --decide-timeout-cycles is a missed trip (reported; tried again);
+ *            cycle k (0x10E, the inverted encoder frame of axis 6), t1 = the
+ *            later half of the first valid STO pair (both DLC 4, halves at
+ *            most SRVT apart, bytes inverted, CRC right, state <= 3: what a
+ *            drive accepts) with byte 0 != 0xA5 (torque off; the PLC sends
+ *            0x00, trips with another value are counted) deciding on counter
+ *            k or later. reaction = t1 - t0; also t(0x101) - t0 and
+ *            t(0x102) - t0. A decision on a later counter is a late decision;
+ *            a torque-off pair deciding on a cycle between the re-arm and the
+ *            violation voids the trip (a failed re-arm: tried again); no
+ *            torque-off pair within --decide-timeout-cycles is a missed trip
+ *            (reported; tried again). Voided and tried again as well: a trip
+ *            whose cycle k or k - 1 the producer woke for more than T/2 late
+ *            (the PLC's watchdog may have decided that counter incomplete:
+ *            "voided: late producer"), and one where either STO half is
+ *            at or before t0 ("voided: STO half not after t0"). Voided trips
+ *            count against --max-failures like failed re-arms;
  *   rest     --rest-cycles cycles at rest, then the next trip.
  * Writes the per-trip CSV (trip,counter,reaction_us,a_us,b_us,deciding_counter)
  * and a summary (also on stdout). Exit status: 0 when all N trips were
- * measured and every decision was on the violating cycle; 1 otherwise; 2 on
- * bad usage or when the sockets cannot be opened.
+ * measured, every decision was on the violating cycle, in state 1, no trip
+ * lacked t0, the observer dropped no frame (SO_RXQ_OVFL) and the PLC did not
+ * go to FAULT; 1 otherwise; 2 on bad usage, a cell whose limits the
+ * violation does not fit, or when the sockets cannot be opened.
  *
  * A test tool: exceptions and the heap are allowed here (not in the firmware).
  */
@@ -78,6 +92,7 @@
 
 #include "can_protocol/crc8.hpp"
 #include "can_protocol/icd.hpp"
+#include "firmware/adapt/channel_adapters.hpp"
 #include "firmware/config/config_loader.hpp"
 
 namespace {
@@ -227,7 +242,8 @@ struct Half {
 struct Cycle {
   std::int64_t index{-1};
   std::uint8_t counter{0U};
-  std::int64_t t_last_ns{0};  ///< observer time of 0x10E of this cycle (0: not seen)
+  std::int64_t t_last_ns{0};     ///< observer time of 0x10E of this cycle (0: not seen)
+  std::int64_t wake_late_ns{0};  ///< how late the producer woke for this cycle
   int frames_seen{0};
   Half a;  ///< 0x101 deciding on this cycle
   Half b;  ///< 0x102 deciding on this cycle
@@ -236,13 +252,17 @@ struct Cycle {
 /// A decided STO pair of one cycle.
 struct Pair {
   bool valid{false};
+  bool srvt_apart{false};  ///< rejected only because its halves are more than SRVT apart
   std::uint8_t command{0U};
   std::uint8_t state{0U};
   std::int64_t t_a_ns{0};
   std::int64_t t_b_ns{0};
 };
 
-Pair pair_of(const Cycle& c) {
+/// The STO pair of @p c as a drive judges it (ICD, SRDO rules 1-4 and the
+/// PLC state range): halves at most @p srvt_ns apart (exactly SRVT still
+/// passes), DLC 4, inverted, CRC right, state <= 3.
+Pair pair_of(const Cycle& c, std::int64_t srvt_ns) {
   Pair p;
   if (!c.a.have || !c.b.have || c.a.len != canp::kStoDlc || c.b.len != canp::kStoDlc) {
     return p;
@@ -255,6 +275,10 @@ Pair pair_of(const Cycle& c) {
   if (canp::icd_crc(canp::kStoCobId, c.a.data.data(), 3U) != c.a.data[3] || c.a.data[1] > 3U) {
     return p;
   }
+  if (std::llabs(c.a.t_ns - c.b.t_ns) > srvt_ns) {
+    p.srvt_apart = true;  // a drive rejects it: no pair for this cycle
+    return p;
+  }
   p.valid = true;
   p.command = c.a.data[0];
   p.state = c.a.data[1];
@@ -262,6 +286,19 @@ Pair pair_of(const Cycle& c) {
   p.t_b_ns = c.b.t_ns;
   return p;
 }
+
+/// The one-cycle violation as sent, against channel A's limits for the cell.
+struct Violation {
+  std::int16_t velocity_mrad_s{0};  ///< drive velocity of the violating cycle (magnitude)
+  std::int64_t step_urad{0};        ///< position advance in that cycle (magnitude)
+  double v_rad_s{0.0};              ///< V: the drive's velocity as sent
+  double qd_rad_s{0.0};             ///< the position difference over T, as the PLC derives it
+  double step_rad{0.0};             ///< V*T as sent
+  double step_max_rad{0.0};         ///< the input stage's step limit 1.5 qdot_max T
+  double acc_rad_s2{0.0};           ///< V/T: the one-cycle acceleration from rest
+  double qdot_ub_rad_s{0.0};        ///< channel A's joint velocity bound
+  double qddot_ub_rad_s2{0.0};      ///< channel A's joint acceleration bound
+};
 
 /// Producer and observer on one interface.
 class Bench {
@@ -301,6 +338,7 @@ class Bench {
     srvt_us_ = srvt_us;
     sct_us_ = sct_us;
   }
+  void set_violation(const Violation& v) { vio_ = v; }
   int run();
 
  private:
@@ -313,19 +351,25 @@ class Bench {
     return (c >= 0 && c >= now - kMaxAge) ? c : -1;
   }
   void drain(std::int64_t now_cycle);
-  void send_cycle(std::int64_t n, bool reset, bool violate);
+  void send_cycle(std::int64_t n, bool reset, bool violate, std::int64_t late_ns);
   /// Is cycle @p c decided (both halves in) or given up (too old)?
   bool settled(std::int64_t c, std::int64_t n) {
     const Cycle& cy = at(c);
     return (cy.a.have && cy.b.have) || n - c > 4;
   }
   void begin_reset(std::int64_t n);
+  /// Did the producer wake more than T/2 late for the violating cycle @p v
+  /// or the one @p before it?
+  static bool producer_late(const Cycle& v, const Cycle& before, std::int64_t period_ns) {
+    return v.wake_late_ns > period_ns / 2 || before.wake_late_ns > period_ns / 2;
+  }
   void write_summary(double wall_s);
 
   const Options& opt_;
   std::uint32_t period_us_{4000U};
   std::uint32_t srvt_us_{2000U};
   std::uint32_t sct_us_{10000U};
+  Violation vio_;
   int tx_{-1};
   int rx_{-1};
   std::vector<Cycle> ring_;
@@ -354,6 +398,9 @@ class Bench {
   long late_{0};
   long srvt_apart_{0};
   long not_tripped_state_{0};
+  long off_not_zero_{0};  ///< measured trips whose torque-off byte 0 was not 0x00
+  long voided_late_{0};   ///< voided: the producer woke > T/2 late for cycle k or k - 1
+  long voided_t0_{0};     ///< voided: an STO half at or before t0
   long attempts_{0};
   bool fault_{false};
   std::uint32_t observer_drops_{0U};
@@ -468,12 +515,13 @@ void Bench::drain(std::int64_t now_cycle) {
   }
 }
 
-void Bench::send_cycle(std::int64_t n, bool reset, bool violate) {
+void Bench::send_cycle(std::int64_t n, bool reset, bool violate, std::int64_t late_ns) {
   const auto counter = static_cast<std::uint8_t>(static_cast<std::uint64_t>(n) & 0xFFU);
   Cycle& cy = at(n);
   cy = Cycle{};
   cy.index = n;
   cy.counter = counter;
+  cy.wake_late_ns = late_ns;
   last_cycle_of_counter_[counter] = n;
 
   std::array<hal::CanFrame, kFramesPerCycle> out{};
@@ -488,12 +536,10 @@ void Bench::send_cycle(std::int64_t n, bool reset, bool violate) {
   out[1] = pair.inverted;
   std::int16_t vel = 0;
   if (violate) {
-    const double mrad_s = opt_.velocity_deg_s * kPi / 180.0 * 1000.0;
-    vel = static_cast<std::int16_t>(sign_ * static_cast<int>(std::lround(mrad_s)));
-    // Advance by vel * T exactly, so that the position difference over the
-    // cycle is the drive's velocity (to the quantum).
-    const std::int64_t step = static_cast<std::int64_t>(vel) * period_us_ / 1000;
-    q_urad_ = static_cast<std::int32_t>(q_urad_ + step);
+    // Advance by vel * T exactly (vio_.step_urad), so that the position
+    // difference over the cycle is the drive's velocity (to the quantum).
+    vel = static_cast<std::int16_t>(sign_ * vio_.velocity_mrad_s);
+    q_urad_ = static_cast<std::int32_t>(q_urad_ + sign_ * vio_.step_urad);
   }
   for (std::size_t axis = 1U; axis <= canp::kAxisCount; ++axis) {
     canp::EncoderSample s;
@@ -583,9 +629,18 @@ void Bench::write_summary(double wall_s) {
                 opt_.config.c_str(), period_us_, srvt_us_, sct_us_, opt_.joint, opt_.velocity_deg_s,
                 opt_.velocity_deg_s * 1e6 / period_us_);
   lines.emplace_back(buf);
+  std::snprintf(buf, sizeof buf,
+                "channel A's limits for joint %ld: V = %.4f rad/s (%d mrad/s) < qdot_ub %.4f rad/s "
+                "(position difference / T %.4f rad/s); V*T = %.6f rad <= step limit 1.5 qdot_max T "
+                "= %.6f rad; V/T = %.2f rad/s^2 > qddot_ub %.2f rad/s^2",
+                opt_.joint, vio_.v_rad_s, static_cast<int>(vio_.velocity_mrad_s),
+                vio_.qdot_ub_rad_s, vio_.qd_rad_s, vio_.step_rad, vio_.step_max_rad,
+                vio_.acc_rad_s2, vio_.qddot_ub_rad_s2);
+  lines.emplace_back(buf);
   lines.emplace_back(
       "t0 = kernel rx timestamp (observer socket) of 0x10E of the violating cycle; t1 = the later "
-      "half of the first valid STO pair with byte 0 = 0x00 deciding on that counter or later");
+      "half of the first valid STO pair (halves at most SRVT apart) with byte 0 != 0xA5 (torque "
+      "off; the PLC sends 0x00) deciding on that counter or later");
   std::snprintf(buf, sizeof buf,
                 "trips measured: %zu of %ld asked (%ld attempts); failed re-arms: %ld (re-arm "
                 "timeouts %ld, tripped before the violation %ld); late decisions: %ld; missed "
@@ -593,13 +648,20 @@ void Bench::write_summary(double wall_s) {
                 trips_.size(), opt_.trips, attempts_, rearm_timeouts_ + pre_trips_, rearm_timeouts_,
                 pre_trips_, late_, opt_.decide_timeout_cycles, missed_, no_t0_);
   lines.emplace_back(buf);
+  std::snprintf(buf, sizeof buf,
+                "voided and tried again: %ld (voided: late producer (cycle k or k - 1 woke more "
+                "than T/2 late) %ld; voided: STO half not after t0 %ld)",
+                voided_late_ + voided_t0_, voided_late_, voided_t0_);
+  lines.emplace_back(buf);
   lines.push_back(stats_line("reaction t1 - t0 (us):", r));
   lines.push_back(stats_line("channel A 0x101 - t0 (us):", a));
   lines.push_back(stats_line("channel B 0x102 - t0 (us):", b));
   std::snprintf(buf, sizeof buf,
-                "deciding pairs with halves more than SRVT apart: %ld; deciding pairs not in state "
-                "1 (tripped): %ld%s",
-                srvt_apart_, not_tripped_state_, fault_ ? "; the PLC went to FAULT (state 2)" : "");
+                "STO pairs rejected for halves more than SRVT apart (a drive rejects them; not "
+                "measured): %ld; deciding pairs not in state 1 (tripped): %ld; torque-off byte 0 "
+                "not 0x00 (expected 0): %ld%s",
+                srvt_apart_, not_tripped_state_, off_not_zero_,
+                fault_ ? "; the PLC went to FAULT (state 2)" : "");
   lines.emplace_back(buf);
   std::snprintf(buf, sizeof buf,
                 "producer: %lld cycles sent, %ld wake-ups later than T/2 (max %.1f ms late), %ld "
@@ -656,6 +718,7 @@ int Bench::run() {
   }
   trips_.reserve(static_cast<std::size_t>(opt_.trips));
   const std::int64_t period_ns = static_cast<std::int64_t>(period_us_) * 1000;
+  const std::int64_t srvt_ns = static_cast<std::int64_t>(srvt_us_) * 1000;
   const long warmup = 10;
   const std::int64_t max_cycles =
       static_cast<std::int64_t>(opt_.trips) *
@@ -706,7 +769,8 @@ int Bench::run() {
         [[fallthrough]];
       case Phase::kWaitArm: {
         while (scan_ < n && settled(scan_, n)) {
-          const Pair p = pair_of(at(scan_));
+          const Pair p = pair_of(at(scan_), srvt_ns);
+          srvt_apart_ += p.srvt_apart ? 1 : 0;
           if (p.valid && p.state == 2U) {
             fault_ = true;
           }
@@ -737,7 +801,8 @@ int Bench::run() {
         bool done = false;
         while (!done && scan_ < n && settled(scan_, n)) {
           const Cycle& cy = at(scan_);
-          const Pair p = pair_of(cy);
+          const Pair p = pair_of(cy, srvt_ns);
+          srvt_apart_ += p.srvt_apart ? 1 : 0;
           if (p.valid && p.state == 2U) {
             fault_ = true;
           }
@@ -748,14 +813,23 @@ int Bench::run() {
             }
           } else if (p.valid && p.command != canp::kTorquePermitted) {
             const Cycle& v = at(violating_);
-            if (v.t_last_ns == 0) {
+            const Cycle& before = at(violating_ - 1);
+            const std::int64_t t0 = v.t_last_ns;
+            if (producer_late(v, before, period_ns)) {
+              // The PLC's watchdog may have decided counter k (or k - 1) as
+              // incomplete: the torque-off is then not the reaction to the
+              // violation. Voided, tried again.
+              ++voided_late_;
+            } else if (t0 == 0) {
               ++no_t0_;
+            } else if (p.t_a_ns <= t0 || p.t_b_ns <= t0) {
+              ++voided_t0_;  // not a reaction to the violating cycle: voided, tried again
             } else {
               Trip t{};
               t.trip = static_cast<long>(trips_.size()) + 1;
               t.counter = v.counter;
-              t.a_us = static_cast<double>(p.t_a_ns - v.t_last_ns) / 1000.0;
-              t.b_us = static_cast<double>(p.t_b_ns - v.t_last_ns) / 1000.0;
+              t.a_us = static_cast<double>(p.t_a_ns - t0) / 1000.0;
+              t.b_us = static_cast<double>(p.t_b_ns - t0) / 1000.0;
               t.reaction_us = std::max(t.a_us, t.b_us);
               t.deciding = cy.counter;
               t.late_cycles = scan_ - violating_;
@@ -766,8 +840,8 @@ int Bench::run() {
               if (p.state != 1U) {
                 ++not_tripped_state_;
               }
-              if (std::llabs(p.t_a_ns - p.t_b_ns) > static_cast<long long>(srvt_us_) * 1000) {
-                ++srvt_apart_;
+              if (p.command != 0x00U) {
+                ++off_not_zero_;
               }
               trips_.push_back(t);
             }
@@ -780,7 +854,11 @@ int Bench::run() {
           break;
         }
         if (!done && n - violating_ > opt_.decide_timeout_cycles) {
-          ++missed_;
+          if (producer_late(at(violating_), at(violating_ - 1), period_ns)) {
+            ++voided_late_;  // the violation may not have been evaluated as sent
+          } else {
+            ++missed_;
+          }
           done = true;
         }
         if (done) {
@@ -789,7 +867,8 @@ int Bench::run() {
           phase_start_ = violating_ + 1;
           if (static_cast<long>(trips_.size()) >= opt_.trips) {
             stop = true;
-          } else if (rearm_timeouts_ + pre_trips_ + missed_ + no_t0_ > opt_.max_failures) {
+          } else if (rearm_timeouts_ + pre_trips_ + missed_ + no_t0_ + voided_late_ + voided_t0_ >
+                     opt_.max_failures) {
             std::fprintf(stderr, "e2e_reaction: more than %ld failures: giving up\n",
                          opt_.max_failures);
             stop = true;
@@ -805,20 +884,73 @@ int Bench::run() {
         break;
     }
     if (!stop) {
-      send_cycle(n, reset, violate);
+      send_cycle(n, reset, violate, late);
       ++n;
     }
   }
   const double wall_s = static_cast<double>(mono_ns() - start_mono) / 1e9;
   write_summary(wall_s);
+  // Voided trips were tried again: they fail the run only through the trip
+  // count (the failure limit reached first).
   const bool ok = static_cast<long>(trips_.size()) >= opt_.trips && late_ == 0 && missed_ == 0 &&
-                  !fault_ && not_tripped_state_ == 0;
+                  !fault_ && not_tripped_state_ == 0 && no_t0_ == 0 && observer_drops_ == 0U;
   return ok ? 0 : 1;
 }
 
 }  // namespace
 
 namespace {
+
+/// The violation for @p opt on @p cell against channel A's derived limits;
+/// false (with a message on stderr) when it would not trip on the joint
+/// acceleration alone.
+bool check_violation(const Options& opt, const plc::CellConfig& cell, Violation& v) {
+  plc::ChannelLimits limits{};
+  if (!plc::channel_a_limits(cell, limits)) {
+    std::fprintf(stderr, "e2e_reaction: channel A refuses the parameters of %s\n",
+                 opt.config.c_str());
+    return false;
+  }
+  const auto k = static_cast<std::size_t>(opt.joint - 1);
+  const double period_s = static_cast<double>(cell.cycle.period_us) * 1e-6;
+  const long mrad_s = std::lround(opt.velocity_deg_s * kPi / 180.0 * 1000.0);
+  v.velocity_mrad_s = static_cast<std::int16_t>(mrad_s);  // <= 2618 at 150 deg/s
+  v.step_urad = static_cast<std::int64_t>(v.velocity_mrad_s) * cell.cycle.period_us / 1000;
+  v.v_rad_s = static_cast<double>(v.velocity_mrad_s) * 1e-3;
+  v.step_rad = static_cast<double>(v.step_urad) * 1e-6;
+  v.qd_rad_s = v.step_rad / period_s;
+  v.acc_rad_s2 = v.qd_rad_s / period_s;
+  v.step_max_rad = 1.5 * cell.robot.qdot_max_rad_s[k] * period_s;
+  v.qdot_ub_rad_s = limits.qdot_ub_rad_s[k];
+  v.qddot_ub_rad_s2 = limits.qddot_ub_rad_s2[k];
+  bool ok = true;
+  if (!(v.v_rad_s < v.qdot_ub_rad_s && v.qd_rad_s < v.qdot_ub_rad_s)) {
+    std::fprintf(stderr,
+                 "e2e_reaction: V = %.4f rad/s (position difference / T %.4f rad/s) is not below "
+                 "channel A's qdot_ub %.4f rad/s of joint %ld: the velocity check would trip\n",
+                 v.v_rad_s, v.qd_rad_s, v.qdot_ub_rad_s, opt.joint);
+    ok = false;
+  }
+  if (!(v.step_rad <= v.step_max_rad)) {
+    std::fprintf(stderr,
+                 "e2e_reaction: V*T = %.6f rad exceeds the input stage's step limit 1.5 qdot_max "
+                 "T = %.6f rad of joint %ld: the input stage would reject the cycle\n",
+                 v.step_rad, v.step_max_rad, opt.joint);
+    ok = false;
+  }
+  if (!(v.acc_rad_s2 > v.qddot_ub_rad_s2)) {
+    std::fprintf(stderr,
+                 "e2e_reaction: V/T = %.2f rad/s^2 is not above channel A's qddot_ub %.2f "
+                 "rad/s^2 of joint %ld: the acceleration check would not trip\n",
+                 v.acc_rad_s2, v.qddot_ub_rad_s2, opt.joint);
+    ok = false;
+  }
+  if (!ok) {
+    std::fprintf(stderr, "e2e_reaction: %s, T = %u us, %.1f deg/s: refused\n", opt.config.c_str(),
+                 cell.cycle.period_us, opt.velocity_deg_s);
+  }
+  return ok;
+}
 
 int run_main(int argc, char** argv) {
   const Options opt = parse(argc, argv);
@@ -829,8 +961,13 @@ int run_main(int argc, char** argv) {
                  error.message.data());
     return 2;
   }
+  Violation violation;
+  if (!check_violation(opt, cell, violation)) {
+    return 2;
+  }
   Bench bench{opt};
   bench.set_cycle(cell.cycle.period_us, cell.cycle.srvt_us, cell.cycle.sct_us);
+  bench.set_violation(violation);
   return bench.run();
 }
 

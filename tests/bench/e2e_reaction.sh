@@ -14,10 +14,14 @@
 # are stopped (SIGTERM) it reads VmSize, VmLck, VmHWM, VmRSS and the parts
 # of VmRSS (RssAnon, RssFile, RssShmem) of each from /proc/PID/status.
 # Writes OUTDIR/summary.txt, OUTDIR/trips.csv, OUTDIR/rss.txt, the cell used,
-# the PLCs' event logs (a.jsonl, b.jsonl) and stderr; prints the summary, the checks the PLCs named for their trips and
-# the memory lines. Exit status: that of e2e_reaction (0: every trip
-# measured, every decision on the violating cycle), 1 when a PLC did not
-# start or did not stop cleanly, 2 on bad usage.
+# the PLCs' event logs (a.jsonl, b.jsonl) and stderr; prints the summary, the
+# checks the PLCs named for their trips (all of them) and the memory lines,
+# and asserts that each channel named joint_acceleration for at least as many
+# trips as were measured (the rows of trips.csv). Exit status: that of
+# e2e_reaction when non-zero (0: every trip measured, every decision on the
+# violating cycle; see its file header), else 1 when a PLC did not start or
+# did not stop cleanly or a channel named joint_acceleration for fewer trips
+# than were measured, 2 on bad usage.
 set -uo pipefail
 build=${1:?usage: scripts/with-vcan bash tests/bench/e2e_reaction.sh BUILD OUTDIR}
 out=${2:?usage: scripts/with-vcan bash tests/bench/e2e_reaction.sh BUILD OUTDIR}
@@ -120,7 +124,16 @@ pids=()
 
 [ -s "$out/e2e.err" ] && sed 's/^/  e2e_reaction stderr | /' "$out/e2e.err"
 [ -f "$out/summary.txt" ] || echo "$me: no summary (e2e_reaction exit $rc)"
-# The checks the channels named for their trips (from their event logs).
+# The trips measured: the data rows of trips.csv.
+measured=0
+if [ -f "$out/trips.csv" ]; then
+  while IFS= read -r l; do
+    [[ $l == trip,* ]] || measured=$((measured + 1))
+  done <"$out/trips.csv"
+fi
+# The checks the channels named for their trips (from their event logs);
+# each must name joint_acceleration for every measured trip at least.
+check_rc=0
 for ch in a b; do
   declare -A checks=()
   while IFS= read -r l; do
@@ -131,10 +144,16 @@ for ch in a b; do
   line="trips named by channel $ch:"
   for c in "${!checks[@]}"; do line+=" $c ${checks[$c]}"; done
   echo "$line" | tee -a "$out/summary.txt"
+  acc=${checks[joint_acceleration]:-0}
+  if [ "$acc" -lt "$measured" ]; then
+    echo "$me: FAIL: channel $ch named joint_acceleration for $acc trips, fewer than the $measured measured" |
+      tee -a "$out/summary.txt"
+    check_rc=1
+  fi
   unset checks
 done
 cat "$out/rss.txt" >>"$out/summary.txt"
 cat "$out/rss.txt"
 printf '%s: wall time of the trips %.1f s; outputs in %s\n' "$me" \
   "$(awk "BEGIN{print $t_end - $t_start}")" "$out"
-exit $(( rc != 0 ? rc : stop_rc ))
+exit $(( rc != 0 ? rc : (stop_rc != 0 ? stop_rc : check_rc) ))
