@@ -100,7 +100,13 @@ PairEvent SrdoReceiver::poll(std::uint64_t now_us) {
 }
 
 PairEvent SrdoReceiver::on_frame(const hal::CanFrame& frame, std::uint64_t rx_time_us) {
-  (void)expire(rx_time_us);
+  const bool expired = expire(rx_time_us).kind == PairEvent::Kind::kRejected;
+  PairEvent e = take(frame, rx_time_us);
+  e.half_expired = expired;
+  return e;
+}
+
+PairEvent SrdoReceiver::take(const hal::CanFrame& frame, std::uint64_t rx_time_us) {
   if (!owns(frame.id)) {
     return PairEvent{};
   }

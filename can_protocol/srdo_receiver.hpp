@@ -65,6 +65,9 @@ struct PairEvent {
   std::array<std::uint8_t, hal::kClassicMaxPayload> payload{};
   std::uint8_t counter{0U};   ///< the byte before the CRC when kAccepted
   std::uint64_t time_us{0U};  ///< receive time of the frame that completed the pair
+  /// on_frame() only: a pending half of this object expired (srvt_timeout)
+  /// when time advanced to this frame, before the frame was taken.
+  bool half_expired{false};
 };
 
 /// Receiver of one SRDO (see file comment for the rules).
@@ -115,6 +118,7 @@ class SrdoReceiver {
   PairEvent complete(const hal::CanFrame& normal, const hal::CanFrame& inverted,
                      std::uint64_t time_us);
   PairEvent expire(std::uint64_t now_us);
+  PairEvent take(const hal::CanFrame& frame, std::uint64_t rx_time_us);
 
   SrdoConfig config_{};
   bool valid_{false};

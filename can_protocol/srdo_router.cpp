@@ -47,10 +47,12 @@ RoutedEvent SrdoRouter::on_frame(const hal::CanFrame& frame, std::uint64_t rx_ti
   return out;
 }
 
-void SrdoRouter::poll(std::uint64_t now_us) {
+std::uint32_t SrdoRouter::poll(std::uint64_t now_us) {
+  std::uint32_t expired = 0U;
   for (std::size_t i = 0U; i < count_; ++i) {
-    (void)rx_[i].poll(now_us);
+    expired += rx_[i].poll(now_us).kind == PairEvent::Kind::kRejected ? 1U : 0U;
   }
+  return expired;
 }
 
 std::uint32_t SrdoRouter::rejections(Rejection cause) const {

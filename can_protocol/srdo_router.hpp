@@ -36,8 +36,11 @@ class SrdoRouter {
   /// Route one received frame. Error frames and foreign COB-IDs are counted.
   RoutedEvent on_frame(const hal::CanFrame& frame, std::uint64_t rx_time_us);
 
-  /// Advance every receiver's time (SRVT expiry, SCT outage counting).
-  void poll(std::uint64_t now_us);
+  /**
+   * @brief Advance every receiver's time (SRVT expiry, SCT outage counting).
+   * @return how many pending halves expired (srvt_timeout) in this call
+   */
+  [[nodiscard]] std::uint32_t poll(std::uint64_t now_us);
 
   /// Reset every receiver (counters accepted anew, SCT restarted).
   void reset_all(std::uint64_t now_us);

@@ -108,40 +108,35 @@ void CycleEngine::link_doubt(std::uint64_t t_us, const char* cause, std::uint32_
   }
 }
 
-void CycleEngine::note_expired_halves(std::uint64_t t_us) {
+void CycleEngine::on_field_frame(const hal::RxFrame& rx) {
   // A half whose partner never came is rejected when time passes, inside the
-  // receiver (srvt_timeout): seen here by its counter. A lone forged or
-  // repeated half is a doubt like any other rejection.
-  const std::uint32_t n = router_.rejections(canp::Rejection::kSrvtTimeout);
-  if (n != srvt_rejections_) {
-    srvt_rejections_ = n;
-    field_doubt(t_us, "rejected", "srvt_timeout", "", 0U);
+  // receiver (srvt_timeout). A lone forged or repeated half is a doubt like
+  // any other rejection; it counts from the next decision on, as before the
+  // frame that revealed it was taken.
+  if (on_field_frame_routed(rx)) {
+    field_doubt(rx.rx_time_us, "rejected", "srvt_timeout", "", 0U);
   }
 }
 
-void CycleEngine::on_field_frame(const hal::RxFrame& rx) {
-  on_field_frame_routed(rx);
-  note_expired_halves(rx.rx_time_us);
-}
-
-void CycleEngine::on_field_frame_routed(const hal::RxFrame& rx) {
+bool CycleEngine::on_field_frame_routed(const hal::RxFrame& rx) {
   if ((rx.frame.flags & hal::kFlagError) != 0U) {
     // A bus error is a doubt about every frame on the bus: the next cycle is
     // decided with its inputs not ok.
     (void)router_.on_frame(rx.frame, rx.rx_time_us);  // counted as a bus error
     field_doubt(rx.rx_time_us, "bus", "error_frame", "field", rx.frame.id);
-    return;
+    return false;
   }
   const canp::RoutedEvent ev = router_.on_frame(rx.frame, rx.rx_time_us);
+  const bool expired = ev.event.half_expired;
   if (ev.event.kind == canp::PairEvent::Kind::kRejected) {
     // A rejected frame of a safety object means a faulty or hostile sender,
     // even when the object's genuine pair also arrived (a repetition, an
     // insertion, a masquerade): any doubt means safe torque off.
     field_doubt(rx.rx_time_us, "rejected", canp::rejection_name(ev.event.cause), "", rx.frame.id);
-    return;
+    return expired;
   }
   if (ev.event.kind != canp::PairEvent::Kind::kAccepted) {
-    return;
+    return expired;
   }
   outage_seen_[ev.index] = false;
   if (ev.index == canp::kHandleSrdoIndex) {
@@ -150,7 +145,7 @@ void CycleEngine::on_field_frame_routed(const hal::RxFrame& rx) {
       handle_ = h;
       have_handle_ = true;
     }
-    return;
+    return expired;
   }
   const canp::EncoderSample s = canp::decode_encoder(ev.event.payload.data());
   // Late data of a cycle already decided from data is dropped. Only a few
@@ -159,7 +154,7 @@ void CycleEngine::on_field_frame_routed(const hal::RxFrame& rx) {
   // counters never block data).
   if (have_data_decision_ &&
       static_cast<std::uint8_t>(last_data_counter_ - s.counter) < kLateWindow) {
-    return;
+    return expired;
   }
   Slot* slot = std::find_if(slots_.begin(), slots_.end(),
                             [&](const Slot& c) { return c.used && c.counter == s.counter; });
@@ -182,6 +177,7 @@ void CycleEngine::on_field_frame_routed(const hal::RxFrame& rx) {
     data.complete = true;
     decide(s.counter, data, rx.rx_time_us);
   }
+  return expired;
 }
 
 void CycleEngine::decide(std::uint8_t counter, const EncoderCycle& data, std::uint64_t now_us) {
@@ -392,8 +388,9 @@ void CycleEngine::resync_timed_out(std::uint64_t now_us) {
 }
 
 void CycleEngine::poll(std::uint64_t now_us) {
-  router_.poll(now_us);
-  note_expired_halves(now_us);
+  if (router_.poll(now_us) > 0U) {
+    field_doubt(now_us, "rejected", "srvt_timeout", "", 0U);
+  }
   resync_timed_out(now_us);
   if (vote_pending_ && now_us >= peer_deadline_us_) {
     vote(now_us);

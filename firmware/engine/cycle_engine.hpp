@@ -128,9 +128,9 @@ class CycleEngine {
   /// The same for the internal link, until the next vote.
   void link_doubt(std::uint64_t t_us, const char* cause, std::uint32_t id);
   /// The routing of one field-bus frame (on_field_frame adds the expiries).
-  void on_field_frame_routed(const hal::RxFrame& rx);
+  /// @return whether a pending half of the frame's object expired first
+  bool on_field_frame_routed(const hal::RxFrame& rx);
   /// Halves the receivers rejected on their own as time passed (srvt_timeout).
-  void note_expired_halves(std::uint64_t t_us);
   /// Rejection and bus-error events are rate-limited per second of time.
   [[nodiscard]] bool may_log_rejection(std::uint64_t t_us);
   [[nodiscard]] const PeerVerdict* peer_for(std::uint8_t counter) const;
@@ -164,9 +164,8 @@ class CycleEngine {
   /// A rejected link frame since the last vote (its cause; nullptr: none):
   /// the next vote counts the peer as missing.
   const char* link_doubt_{nullptr};
-  std::uint32_t srvt_rejections_{0U};  ///< the receivers' srvt_timeout count last seen
-  bool field_doubt_episode_{false};    ///< the last decision had a field doubt (logged)
-  bool link_doubt_episode_{false};     ///< the last vote had a link doubt (logged)
+  bool field_doubt_episode_{false};  ///< the last decision had a field doubt (logged)
+  bool link_doubt_episode_{false};   ///< the last vote had a link doubt (logged)
   std::uint8_t next_counter_{0U};
   std::uint64_t watchdog_us_{0U};
 

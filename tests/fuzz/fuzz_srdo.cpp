@@ -186,7 +186,12 @@ void check_timeouts(Harness& h, std::size_t i) {
 void feed(Harness& h, const hal::CanFrame& f) {
   const std::uint64_t t = h.now_us;
   const std::size_t owner = owner_of(h, f);
+  const std::uint32_t srvt_before = h.router.rejections(Rejection::kSrvtTimeout);
   const canp::RoutedEvent r = h.router.on_frame(f, t);
+  // half_expired says exactly whether this call expired a pending half.
+  const std::uint32_t srvt_after = h.router.rejections(Rejection::kSrvtTimeout);
+  FUZZ_CHECK(srvt_after - srvt_before <= 1U);
+  FUZZ_CHECK(r.event.half_expired == (srvt_after != srvt_before));
 
   if ((f.flags & hal::kFlagError) != 0U) {
     ++h.errors;
@@ -481,8 +486,10 @@ void run(fuzz::Input& in) {
         break;
       }
       case 5U:
-      case 6U:  // time passes without a frame
-        h.router.poll(h.now_us);
+      case 6U: {  // time passes without a frame; poll() reports exactly the halves it expired
+        const std::uint32_t before = h.router.rejections(Rejection::kSrvtTimeout);
+        const std::uint32_t expired = h.router.poll(h.now_us);
+        FUZZ_CHECK(expired == h.router.rejections(Rejection::kSrvtTimeout) - before);
         for (std::size_t i = 0U; i < h.router.size(); ++i) {
           h.model[i].advance(h.now_us);
           check_timeouts(h, i);
@@ -491,6 +498,7 @@ void run(fuzz::Input& in) {
                      (elapsed(h.now_us, rx.last_accept_us()) > rx.config().sct_us));
         }
         break;
+      }
       case 7U:
       default: {  // a reset, of all receivers or of one (perhaps not existing)
         const std::uint8_t which = in.u8();

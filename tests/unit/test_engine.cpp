@@ -25,8 +25,19 @@ constexpr double kFast_rad_s = 1.0;  // TCP at 1.37 m/s, above 1.30
 
 struct Events final : plc::EventSink {
   std::vector<std::string> lines;
+  std::vector<std::uint64_t> times_us;
   void emit(const plc::EngineEvent& e) override {
     lines.push_back(std::string{e.event} + ":" + e.check);
+    times_us.push_back(e.time_us);
+  }
+  /// Time of the first event @p s; UINT64_MAX when there is none.
+  [[nodiscard]] std::uint64_t first_time_us(const std::string& s) const {
+    for (std::size_t i = 0U; i < lines.size(); ++i) {
+      if (lines[i] == s) {
+        return times_us[i];
+      }
+    }
+    return UINT64_MAX;
   }
   [[nodiscard]] bool has(const std::string& s) const {
     for (const auto& l : lines) {
@@ -308,6 +319,30 @@ void a_lone_inserted_half_that_expires_trips(void** /*state*/) {
   assert_true(r.ev_b.has("doubt:srvt_timeout"));
 }
 
+void a_lone_half_revealed_by_the_next_frame_of_its_object_is_a_doubt_at_that_frame(
+    void** /*state*/) {
+  Rig r;
+  r.start_running();
+  // Two lone normal halves on axis 1's COB-ID, the second exactly 1 us past
+  // the first one's SRVT: taking the second frame expires the first (no poll
+  // has had reason to), and the doubt is noted there and then.
+  const std::uint64_t srvt_us = testcells::shipped().cycle.srvt_us;
+  hal::CanFrame lone;
+  lone.id = 0x103U;
+  lone.len = 8U;
+  const std::uint64_t first_us = r.t + 1500U;
+  const std::uint64_t second_us = first_us + srvt_us + 1U;
+  assert_true(r.plc->inject(lone, first_us));
+  assert_true(r.plc->inject(lone, second_us));
+  (void)r.run(1, Handle{}, kSafe_rad_s);
+  const plc::DriveView d = r.run(1, Handle{}, kSafe_rad_s);
+  assert_false(d.torque_permitted);
+  // The rejection is logged when it is noted; the trip names it at the next decision.
+  assert_int_equal(r.ev_a.first_time_us("rejected:srvt_timeout"), second_us);
+  assert_int_equal(r.ev_b.first_time_us("rejected:srvt_timeout"), second_us);
+  assert_true(r.ev_a.has("doubt:srvt_timeout"));
+}
+
 void an_error_frame_on_the_field_bus_trips(void** /*state*/) {
   Rig r;
   r.start_running();
@@ -381,6 +416,8 @@ int main() {
       cmocka_unit_test(a_repeated_encoder_pair_trips_though_the_genuine_pair_arrived),
       cmocka_unit_test(a_forged_pair_with_a_valid_crc_and_a_stale_counter_trips),
       cmocka_unit_test(a_lone_inserted_half_that_expires_trips),
+      cmocka_unit_test(
+          a_lone_half_revealed_by_the_next_frame_of_its_object_is_a_doubt_at_that_frame),
       cmocka_unit_test(an_error_frame_on_the_field_bus_trips),
       cmocka_unit_test(a_bus_off_report_takes_torque_off_at_the_drive_within_sct),
       cmocka_unit_test(a_repeated_link_verdict_trips_as_a_missing_peer),

@@ -214,6 +214,23 @@ void halves_1_us_more_than_srvt_apart_are_rejected(void** /*state*/) {
   assert_int_equal(rx.diagnostics().accepted, 0U);
 }
 
+void a_frame_after_a_half_expired_says_so(void** /*state*/) {
+  canp::SrdoReceiver rx = axis1();
+  const canp::FramePair p = encoder_pair(1U, 7U);
+  (void)rx.on_frame(p.normal, kT0);
+  const canp::PairEvent e = rx.on_frame(p.inverted, kT0 + kSrvt + 1U);
+  assert_true(e.half_expired);
+}
+
+void a_frame_within_srvt_of_the_pending_half_reports_no_expiry(void** /*state*/) {
+  canp::SrdoReceiver rx = axis1();
+  const canp::FramePair p = encoder_pair(1U, 7U);
+  (void)rx.on_frame(p.normal, kT0);
+  const canp::PairEvent e = rx.on_frame(p.inverted, kT0 + kSrvt);
+  assert_int_equal(static_cast<int>(e.kind), static_cast<int>(Kind::kAccepted));
+  assert_false(e.half_expired);
+}
+
 void a_pending_half_expires_on_poll_1_us_after_srvt(void** /*state*/) {
   canp::SrdoReceiver rx = axis1();
   (void)rx.on_frame(encoder_pair(1U, 7U).normal, kT0);
@@ -339,6 +356,16 @@ void the_router_sends_each_axis_to_its_receiver(void** /*state*/) {
   }
 }
 
+void the_router_poll_counts_the_halves_it_expired(void** /*state*/) {
+  canp::SrdoRouter r;
+  assert_true(canp::add_plc_inputs(r, kSrvt, kSct, kT0));
+  (void)r.on_frame(encoder_pair(1U, 3U).normal, kT0);
+  (void)r.on_frame(encoder_pair(4U, 3U).inverted, kT0 + 10U);
+  assert_int_equal(r.poll(kT0 + kSrvt), 0U);
+  assert_int_equal(r.poll(kT0 + kSrvt + 11U), 2U);  // both 1 us or more past SRVT
+  assert_int_equal(r.poll(kT0 + kSrvt + 20U), 0U);  // each expires once
+}
+
 void the_router_refuses_overlapping_receivers(void** /*state*/) {
   canp::SrdoRouter r;
   assert_true(r.add(canp::SrdoConfig{0x103U, 8U, kSrvt, kSct}, kT0));
@@ -381,6 +408,8 @@ int main() {
       cmocka_unit_test(a_reset_accepts_any_counter_again),
       cmocka_unit_test(halves_exactly_srvt_apart_are_accepted),
       cmocka_unit_test(halves_1_us_more_than_srvt_apart_are_rejected),
+      cmocka_unit_test(a_frame_after_a_half_expired_says_so),
+      cmocka_unit_test(a_frame_within_srvt_of_the_pending_half_reports_no_expiry),
       cmocka_unit_test(a_pending_half_expires_on_poll_1_us_after_srvt),
       cmocka_unit_test(the_same_half_twice_within_srvt_is_a_duplicate),
       cmocka_unit_test(an_invalid_handle_content_is_rejected_and_the_sequence_moves_on),
@@ -395,6 +424,7 @@ int main() {
       cmocka_unit_test(the_router_treats_an_extended_id_as_unknown),
       cmocka_unit_test(the_router_counts_error_frames_apart),
       cmocka_unit_test(the_router_sends_each_axis_to_its_receiver),
+      cmocka_unit_test(the_router_poll_counts_the_halves_it_expired),
       cmocka_unit_test(the_router_refuses_overlapping_receivers),
       cmocka_unit_test(the_router_holds_at_most_eight_receivers),
   };
