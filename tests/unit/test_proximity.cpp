@@ -22,6 +22,15 @@ using chb::Vec3;
 
 constexpr chb::real kMargin = 0.455L;
 
+// The answers as ints, for assert_int_equal.
+constexpr int kClearAnswer = static_cast<int>(Proximity::kClear);
+constexpr int kWithinAnswer = static_cast<int>(Proximity::kWithin);
+constexpr int kInvalidAnswer = static_cast<int>(Proximity::kInvalid);
+
+int judged(const Capsule& a, const Capsule& b, chb::real margin) {
+  return static_cast<int>(chb::capsules_within(a, b, margin));
+}
+
 /// A link whose end is the closest point to the top cap of a person capsule,
 /// at distance (radii + margin - penetration) from the cap's centre.
 struct CapContact {
@@ -169,9 +178,6 @@ int answer(const Capsule& a, const Capsule& b, chb::real margin, chb::SettledBy 
   return static_cast<int>(p);
 }
 
-constexpr int kClearAnswer = static_cast<int>(Proximity::kClear);
-constexpr int kWithinAnswer = static_cast<int>(Proximity::kWithin);
-
 void an_end_just_inside_the_reach_of_the_other_segment_is_within_without_a_search(
     void** /*state*/) {
   // The person's axis is x = y = 0; the link ends at x = radii + margin -+ 1e-7,
@@ -205,8 +211,8 @@ void spheres_exactly_touching_the_margin_are_within(void** /*state*/) {
   // Binary-exact numbers: gap 0.875 - 0.125 - 0.25 = 0.5 = the margin.
   const Capsule low{{0.0L, 0.0L, 0.0L}, {0.0L, 0.0L, 0.0L}, 0.125L};
   const Capsule high{{0.0L, 0.0L, 0.875L}, {0.0L, 0.0L, 0.875L}, 0.25L};
-  assert_int_equal(static_cast<int>(chb::capsules_within(low, high, 0.5L)), kWithinAnswer);
-  assert_int_equal(static_cast<int>(chb::capsules_within(high, low, 0.5L)), kWithinAnswer);
+  assert_int_equal(judged(low, high, 0.5L), kWithinAnswer);
+  assert_int_equal(judged(high, low, 0.5L), kWithinAnswer);
 }
 
 void random_pairs_whose_box_gap_is_their_distance_are_judged_right_on_every_axis(void** /*state*/) {
@@ -288,45 +294,34 @@ void side_by_side_capsules_are_judged_by_their_axis_distance(void** /*state*/) {
   const Capsule a{{0.0L, 0.0L, 0.0L}, {0.0L, 0.0L, 1.0L}, 0.1L};
   const Capsule b_far{{0.8L, 0.0L, 0.0L}, {0.8L, 0.0L, 1.0L}, 0.2L};   // gap 0.5
   const Capsule b_near{{0.7L, 0.0L, 0.0L}, {0.7L, 0.0L, 1.0L}, 0.2L};  // gap 0.4
-  assert_int_equal(static_cast<int>(chb::capsules_within(a, b_far, kMargin)),
-                   static_cast<int>(Proximity::kClear));
-  assert_int_equal(static_cast<int>(chb::capsules_within(a, b_near, kMargin)),
-                   static_cast<int>(Proximity::kWithin));
+  assert_int_equal(judged(a, b_far, kMargin), kClearAnswer);
+  assert_int_equal(judged(a, b_near, kMargin), kWithinAnswer);
 }
 
 void a_zero_length_capsule_is_a_sphere(void** /*state*/) {
   const Capsule ball{{1.0L, 1.0L, 1.0L}, {1.0L, 1.0L, 1.0L}, 0.1L};
   const Capsule post{{0.0L, 1.0L, 0.0L}, {0.0L, 1.0L, 2.0L}, 0.1L};
   // Axis distance 1.0, radii 0.2: gap 0.8.
-  assert_int_equal(static_cast<int>(chb::capsules_within(ball, post, 0.79L)),
-                   static_cast<int>(Proximity::kClear));
-  assert_int_equal(static_cast<int>(chb::capsules_within(ball, post, 0.81L)),
-                   static_cast<int>(Proximity::kWithin));
+  assert_int_equal(judged(ball, post, 0.79L), kClearAnswer);
+  assert_int_equal(judged(ball, post, 0.81L), kWithinAnswer);
 }
 
 void crossing_capsules_are_within(void** /*state*/) {
   const Capsule a{{-1.0L, 0.0L, 0.5L}, {1.0L, 0.0L, 0.5L}, 0.05L};
   const Capsule b{{0.0L, -1.0L, 0.0L}, {0.0L, 1.0L, 1.0L}, 0.05L};
-  assert_int_equal(static_cast<int>(chb::capsules_within(a, b, 0.0L)),
-                   static_cast<int>(Proximity::kWithin));
+  assert_int_equal(judged(a, b, 0.0L), kWithinAnswer);
 }
 
 void a_non_finite_input_is_invalid(void** /*state*/) {
   Capsule a{{0.0L, 0.0L, 0.0L}, {0.0L, 0.0L, 1.0L}, 0.1L};
   const Capsule b{{5.0L, 0.0L, 0.0L}, {5.0L, 0.0L, 1.0L}, 0.1L};
   a.to.y = std::numeric_limits<chb::real>::quiet_NaN();
-  assert_int_equal(static_cast<int>(chb::capsules_within(a, b, kMargin)),
-                   static_cast<int>(Proximity::kInvalid));
+  assert_int_equal(judged(a, b, kMargin), kInvalidAnswer);
   a.to.y = 0.0L;
-  assert_int_equal(
-      static_cast<int>(chb::capsules_within(a, b, std::numeric_limits<chb::real>::infinity())),
-      static_cast<int>(Proximity::kInvalid));
-  assert_int_equal(
-      static_cast<int>(chb::capsules_within(a, b, std::numeric_limits<chb::real>::quiet_NaN())),
-      static_cast<int>(Proximity::kInvalid));
+  assert_int_equal(judged(a, b, std::numeric_limits<chb::real>::infinity()), kInvalidAnswer);
+  assert_int_equal(judged(a, b, std::numeric_limits<chb::real>::quiet_NaN()), kInvalidAnswer);
   a.radius_m = std::numeric_limits<chb::real>::quiet_NaN();
-  assert_int_equal(static_cast<int>(chb::capsules_within(a, b, kMargin)),
-                   static_cast<int>(Proximity::kInvalid));
+  assert_int_equal(judged(a, b, kMargin), kInvalidAnswer);
 }
 
 void a_coordinate_beyond_the_accepted_extent_is_invalid(void** /*state*/) {
@@ -336,24 +331,18 @@ void a_coordinate_beyond_the_accepted_extent_is_invalid(void** /*state*/) {
   const Capsule huge{{1e400L, 0.0L, 0.0L}, {0.0L, 0.0L, 1.0L}, 0.1L};
   const Capsule far{{0.0L, 0.0L, 0.0L}, {0.0L, -1000.5L, 1.0L}, 0.1L};
   const Capsule edge{{0.0L, 0.0L, 0.0L}, {0.0L, -1000.0L, 1.0L}, 0.1L};
-  assert_int_equal(static_cast<int>(chb::capsules_within(huge, b, kMargin)),
-                   static_cast<int>(Proximity::kInvalid));
-  assert_int_equal(static_cast<int>(chb::capsules_within(far, b, kMargin)),
-                   static_cast<int>(Proximity::kInvalid));
-  assert_int_equal(static_cast<int>(chb::capsules_within(edge, b, kMargin)),
-                   static_cast<int>(Proximity::kClear));
+  assert_int_equal(judged(huge, b, kMargin), kInvalidAnswer);
+  assert_int_equal(judged(far, b, kMargin), kInvalidAnswer);
+  assert_int_equal(judged(edge, b, kMargin), kClearAnswer);
 }
 
 void a_negative_radius_or_margin_is_invalid(void** /*state*/) {
   const Capsule a{{0.0L, 0.0L, 0.0L}, {0.0L, 0.0L, 1.0L}, 0.1L};
   const Capsule b{{5.0L, 0.0L, 0.0L}, {5.0L, 0.0L, 1.0L}, 0.1L};
   const Capsule hollow{{5.0L, 0.0L, 0.0L}, {5.0L, 0.0L, 1.0L}, -0.1L};
-  assert_int_equal(static_cast<int>(chb::capsules_within(a, b, -1e-9L)),
-                   static_cast<int>(Proximity::kInvalid));
-  assert_int_equal(static_cast<int>(chb::capsules_within(a, hollow, kMargin)),
-                   static_cast<int>(Proximity::kInvalid));
-  assert_int_equal(static_cast<int>(chb::capsules_within(hollow, a, kMargin)),
-                   static_cast<int>(Proximity::kInvalid));
+  assert_int_equal(judged(a, b, -1e-9L), kInvalidAnswer);
+  assert_int_equal(judged(a, hollow, kMargin), kInvalidAnswer);
+  assert_int_equal(judged(hollow, a, kMargin), kInvalidAnswer);
 }
 
 }  // namespace
