@@ -29,9 +29,9 @@ struct CcdCapsule {
   unsigned long* support_calls;
 };
 
-/// Inside [lo, kMaxExtent_m]; false for NaN too.
-bool in_range(ccd_real_t x, ccd_real_t lo) {
-  return x >= lo && x <= kMaxExtent_m;
+/// Inside [0, kMaxExtent_m]; false for NaN too.
+bool in_range(ccd_real_t x) {
+  return x >= 0.0 && x <= kMaxExtent_m;
 }
 
 /// The converted value, or false when a coordinate is beyond kMaxExtent_m
@@ -40,8 +40,8 @@ bool to_ccd(const Vec3& v, ccd_vec3_t& out) {
   out.v[0] = static_cast<ccd_real_t>(v.x);
   out.v[1] = static_cast<ccd_real_t>(v.y);
   out.v[2] = static_cast<ccd_real_t>(v.z);
-  return in_range(std::fabs(out.v[0]), 0.0) && in_range(std::fabs(out.v[1]), 0.0) &&
-         in_range(std::fabs(out.v[2]), 0.0);
+  return in_range(std::fabs(out.v[0])) && in_range(std::fabs(out.v[1])) &&
+         in_range(std::fabs(out.v[2]));
 }
 
 /// Both capsules as libccd sees them, b grown by the margin; false when a
@@ -55,7 +55,7 @@ bool to_ccd(const Capsule& a, const Capsule& b, real margin_m, unsigned long* ca
   cb = CcdCapsule{{}, {}, radius_b + margin, calls};
   const bool points = to_ccd(a.from, ca.from) && to_ccd(a.to, ca.to) && to_ccd(b.from, cb.from) &&
                       to_ccd(b.to, cb.to);
-  return points && in_range(ca.radius, 0.0) && in_range(radius_b, 0.0) && in_range(margin, 0.0);
+  return points && in_range(ca.radius) && in_range(radius_b) && in_range(margin);
 }
 
 /// Support point of a capsule in direction dir: the farther end plus the
