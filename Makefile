@@ -87,7 +87,37 @@ TESTS := $(patsubst tests/unit/%.cpp,$(TESTBIN)/%,$(TEST_SRC))
 # Suites that need vcan: run-tests starts them inside scripts/with-vcan.
 VCAN_TESTS := $(patsubst tests/vcan/%.cpp,$(TESTBIN)/vcan/%,$(VCAN_TEST_SRC))
 
-all: $(APPS) $(SIM_APP) $(TESTS) $(VCAN_TESTS)
+all: $(APPS) $(SIM_APP) $(TESTS) $(VCAN_TESTS) vcan-guest
+
+# ---------------------------------------------------------------- vcan guest
+# What scripts/with-vcan's guests need from the build, always under
+# build/vcan-guest whatever $(BUILD) is (with-vcan runs `make vcan-guest` itself
+# when a piece is missing): the ptrace shim user-mode-linux needs on hosts
+# with a large XSAVE area, the probe of that size, and the register-state
+# stress program run on the host and in each guest.
+VCAN_GUEST := build/vcan-guest
+HOST_CFLAGS := -std=c11 -O2 -Wall -Wextra -Werror -Wpedantic -Wshadow -Wconversion
+.PHONY: vcan-guest vcan-guest-qemu
+vcan-guest: $(VCAN_GUEST)/xstate_shim.so $(VCAN_GUEST)/xstate-size $(VCAN_GUEST)/fp-stress
+
+$(VCAN_GUEST)/xstate_shim.so: scripts/vcan-guest/xstate_shim.c
+	@mkdir -p $(@D)
+	@echo "  CC    $@"
+	$(Q)gcc $(HOST_CFLAGS) -shared -fPIC $< -o $@.tmp && mv $@.tmp $@
+
+$(VCAN_GUEST)/xstate-size: scripts/vcan-guest/xstate_size.c
+	@mkdir -p $(@D)
+	@echo "  CC    $@"
+	$(Q)gcc $(HOST_CFLAGS) $< -o $@.tmp && mv $@.tmp $@
+
+$(VCAN_GUEST)/fp-stress: tests/vcan/fpstate/fp_stress.cpp
+	@mkdir -p $(@D)
+	@echo "  CXX_A $@"
+	$(Q)$(CXX_A) -std=c++20 -O2 $(WARNINGS) -ffp-contract=off -pthread $< -o $@.tmp && mv $@.tmp $@
+
+# The QEMU backend's Debian kernel and initramfs (downloaded with apt-get).
+vcan-guest-qemu:
+	@scripts/vcan-guest/qemu-kernel $(VCAN_GUEST)/qemu
 
 # ---------------------------------------------------------------- compile rules
 $(OBJ)/channel_b/%.o: channel_b/%.cpp

@@ -2,18 +2,25 @@
 # Self-check of scripts/with-vcan, run from the repository root:
 #   bash tests/cli/with_vcan.sh [BUILD_DIR]      (BUILD_DIR is ignored)
 #
+# On each backend this host has (WITH_VCAN_TEST_BACKENDS, default: native
+# where the host kernel has vcan; uml; uml with the xstate shim forced on, so
+# that its path runs on every host; qemu, forced), the same checks:
 #  - `with-vcan true` exits 0 (stdin as the caller has it, TMPDIR unset);
 #  - `with-vcan sh -c 'echo out; echo err >&2; exit 7' </dev/null` exits 7,
-#    with "out" alone on stdout and "err" alone on stderr;
+#    with "out" alone on stdout and "err" alone on stderr, beside with-vcan's
+#    own line naming the backend;
 #  - one run of an inner script, with stdin closed, finds: vcan0 and vcan1
 #    UP; the working directory (one with a space in it), an exported
 #    variable, HOME and the uid unchanged; arguments with spaces, quotes,
 #    '$HOME', '*' and '' intact; stdin /dev/null; candump seeing the frame
-#    that cansend sent on vcan0;
-#  - WITH_VCAN_TIMEOUT=1 gives status 125 and a message (guest mode);
-#  - no temporary directory and no linux.uml process is left behind.
-# The runs go concurrently (four guest boots on a kernel without CAN, a
-# few seconds each), which also checks that concurrent runs do not clash.
+#    that cansend sent on vcan0; and the register-state check: 3 processes
+#    of 3 threads each doing vectorised floating-point work at once
+#    (build/vcan-guest/fp-stress, the widest ISA the guest offers) give the
+#    digest the same work gave on the host, bit for bit;
+#  - WITH_VCAN_TIMEOUT=1 gives status 125 and a message (guests);
+#  - no temporary directory and no guest process is left behind.
+# The runs of one backend go concurrently (several guest boots at once),
+# which also checks that concurrent runs do not clash.
 # Ends with "with_vcan.sh: N passed, M failed"; exit status 0 only if M = 0.
 set -uo pipefail
 
@@ -70,36 +77,47 @@ kill "$p" 2>/dev/null
 wait "$p"
 echo "candump: $(cat "$d/dump")"
 rm -rf "$d"
+if [ -n "${FP_EXPECT:-}" ]; then
+  "$FP_STRESS" --processes 3 --threads 3 --iterations "$FP_ITERATIONS" --expect "$FP_EXPECT" >"$FP_OUT" 2>&1
+  echo "fp-stress: $?"
+fi
 EOF
 
-# The runs, all at once (four boots: on 2 cores about two boots' time).
-# Each writes $tmp/NAME.out, .err and .rc.
-run() {  # run NAME CMD... (stdin as given to run), with TMPDIR=$tmp/t/NAME
+# run NAME CMD... (stdin as given to run), with TMPDIR=$tmp/t/NAME: writes
+# $tmp/NAME.out, .err and .rc.
+run() {
   local name=$1; shift
   mkdir -p "$tmp/t/$name"
   TMPDIR=$tmp/t/$name "$@" >"$tmp/$name.out" 2>"$tmp/$name.err"
   echo $? >"$tmp/$name.rc"
 }
-uml_mode=yes
-command -v linux.uml >/dev/null 2>&1 || [ -x /usr/bin/linux.uml ] || uml_mode=
-start=$EPOCHREALTIME
-pids=()
-# stdin as the caller has it (a terminal, or none in CI); TMPDIR unset
-run true env -u TMPDIR "$wv" true & pids+=($!)
-# stdin from /dev/null
-run exit7 "$wv" sh -c 'echo out; echo err >&2; exit 7' </dev/null & pids+=($!)
-# stdin closed; in a directory with a space; odd arguments
-# shellcheck disable=SC2016  # a literal $HOME, which must stay one
-(cd "$tmp/work dir" && export WITH_VCAN_PROBE=hello &&
-  run inner "$wv" bash "$tmp/inner.sh" 'a b' "c'd" '$HOME' '*' '' <&-) & pids+=($!)
-if [ -n "$uml_mode" ]; then
-  WITH_VCAN_MODE=uml WITH_VCAN_TIMEOUT=1 run timeout "$wv" sleep 60 & pids+=($!)
+
+# The register-state work, done on the host first: its digest is what every
+# worker in every guest must give.
+# Iterations per worker: about 0.2 s of a guest's time each (QEMU's TCG
+# emulates AVX2 some 900 times slower than the host runs it).
+fp=$root/build/vcan-guest/fp-stress
+declare -A fp_iterations=([native]=1000000 [uml]=1000000 [qemu]=10000) fp_expect=()
+for n in 1000000 10000; do
+  [ -x "$fp" ] && fp_expect[$n]=$("$fp" --iterations "$n" | sed -n 's/^worker 0\.0 .*digest=\([0-9a-f]*\)$/\1/p')
+  [ -n "${fp_expect[$n]:-}" ] || fail "fp-stress gives a digest on the host ($fp: make vcan-guest builds it)"
+done
+
+# The backends to check.
+if [ -n "${WITH_VCAN_TEST_BACKENDS:-}" ]; then
+  read -r -a backends <<<"$WITH_VCAN_TEST_BACKENDS"
+else
+  backends=()
+  WITH_VCAN_BACKEND=native "$wv" true >/dev/null 2>&1 && backends+=(native)
+  if command -v linux.uml >/dev/null 2>&1 || [ -x /usr/bin/linux.uml ]; then
+    backends+=(uml uml+shim)
+  fi
+  command -v qemu-system-x86_64 >/dev/null 2>&1 && backends+=(qemu)
 fi
-wait "${pids[@]}"
-end=$EPOCHREALTIME
 
 rc() { cat "$tmp/$1.rc" 2>/dev/null || echo none; }
 out() { cat "$tmp/$1.out" 2>/dev/null; }
+own() { grep -v '^with-vcan: ' "$tmp/$1.err" 2>/dev/null; }  # CMD's stderr alone
 expect_rc() {  # expect_rc NAME STATUS DESCRIPTION
   if [ "$(rc "$1")" = "$2" ]; then pass; else
     fail "$3: exit status $(rc "$1"), expected $2" "$tmp/$1.out" "$tmp/$1.err"
@@ -107,47 +125,91 @@ expect_rc() {  # expect_rc NAME STATUS DESCRIPTION
 }
 inner() { sed -n "s/^$1//p" "$tmp/inner.out"; }
 
-# 1. exit statuses
-expect_rc true 0 "with-vcan true"
-expect_rc exit7 7 "with-vcan sh -c 'echo out; echo err >&2; exit 7' </dev/null"
-# 2. stdout and stderr apart
-check "stdout of CMD comes back on stdout, alone" [ "$(out exit7)" = out ]
-check "stderr of CMD comes back on stderr, alone" [ "$(cat "$tmp/exit7.err")" = err ]
-# 3. interfaces up
-expect_rc inner 0 "with-vcan bash inner.sh ... <&- (stdin closed)"
-for n in vcan0 vcan1; do
-  if inner "link $n: " | grep -Eq "$n: <([A-Z_]+,)*UP[,>]"; then pass; else
-    fail "$n is UP inside: '$(inner "link $n: ")'" "$tmp/inner.err"
+# check_backend NAME: the runs on one backend, all at once, then the checks.
+check_backend() {
+  local b=$1 be=${1%+shim} shim=auto guest=yes
+  [ "$b" != "$be" ] && shim=on
+  [ "$be" = native ] && guest=
+  echo "  backend $b"
+  rm -rf "${tmp:?}"/t/* "$tmp"/*.out "$tmp"/*.err "$tmp"/*.rc "$tmp/fp.out"
+  export WITH_VCAN_BACKEND=$be WITH_VCAN_XSTATE_SHIM=$shim
+  local iterations=${fp_iterations[$be]}
+  export FP_STRESS=$fp FP_ITERATIONS=$iterations FP_EXPECT=${fp_expect[$iterations]:-} FP_OUT=$tmp/fp.out
+  local start end pids=()
+  start=$EPOCHREALTIME
+  # stdin as the caller has it (a terminal, or none in CI); TMPDIR unset
+  run true env -u TMPDIR "$wv" true & pids+=($!)
+  # stdin from /dev/null
+  run exit7 "$wv" sh -c 'echo out; echo err >&2; exit 7' </dev/null & pids+=($!)
+  # stdin closed; in a directory with a space; odd arguments
+  # shellcheck disable=SC2016  # a literal $HOME, which must stay one
+  (cd "$tmp/work dir" && export WITH_VCAN_PROBE=hello &&
+    run inner "$wv" bash "$tmp/inner.sh" 'a b' "c'd" '$HOME' '*' '' <&-) & pids+=($!)
+  if [ -n "$guest" ]; then
+    WITH_VCAN_TIMEOUT=1 run timeout "$wv" sleep 60 & pids+=($!)
   fi
-done
-# 4. working directory, environment, arguments
-check "the working directory arrives ($tmp/work dir)" [ "$(inner cwd=)" = "$tmp/work dir" ]
-check "an exported variable arrives (WITH_VCAN_PROBE=hello)" [ "$(inner probe=)" = hello ]
-check "HOME and the uid arrive" [ "$(inner home=)|$(inner uid=)" = "$HOME|$(id -u)" ]
-expected="a b|c'd|\$HOME|*||"
-if [ "$(inner args=)" = "$expected" ]; then pass; else
-  fail "arguments survive: got '$(inner args=)', expected '$expected'" "$tmp/inner.err"
-fi
-check "stdin of CMD is /dev/null inside: '$(inner stdin=)'" [ "$(inner stdin=)" = /dev/null ]
-# 5. can-utils
-if inner "candump: " | grep -Eq 'vcan0 123#DEADBEEF$'; then pass; else
-  fail "candump sees the frame of cansend vcan0 123#DEADBEEF: '$(inner "candump: ")'" "$tmp/inner.err"
-fi
-# 6. the timeout
-if [ -n "$uml_mode" ]; then
-  if [ "$(rc timeout)" = 125 ] && grep -q 'timeout' "$tmp/timeout.err"; then pass; else
-    fail "WITH_VCAN_TIMEOUT=1 with-vcan sleep 60: status $(rc timeout), expected 125 and a message" "$tmp/timeout.err"
-  fi
-else
-  echo "  skip: the timeout (no linux.uml here)"
-fi
-# 7. nothing left behind
-left=$(find "$tmp/t" -mindepth 2 -maxdepth 2 -name 'with-vcan.*' 2>/dev/null)
-check "no temporary directory left behind: ${left:-none}" [ -z "$left" ]
-procs=$(pgrep -af "linux.uml .*init=$tmp/" 2>/dev/null)
-check "no linux.uml process left behind: ${procs:-none}" [ -z "$procs" ]
+  wait "${pids[@]}"
+  end=$EPOCHREALTIME
+  unset WITH_VCAN_BACKEND WITH_VCAN_XSTATE_SHIM FP_EXPECT
 
-awk -v n="${#pids[@]}" -v s="$start" -v e="$end" \
-  'BEGIN { printf "with_vcan.sh: the %d with-vcan runs took %.1f s together\n", n, e - s }'
-echo "with_vcan.sh: $passed passed, $failed failed"
+  # 1. exit statuses, and the backend named
+  expect_rc true 0 "[$b] with-vcan true"
+  expect_rc exit7 7 "[$b] with-vcan sh -c 'echo out; echo err >&2; exit 7' </dev/null"
+  check "[$b] with-vcan names the backend it used on stderr" grep -q "^with-vcan: backend $be\b" "$tmp/exit7.err"
+  if [ "$shim" = on ]; then
+    check "[$b] the xstate shim was loaded" grep -q "xstate shim asked for" "$tmp/exit7.err"
+  fi
+  # 2. stdout and stderr apart
+  check "[$b] stdout of CMD comes back on stdout, alone" [ "$(out exit7)" = out ]
+  check "[$b] stderr of CMD comes back on stderr, alone" [ "$(own exit7)" = err ]
+  # 3. interfaces up
+  expect_rc inner 0 "[$b] with-vcan bash inner.sh ... <&- (stdin closed)"
+  local n
+  for n in vcan0 vcan1; do
+    if inner "link $n: " | grep -Eq "$n: <([A-Z_]+,)*UP[,>]"; then pass; else
+      fail "[$b] $n is UP inside: '$(inner "link $n: ")'" "$tmp/inner.err"
+    fi
+  done
+  # 4. working directory, environment, arguments
+  check "[$b] the working directory arrives ($tmp/work dir)" [ "$(inner cwd=)" = "$tmp/work dir" ]
+  check "[$b] an exported variable arrives (WITH_VCAN_PROBE=hello)" [ "$(inner probe=)" = hello ]
+  check "[$b] HOME and the uid arrive" [ "$(inner home=)|$(inner uid=)" = "$HOME|$(id -u)" ]
+  local expected="a b|c'd|\$HOME|*||"
+  if [ "$(inner args=)" = "$expected" ]; then pass; else
+    fail "[$b] arguments survive: got '$(inner args=)', expected '$expected'" "$tmp/inner.err"
+  fi
+  check "[$b] stdin of CMD is /dev/null inside: '$(inner stdin=)'" [ "$(inner stdin=)" = /dev/null ]
+  # 5. can-utils
+  if inner "candump: " | grep -Eq 'vcan0 123#DEADBEEF$'; then pass; else
+    fail "[$b] candump sees the frame of cansend vcan0 123#DEADBEEF: '$(inner "candump: ")'" "$tmp/inner.err"
+  fi
+  # 6. the register state of concurrent processes and threads
+  if [ -n "${fp_expect[$iterations]:-}" ]; then
+    if [ "$(inner "fp-stress: ")" = 0 ]; then
+      pass
+      echo "    $(tail -n 1 "$tmp/fp.out"), $iterations iterations each"
+    else
+      fail "[$b] 9 workers' vectorised FP work inside gives the host's digest ${fp_expect[$iterations]}" "$tmp/fp.out"
+    fi
+  fi
+  # 7. the timeout
+  if [ -n "$guest" ]; then
+    if [ "$(rc timeout)" = 125 ] && grep -q 'timeout' "$tmp/timeout.err"; then pass; else
+      fail "[$b] WITH_VCAN_TIMEOUT=1 with-vcan sleep 60: status $(rc timeout), expected 125 and a message" "$tmp/timeout.err"
+    fi
+  fi
+  # 8. nothing left behind
+  local left procs
+  left=$(find "$tmp/t" -mindepth 2 -maxdepth 2 -name 'with-vcan.*' 2>/dev/null)
+  check "[$b] no temporary directory left behind: ${left:-none}" [ -z "$left" ]
+  procs=$(pgrep -af "(linux.uml|qemu-system).*init=$tmp/" 2>/dev/null)
+  check "[$b] no guest process left behind: ${procs:-none}" [ -z "$procs" ]
+  awk -v b="$b" -v n="${#pids[@]}" -v s="$start" -v e="$end" \
+    'BEGIN { printf "    the %d with-vcan runs on %s took %.1f s together\n", n, b, e - s }'
+}
+
+for b in "${backends[@]}"; do
+  check_backend "$b"
+done
+echo "with_vcan.sh: backends ${backends[*]}: $passed passed, $failed failed"
 [ "$failed" -eq 0 ]
