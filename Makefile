@@ -6,6 +6,11 @@
 # (clang++): compiler diversity between the two channels.
 
 SHELL := /bin/bash
+# Debian's interpreter first: the project's Python needs Debian's packages
+# (python3-matplotlib), which a pyenv or virtualenv shim earlier in PATH does
+# not see, and such a shim (a shell script forking dozens of processes) costs
+# seconds per start inside the emulated vcan guests.
+export PATH := /usr/bin:$(PATH)
 BUILD ?= build
 CXX_A ?= g++
 CXX_B ?= clang++

@@ -74,7 +74,7 @@ pid_b=$!
 pids+=("$pid_b")
 # Both are up once each has written its start event (bash builtins only: a
 # fork costs tens of ms in the guest).
-mkfifo "$out/.never" 2>/dev/null; exec 9<>"$out/.never"; rm -f "$out/.never"
+exec 9<> <(:)  # a pipe nobody writes: "read -t" on it sleeps without a fork
 up=0
 for _ in {1..100}; do
   if [ -s "$out/a.jsonl" ] && [ -s "$out/b.jsonl" ]; then up=1; break; fi

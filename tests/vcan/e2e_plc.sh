@@ -156,15 +156,16 @@ echo "run 2: restart, reset, safe motion, kill -9 channel B"
 # uses bash builtins only (a fork costs tens of ms in the guest, at a priority
 # that stops everything): it rereads the producer's output every
 # 50 ms until the motion starts, waits 1.0 s more, reads the time and kills.
-mkfifo "$tmp/never"  # nobody writes it: "read -t" on it is a sleep without a fork
+# Its sleeps are "read -t" on a pipe nobody writes (no fork, and no FIFO in a
+# file system: QEMU's virtio-9p root refuses special files).
 "${rt_kill[@]}" bash -c '
-  exec 9<>"$1"
+  exec 9<> <(:)
   to_us() { local s=${1%.*} f=${1#*.}000000; us=$((10#$s * 1000000 + 10#${f:0:6})); }
   start=
   for _ in {1..200}; do  # up to 10 s for the producer to start and reach the motion
     while read -r tag name rest; do
       [ "$tag $name" = "phase name=move" ] && { start=${rest##*t=}; start=${start%% *}; }
-    done <"$2"
+    done <"$1"
     [ -n "$start" ] && break
     read -r -t 0.05 -u 9 _
   done
@@ -176,8 +177,8 @@ mkfifo "$tmp/never"  # nobody writes it: "read -t" on it is a sleep without a fo
     read -r -t "$secs" -u 9 _
   fi
   t=$EPOCHREALTIME
-  kill -9 "$3"
-  echo "$t $EPOCHREALTIME"' killer "$tmp/never" "$tmp/run2.out" "$pid_b" >"$tmp/kill.out" &
+  kill -9 "$2"
+  echo "$t $EPOCHREALTIME"' killer "$tmp/run2.out" "$pid_b" >"$tmp/kill.out" &
 killer=$!
 pids+=("$killer")
 "$py" "$producer" "${rt[@]}" --iface vcan0 --period-ms "$period_ms" \
