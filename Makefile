@@ -115,10 +115,11 @@ $(VCAN_GUEST)/xstate-size: scripts/vcan-guest/xstate_size.c
 	@echo "  CC    $@"
 	$(Q)gcc $(HOST_CFLAGS) $< -o $@.tmp && mv $@.tmp $@
 
+# One path whatever the build: always g++, so alt-build does not remake it.
 $(VCAN_GUEST)/fp-stress: tests/vcan/fpstate/fp_stress.cpp
 	@mkdir -p $(@D)
-	@echo "  CXX_A $@"
-	$(Q)$(CXX_A) -std=c++20 -O2 $(WARNINGS) -ffp-contract=off -pthread $< -o $@.tmp && mv $@.tmp $@
+	@echo "  CXX   $@"
+	$(Q)g++ -std=c++20 -O2 $(WARNINGS) -ffp-contract=off -pthread $< -o $@.tmp && mv $@.tmp $@
 
 # The QEMU backend's Debian kernel and initramfs (downloaded with apt-get).
 vcan-guest-qemu:

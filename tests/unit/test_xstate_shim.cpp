@@ -54,7 +54,9 @@ int setup(void** state) {
   f->shim_ptrace = reinterpret_cast<PtraceFn>(dlsym(f->shim, "ptrace"));
   f->child = fork();
   if (f->child == 0) {
-    (void)ptrace(PTRACE_TRACEME, 0, nullptr, nullptr);
+    if (ptrace(PTRACE_TRACEME, 0, nullptr, nullptr) != 0) {
+      _exit(1);  // ptrace refused here: the parent's wait sees an exit, not a stop
+    }
     (void)raise(SIGSTOP);
     _exit(0);
   }
