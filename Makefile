@@ -59,7 +59,7 @@ APP_SRC := $(wildcard firmware/app/*.cpp)
 TEST_SRC := $(wildcard tests/unit/test_*.cpp)
 VCAN_TEST_SRC := $(wildcard tests/vcan/test_*.cpp)
 TEST_SUPPORT_SRC := $(wildcard tests/support/*.cpp)
-# The plant simulator (issue 6): sim/*.cpp but its main -> libsim.a, and the
+# The plant simulator: sim/*.cpp but its main -> libsim.a, and the
 # program build/bin/sim. It has kinematics of its own, on KDL (pkg-config
 # orocos_kdl: -lorocos-kdl), never a channel's.
 SIM_SRC := $(filter-out sim/app_main.cpp,$(wildcard sim/*.cpp))

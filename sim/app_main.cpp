@@ -2,7 +2,7 @@
  * @file app_main.cpp
  * @brief `sim --config FILE --scenario FILE [--field IF] [--record LOG]
  * [--csv FILE] [--program FILE] [--fast] [--latency-us N] [--truth]`: the plant
- * simulator (issue 6).
+ * simulator.
  *
  * Plays the robot's six drives and the hand-guiding handle for the PLC over
  * the field bus: every cycle the six encoder pairs and the handle pair of the

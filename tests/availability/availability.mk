@@ -1,4 +1,4 @@
-# Availability evidence (issue 7, item 4), included by the Makefile.
+# Availability evidence (false, missed and late trips), included by the Makefile.
 #
 #   make availability   one simulated hour of nominal walk-through (virtual time,
 #                       shipped cell, 4 ms: 900,000 cycles), 1000 nominal and 1000

@@ -1,4 +1,4 @@
-# Benchmarks (issue 8), included by the top-level Makefile.
+# Benchmarks, included by the top-level Makefile.
 #
 #   make bench        build build/bench/bench_channels and build/bench/worst_case
 #                     and run them: per-stage timings of both channels with KDL

@@ -1,6 +1,6 @@
 /**
  * @file bench_channels.cpp
- * @brief Issue 8: per-stage timings of both channels on one fixed-seed pool of
+ * @brief Per-stage timings of both channels on one fixed-seed pool of
  * states (tests/bench/bench_pool.hpp), with KDL and FCL as peers on the same
  * states doing the same work. Every call is timed on its own (TSC, fenced,
  * empty-measurement cost subtracted): Google Benchmark's Time column is the

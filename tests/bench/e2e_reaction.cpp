@@ -1,6 +1,6 @@
 /**
  * @file e2e_reaction.cpp
- * @brief Issue 8, item 3: end-to-end reaction of the two PLC processes on
+ * @brief End-to-end reaction of the two PLC processes on
  * SocketCAN (vcan), from the kernel receive timestamp of the last frame of a
  * violating encoder cycle to that of the STO pair that turns torque off.
  *

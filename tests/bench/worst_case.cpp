@@ -1,6 +1,6 @@
 /**
  * @file worst_case.cpp
- * @brief Issue 8: worst-case cycle times of both channels. Pinned to one core,
+ * @brief Worst-case cycle times of both channels. Pinned to one core,
  * memory locked, warmed up, then >= 1,000,000 full cycles per channel
  * (CoreA::cycle / CoreB::cycle, input stage included) on a smooth,
  * consecutive trajectory, timed by CLOCK_MONOTONIC per cycle. Heap

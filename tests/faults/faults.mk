@@ -1,4 +1,4 @@
-# Fault injection (issue 7): the fault-injection build of the PLC and the
+# Fault injection: the fault-injection build of the PLC and the
 # campaign. Included by the top-level Makefile.
 #
 #   build/bin/plc-fi   firmware/app/plc.cpp with -DPLC_FAULT_INJECTION: the

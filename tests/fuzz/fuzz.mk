@@ -1,4 +1,4 @@
-# Fuzz harnesses (issue 7, item 3), included by the top-level Makefile.
+# Fuzz harnesses, included by the top-level Makefile.
 #
 #   make fuzz                 build the libFuzzer harnesses into build/fuzz/ and
 #                             run each for FUZZ_SECONDS (default 30) from its

@@ -1,6 +1,6 @@
 /**
  * @file fault_spec.hpp
- * @brief The fault specifications of can-inject (issue 7): one command-line
+ * @brief The fault specifications of can-inject: one command-line
  * word per fault, parsed into a FaultSpec, with a precise message for every
  * word that is refused; and the list of --random-kinds.
  *

@@ -1,4 +1,4 @@
-# The CAN fault injector (issue 7 item 1), included by the top-level Makefile
+# The CAN fault injector, included by the top-level Makefile
 # after its own rules. Targets:
 #   $(BIN)/can-inject        the program (tests/inject/can_inject.cpp), part of `all`
 #   $(LIB)/libinject.a       its logic (every other tests/inject/*.cpp), which

@@ -162,7 +162,7 @@ ParseOutcome parse_options(const std::vector<std::string>& args, Options& out, s
 }
 
 const char* help_text() {
-  return R"(can-inject: a CAN fault injector between two interfaces (issue 7).
+  return R"(can-inject: a CAN fault injector between two interfaces.
 
 Usage:
   can-inject --robot IF --plc IF [--log FILE] [--seed N] [--random-rate P]
