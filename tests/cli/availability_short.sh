@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The short availability campaign (issue 7, item 4), run from the repository root:
+# The short availability campaign (false, missed and late trips), run from the repository root:
 #   bash tests/cli/availability_short.sh [BUILD_DIR]      (default: build)
 #
 #  - 60 simulated seconds of nominal walk-through (virtual time, shipped cell,
