@@ -9,8 +9,11 @@
  * SIGINT/SIGTERM: sends safe torque off and exits 0. Refuses to start (exit 2)
  * on a bad configuration, a missing interface or a kernel without CAN.
  */
+#include <fcntl.h>
 #include <poll.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -117,15 +120,20 @@ int main(int argc, char** argv) {
   if (!open_port(field, field_name, "field-bus") || !open_port(link, link_name, "link")) {
     return 2;
   }
-  std::FILE* events = nullptr;
+  int events = -1;
   if (opt.events != nullptr) {
-    events = std::fopen(opt.events, "w");
-    if (events == nullptr) {
-      (void)std::fprintf(stderr, "plc: cannot write the event log %s\n", opt.events);
+    events = ::open(opt.events, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (events < 0) {
+      (void)std::fprintf(stderr, "plc: cannot write the event log %s: %s\n", opt.events,
+                         std::strerror(errno));
       return 2;
     }
   }
   static plc::JsonEventLog log{events, opt.channel};
+  if (!log.make_non_blocking()) {
+    (void)std::fprintf(stderr, "plc: event log %s: %s\n", opt.events, std::strerror(errno));
+    return 2;
+  }
   static plc::CoreA core_a;
   static plc::CoreB core_b;
   plc::ChannelCore& real_core = opt.channel == 'a' ? static_cast<plc::ChannelCore&>(core_a)
@@ -145,7 +153,7 @@ int main(int argc, char** argv) {
   static plc::CycleEngine engine;
   const hal::MonotonicClock clock;
   if (!engine.init(cell, opt.channel == 'a' ? plc::ChannelId::kA : plc::ChannelId::kB, core, field,
-                   link, events != nullptr ? &log : nullptr, clock.now_us())) {
+                   link, clock.now_us())) {
     (void)std::fprintf(stderr, "plc: channel %c refused the cell (limits or receivers)\n",
                        opt.channel);
     return 2;
@@ -175,10 +183,18 @@ int main(int argc, char** argv) {
     drain(field, [](const hal::RxFrame& rx) { engine.on_field_frame(rx); });
     drain(link, [](const hal::RxFrame& rx) { engine.on_link_frame(rx); });
     engine.poll(clock.now_us());
+    // The cycle's verdict and STO half are out: now the log, which never waits.
+    (void)engine.drain_events(log);
   }
   engine.send_safe_stop(clock.now_us());
-  if (events != nullptr) {
-    (void)std::fclose(events);
+  // The last STO half is out; at shutdown the log may wait for its reader.
+  for (int round = 0; round < 100 && engine.events().size() > 0U; ++round) {
+    (void)engine.drain_events(log);
+    log.finish();
+  }
+  log.finish();
+  if (events >= 0) {
+    (void)::close(events);
   }
   return log.good() ? 0 : 1;
 }

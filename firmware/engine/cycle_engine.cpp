@@ -1,28 +1,27 @@
 /**
  * @file cycle_engine.cpp
- * @brief One channel's cycle engine (see cycle_engine.hpp for the timeline).
+ * @brief One channel's cycle engine (see cycle_engine.hpp for the timeline
+ * and the contexts). In every path that sends, the send comes first and the
+ * events of that step are recorded after it.
  */
 #include "firmware/engine/cycle_engine.hpp"
 
-#include <algorithm>
 #include <limits>
 
 namespace plc {
 namespace {
 
 constexpr double kNoValue = std::numeric_limits<double>::quiet_NaN();
-constexpr std::uint8_t kAllAxes = 0x3FU;
-constexpr std::uint32_t kMaxRejectionEventsPerSecond = 100U;
-/// Counters this far behind the last data-based decision are late data.
-constexpr std::uint8_t kLateWindow = 8U;
 
 /// Field-bus filters for exactly the PLC's inputs, 0x103..0x110.
 constexpr hal::CanFilter kInputFilters[] = {
     {0x103U, 0x7FFU}, {0x104U, 0x7FCU}, {0x108U, 0x7F8U}, {0x110U, 0x7FFU}};
 
-/// True when counter a is at or before b in the 8-bit sequence.
-bool not_after(std::uint8_t a, std::uint8_t b) {
-  return static_cast<std::uint8_t>(b - a) < 128U;
+/// When the watchdog decides the next counter as incomplete: 1.5 T after
+/// the last decision, late enough for a slow cycle, early enough that the
+/// drive's SCT (> 2 T) never expires while the engine runs.
+constexpr std::uint64_t watchdog_due_us(std::uint64_t decided_us, std::uint32_t period_us) {
+  return decided_us + period_us + period_us / 2U;
 }
 
 }  // namespace
@@ -41,80 +40,89 @@ const char* state_name(PlcState s) {
   return "unknown";
 }
 
+hal::CanStatus send_sto_half(hal::CanPort& field, ChannelId id, const canp::StoSample& sto) {
+  canp::FramePair pair;
+  canp::encode_sto(sto, pair);
+  return field.send(id == ChannelId::kA ? pair.normal : pair.inverted);
+}
+
 bool CycleEngine::init(const CellConfig& cell, ChannelId id, ChannelCore& core, hal::CanPort& field,
-                       hal::CanPort& link, EventSink* sink, std::uint64_t now_us) {
+                       hal::CanPort& link, std::uint64_t now_us) {
   id_ = id;
   core_ = &core;
   field_ = &field;
-  link_ = &link;
-  sink_ = sink;
   cell_ = cell;
   voter_ = Voter{cell.cycle.discrepancy_us};
   router_ = canp::SrdoRouter{};
+  peer_.init(id, link);
   if (!core.init(cell) ||
       !canp::add_plc_inputs(router_, cell.cycle.srvt_us, cell.cycle.sct_us, now_us)) {
     return false;
   }
-  const hal::CanFilter peer{id == ChannelId::kA ? canp::kLinkVerdictB : canp::kLinkVerdictA,
-                            0x7FFU};
+  const hal::CanFilter peer = peer_.peer_filter();
   if (field.set_filters(kInputFilters, 4U) != hal::CanStatus::kOk ||
       link.set_filters(&peer, 1U) != hal::CanStatus::kOk) {
     return false;
   }
-  watchdog_us_ = now_us + cell.cycle.period_us + cell.cycle.period_us / 2U;
-  emit(now_us, "start", id == ChannelId::kA ? "channel_a" : "channel_b", kNoValue, kNoValue,
-       state_name(voter_.state()), core.signature());
+  field_lost_seen_ = field.health().rx_overflows;
+  link_lost_seen_ = link.health().rx_overflows;
+  watchdog_us_ = watchdog_due_us(now_us, cell.cycle.period_us);
+  emit(now_us, EventKind::kStart, id == ChannelId::kA ? "channel_a" : "channel_b", kNoValue,
+       kNoValue, state_name(voter_.state()), core.signature());
   return true;
 }
 
-void CycleEngine::emit(std::uint64_t t, const char* event, const char* check, double value,
+void CycleEngine::emit(std::uint64_t t_us, EventKind kind, const char* check, double value,
                        double bound, const char* detail, std::uint32_t number) {
-  if (sink_ == nullptr) {
-    return;
-  }
   EngineEvent e;
-  e.time_us = t;
+  e.time_us = t_us;
   e.cycle = last_decided_;
-  e.event = event;
+  e.kind = kind;
   e.check = check;
   e.value = value;
   e.bound = bound;
   e.detail = detail;
   e.number = number;
-  sink_->emit(e);
+  events_.push(e);
 }
 
-bool CycleEngine::may_log_rejection(std::uint64_t t_us) {
-  const std::uint64_t second = t_us / 1000000U;
-  if (second != event_second_) {
-    event_second_ = second;
-    events_this_second_ = 0U;
-  }
-  return ++events_this_second_ <= kMaxRejectionEventsPerSecond;
-}
-
-void CycleEngine::field_doubt(std::uint64_t t_us, const char* event, const char* cause,
+void CycleEngine::field_doubt(std::uint64_t t_us, EventKind kind, const char* cause,
                               const char* detail, std::uint32_t id) {
-  field_doubt_ = field_doubt_ != nullptr ? field_doubt_ : cause;
-  if (may_log_rejection(t_us)) {
-    emit(t_us, event, cause, kNoValue, kNoValue, detail, id);
+  field_doubt_.note(cause);
+  if (rejection_log_.allow(t_us)) {
+    emit(t_us, kind, cause, kNoValue, kNoValue, detail, id);
   }
 }
 
-void CycleEngine::link_doubt(std::uint64_t t_us, const char* cause, std::uint32_t id) {
-  link_doubt_ = link_doubt_ != nullptr ? link_doubt_ : cause;
-  if (may_log_rejection(t_us)) {
-    emit(t_us, "rejected", cause, kNoValue, kNoValue, "", id);
+void CycleEngine::link_doubt(std::uint64_t t_us, EventKind kind, const char* cause,
+                             const char* detail, std::uint32_t id) {
+  link_doubt_.note(cause);
+  if (rejection_log_.allow(t_us)) {
+    emit(t_us, kind, cause, kNoValue, kNoValue, detail, id);
+  }
+}
+
+void CycleEngine::note_lost_frames(std::uint64_t now_us) {
+  const std::uint32_t field_lost = field_->health().rx_overflows;
+  if (field_lost != field_lost_seen_) {
+    field_lost_seen_ = field_lost;
+    field_doubt(now_us, EventKind::kBus, "rx_overflow", "field", field_lost);
+  }
+  const std::uint32_t link_lost = peer_.health().rx_overflows;
+  if (link_lost != link_lost_seen_) {
+    link_lost_seen_ = link_lost;
+    link_doubt(now_us, EventKind::kBus, "rx_overflow", "link", link_lost);
   }
 }
 
 void CycleEngine::on_field_frame(const hal::RxFrame& rx) {
+  note_lost_frames(rx.rx_time_us);
   // A half whose partner never came is rejected when time passes, inside the
   // receiver (srvt_timeout). A lone forged or repeated half is a doubt like
   // any other rejection; it counts from the next decision on, as before the
   // frame that revealed it was taken.
   if (on_field_frame_routed(rx)) {
-    field_doubt(rx.rx_time_us, "rejected", "srvt_timeout", "", 0U);
+    field_doubt(rx.rx_time_us, EventKind::kRejected, "srvt_timeout", "", 0U);
   }
 }
 
@@ -123,7 +131,7 @@ bool CycleEngine::on_field_frame_routed(const hal::RxFrame& rx) {
     // A bus error is a doubt about every frame on the bus: the next cycle is
     // decided with its inputs not ok.
     (void)router_.on_frame(rx.frame, rx.rx_time_us);  // counted as a bus error
-    field_doubt(rx.rx_time_us, "bus", "error_frame", "field", rx.frame.id);
+    field_doubt(rx.rx_time_us, EventKind::kBus, "error_frame", "field", rx.frame.id);
     return false;
   }
   const canp::RoutedEvent ev = router_.on_frame(rx.frame, rx.rx_time_us);
@@ -132,7 +140,8 @@ bool CycleEngine::on_field_frame_routed(const hal::RxFrame& rx) {
     // A rejected frame of a safety object means a faulty or hostile sender,
     // even when the object's genuine pair also arrived (a repetition, an
     // insertion, a masquerade): any doubt means safe torque off.
-    field_doubt(rx.rx_time_us, "rejected", canp::rejection_name(ev.event.cause), "", rx.frame.id);
+    field_doubt(rx.rx_time_us, EventKind::kRejected, canp::rejection_name(ev.event.cause), "",
+                rx.frame.id);
     return expired;
   }
   if (ev.event.kind != canp::PairEvent::Kind::kAccepted) {
@@ -142,142 +151,106 @@ bool CycleEngine::on_field_frame_routed(const hal::RxFrame& rx) {
   if (ev.index == canp::kHandleSrdoIndex) {
     canp::HandleSample h;
     if (canp::decode_handle(ev.event.payload.data(), h)) {
-      handle_ = h;
-      have_handle_ = true;
+      assembly_.take_handle(h);
     }
     return expired;
   }
   const canp::EncoderSample s = canp::decode_encoder(ev.event.payload.data());
-  // Late data of a cycle already decided from data is dropped. Only a few
-  // counters back count as late: anything else is a producer (re)starting
-  // with its own counter, which the engine follows (the watchdog's own
-  // counters never block data).
-  if (have_data_decision_ &&
-      static_cast<std::uint8_t>(last_data_counter_ - s.counter) < kLateWindow) {
-    return expired;
-  }
-  Slot* slot = std::find_if(slots_.begin(), slots_.end(),
-                            [&](const Slot& c) { return c.used && c.counter == s.counter; });
-  if (slot == slots_.end()) {
-    // A new counter takes the free slot, or the one with the older counter.
-    slot = !slots_[0].used ? &slots_[0] : (!slots_[1].used ? &slots_[1] : nullptr);
-    if (slot == nullptr) {
-      slot = not_after(slots_[0].counter, slots_[1].counter) ? &slots_[0] : &slots_[1];
-    }
-    *slot = Slot{};
-    slot->used = true;
-    slot->counter = s.counter;
-    slot->data.counter = s.counter;
-  }
-  slot->data.position_urad[ev.index] = s.position_urad;
-  slot->data.velocity_mrad_s[ev.index] = s.velocity_mrad_s;
-  slot->have = static_cast<std::uint8_t>(slot->have | (1U << ev.index));
-  if (slot->have == kAllAxes) {
-    EncoderCycle data = slot->data;
-    data.complete = true;
-    decide(s.counter, data, rx.rx_time_us);
+  EncoderCycle complete;
+  if (assembly_.add(ev.index, s, complete)) {
+    decide(s.counter, complete, rx.rx_time_us);
   }
   return expired;
 }
 
-void CycleEngine::decide(std::uint8_t counter, const EncoderCycle& data, std::uint64_t now_us) {
-  if (vote_pending_) {
-    vote(now_us);  // the previous cycle's peer verdict is overdue
-  }
-  CoreResult r = core_->cycle(data);
+bool CycleEngine::handle_present(std::uint64_t now_us) const {
+  return assembly_.have_handle() && !router_.receiver(canp::kHandleSrdoIndex).timed_out(now_us);
+}
+
+std::uint8_t CycleEngine::verdict_bits(const EncoderCycle& data, CoreResult& r, bool handle_present,
+                                       std::uint64_t now_us) {
   bool encoders_fresh = true;
   for (std::size_t i = 0U; i < canp::kAxisCount; ++i) {
     encoders_fresh = encoders_fresh && !router_.receiver(i).timed_out(now_us);
   }
-  const bool handle_present =
-      have_handle_ && !router_.receiver(canp::kHandleSrdoIndex).timed_out(now_us);
   std::uint8_t bits = static_cast<std::uint8_t>(r.verdict.bits & kAllChecks);
-  if (r.inputs_ok && data.complete && encoders_fresh && field_doubt_ == nullptr) {
+  const char* doubt = field_doubt_.cause();
+  if (r.inputs_ok && data.complete && encoders_fresh && doubt == nullptr) {
     bits = static_cast<std::uint8_t>(bits | kBitInputs);
-  }
-  if ((bits & kBitInputs) == 0U && r.inputs_ok) {
+  } else if (r.inputs_ok) {
     // The channel's own input stage passed: name what failed around it.
-    r.input_fault = !data.complete            ? "incomplete_cycle"
-                    : !encoders_fresh         ? "encoder_timeout"
-                    : field_doubt_ != nullptr ? field_doubt_
-                                              : "inputs";
+    r.input_fault = !data.complete     ? "incomplete_cycle"
+                    : !encoders_fresh  ? "encoder_timeout"
+                    : doubt != nullptr ? doubt
+                                       : "inputs";
   }
-  if (field_doubt_ != nullptr && !field_doubt_episode_) {
-    // Logged once per episode: the rejections themselves are logged too.
-    emit(now_us, "doubt", field_doubt_, kNoValue, kNoValue, "field", counter);
-  }
-  field_doubt_episode_ = field_doubt_ != nullptr;
-  field_doubt_ = nullptr;
-  if (handle_present && handle_.enabling == canp::Enabling::kEnabled && handle_.estop_healthy) {
+  const canp::HandleSample& h = assembly_.handle();
+  if (handle_present && h.enabling == canp::Enabling::kEnabled && h.estop_healthy) {
     bits = static_cast<std::uint8_t>(bits | kBitHandle);
   }
+  return bits;
+}
+
+void CycleEngine::decide(std::uint8_t counter, const EncoderCycle& data, std::uint64_t now_us) {
+  if (pending_.pending) {
+    vote(now_us);  // the previous cycle's peer verdict is overdue
+  }
+  CoreResult r = core_->cycle(data);
+  const std::uint8_t bits = verdict_bits(data, r, handle_present(now_us), now_us);
   canp::LinkVerdict v;
   v.counter = counter;
   v.bits = bits;
   v.state = static_cast<std::uint8_t>(voter_.state());
   v.wants_torque = bits == kBitsAll;
   v.signature = core_->signature();
-  const hal::CanStatus sent = link_->send(canp::encode_link_verdict(id_ == ChannelId::kA, v));
+  const hal::CanStatus sent = peer_.send(v);
+
+  // The verdict is out; what follows only records and schedules.
+  const Doubt::Taken doubt = field_doubt_.take();
+  if (doubt.new_episode) {
+    // Logged once per episode: the rejections themselves are logged too.
+    emit(now_us, EventKind::kDoubt, doubt.cause, kNoValue, kNoValue, "field", counter);
+  }
   if (sent != hal::CanStatus::kOk) {
     // The peer will miss this verdict and trip; say why.
-    emit(now_us, "link", "send_failed", kNoValue, kNoValue, hal::can_status_name(sent), counter);
+    emit(now_us, EventKind::kLink, "send_failed", kNoValue, kNoValue, hal::can_status_name(sent),
+         counter);
   }
-
-  vote_pending_ = true;
-  pending_counter_ = counter;
-  pending_bits_ = bits;
-  pending_result_ = r;
-  peer_deadline_us_ = now_us + peer_wait_us();
-  decided_any_ = true;
+  pending_ = PendingVote{true, counter, bits, r, now_us + PeerLink::wait_us(cell_.cycle.period_us)};
   last_decided_ = counter;
-  if (data.complete) {
-    have_data_decision_ = true;
-    last_data_counter_ = counter;
-  }
+  assembly_.decided(counter, data.complete);
   next_counter_ = static_cast<std::uint8_t>(counter + 1U);
-  watchdog_us_ = now_us + cell_.cycle.period_us + cell_.cycle.period_us / 2U;
-  for (Slot& slot : slots_) {
-    if (slot.used && not_after(slot.counter, counter)) {
-      slot.used = false;
-    }
-  }
-  if (peer_for(counter) != nullptr) {
+  watchdog_us_ = watchdog_due_us(now_us, cell_.cycle.period_us);
+  if (peer_.find(counter) != nullptr) {
     vote(now_us);
   }
 }
 
-const CycleEngine::PeerVerdict* CycleEngine::peer_for(std::uint8_t counter) const {
-  const auto* it = std::find_if(peer_.begin(), peer_.end(), [counter](const PeerVerdict& p) {
-    return p.valid && p.v.counter == counter;
-  });
-  return it == peer_.end() ? nullptr : it;
-}
-
 void CycleEngine::on_link_frame(const hal::RxFrame& rx) {
+  note_lost_frames(rx.rx_time_us);
   canp::LinkVerdict v;
-  const canp::LinkFault f = canp::decode_link_verdict(id_ == ChannelId::kB, rx.frame, v);
-  // A rejected link frame is a doubt about the peer's verdicts: the pending
-  // vote counts the peer as missing (a latched trip).
-  if (f != canp::LinkFault::kNone) {
-    link_doubt(rx.rx_time_us, "link_frame", rx.frame.id);
-    return;
+  // A rejected or repeated link frame is a doubt about the peer's verdicts:
+  // the pending vote counts the peer as missing (a latched trip).
+  switch (peer_.on_frame(rx.frame, v)) {
+    case PeerLink::Received::kRefused:
+      link_doubt(rx.rx_time_us, EventKind::kRejected, "link_frame", "", rx.frame.id);
+      return;
+    case PeerLink::Received::kRepeated:
+      link_doubt(rx.rx_time_us, EventKind::kRejected, "link_counter_repeated", "", rx.frame.id);
+      return;
+    case PeerLink::Received::kStored:
+      break;
   }
-  if (peer_for(v.counter) != nullptr) {
-    link_doubt(rx.rx_time_us, "link_counter_repeated", rx.frame.id);
-    return;
-  }
-  peer_[peer_next_ % peer_.size()] = PeerVerdict{true, v, rx.rx_time_us};
-  ++peer_next_;
-  if (vote_pending_ && v.counter == pending_counter_) {
+  if (pending_.pending && v.counter == pending_.counter) {
     vote(rx.rx_time_us);
   }
 }
 
 void CycleEngine::report_trip(const VoteOutput& out, std::uint64_t now_us) {
-  const ChannelVerdict& v = pending_result_.verdict;
+  const ChannelVerdict& v = pending_.result.verdict;
   const ChannelLimits& lim = core_->limits();
   const VoteCause c = voter_.latched_cause();
-  const bool own = (pending_bits_ & kBitsAll) != kBitsAll;
+  const bool own = (pending_.bits & kBitsAll) != kBitsAll;
   double value = kNoValue;
   double bound = kNoValue;
   std::uint32_t number = 0U;
@@ -308,64 +281,64 @@ void CycleEngine::report_trip(const VoteOutput& out, std::uint64_t now_us) {
       number = v.approach_point;
       break;
     case VoteCause::kInputs:
-      detail = pending_result_.input_fault;
-      number = pending_result_.input_fault_joint;
+      detail = pending_.result.input_fault;
+      number = pending_.result.input_fault_joint;
       break;
     default:
       break;
   }
-  emit(now_us, out.state == PlcState::kFault ? "fault" : "trip", vote_cause_name(c), value, bound,
-       detail, number);
+  emit(now_us, out.state == PlcState::kFault ? EventKind::kFault : EventKind::kTrip,
+       vote_cause_name(c), value, bound, detail, number);
 }
 
 void CycleEngine::vote(std::uint64_t now_us) {
-  if (!vote_pending_) {
+  if (!pending_.pending) {
     return;
   }
-  vote_pending_ = false;
-  const PeerVerdict* peer = link_doubt_ == nullptr ? peer_for(pending_counter_) : nullptr;
-  if (link_doubt_ != nullptr && !link_doubt_episode_) {
-    emit(now_us, "doubt", link_doubt_, kNoValue, kNoValue, "link", pending_counter_);
-  }
-  link_doubt_episode_ = link_doubt_ != nullptr;
-  link_doubt_ = nullptr;
+  pending_.pending = false;
+  const Doubt::Taken doubt = link_doubt_.take();
+  const canp::LinkVerdict* peer = doubt.cause == nullptr ? peer_.find(pending_.counter) : nullptr;
+  const canp::HandleSample& h = assembly_.handle();
   VoteInput in;
   in.time_us = now_us;
-  in.own_bits = pending_bits_;
+  in.own_bits = pending_.bits;
   in.peer_present = peer != nullptr;
-  in.peer_bits = peer != nullptr ? peer->v.bits : std::uint8_t{0U};
-  in.signatures_equal = peer != nullptr && peer->v.signature == core_->signature();
-  in.handle_present = have_handle_ && !router_.receiver(canp::kHandleSrdoIndex).timed_out(now_us);
-  in.enabling = static_cast<EnablingPosition>(handle_.enabling);
-  in.estop_healthy = handle_.estop_healthy;
-  in.reset_pressed = handle_.reset_pressed;
+  in.peer_bits = peer != nullptr ? peer->bits : std::uint8_t{0U};
+  in.signatures_equal = peer != nullptr && peer->signature == core_->signature();
+  in.handle_present = handle_present(now_us);
+  in.enabling = static_cast<EnablingPosition>(h.enabling);
+  in.estop_healthy = h.estop_healthy;
+  in.reset_pressed = h.reset_pressed;
   const PlcState before = voter_.state();
   const VoteOutput out = voter_.step(in);
+  canp::StoSample sto;
+  sto.command = out.torque_permitted ? canp::kTorquePermitted : canp::kSafeTorqueOff;
+  sto.state = static_cast<std::uint8_t>(out.state);
+  sto.counter = pending_.counter;
+  const hal::CanStatus sent = send_sto_half(*field_, id_, sto);
+
+  // The STO half is out; what follows only records.
+  if (doubt.new_episode) {
+    emit(now_us, EventKind::kDoubt, doubt.cause, kNoValue, kNoValue, "link", pending_.counter);
+  }
   if (out.tripped_now) {
     report_trip(out, now_us);
   }
   if (out.state != before) {
-    emit(now_us, "state", state_name(out.state), kNoValue, kNoValue, state_name(before), 0U);
+    emit(now_us, EventKind::kState, state_name(out.state), kNoValue, kNoValue, state_name(before),
+         0U);
   }
-  if (peer == nullptr && peer_seen_) {
+  if (peer_.note_presence(peer != nullptr)) {
     // Logged once per episode: the trip (or the withheld torque) says the rest.
-    emit(now_us, "link", "peer_verdict_missing", kNoValue, kNoValue, "", pending_counter_);
+    emit(now_us, EventKind::kLink, "peer_verdict_missing", kNoValue, kNoValue, "",
+         pending_.counter);
   }
-  peer_seen_ = peer != nullptr;
-
-  canp::StoSample sto;
-  sto.command = out.torque_permitted ? canp::kTorquePermitted : canp::kSafeTorqueOff;
-  sto.state = static_cast<std::uint8_t>(out.state);
-  sto.counter = pending_counter_;
-  canp::FramePair pair;
-  canp::encode_sto(sto, pair);
-  const hal::CanStatus sent = field_->send(id_ == ChannelId::kA ? pair.normal : pair.inverted);
   if (sent != hal::CanStatus::kOk) {
     // No STO half leaves: the drive times out into safe torque off.
-    emit(now_us, "sto", "send_failed", kNoValue, kNoValue, hal::can_status_name(sent), sto.counter);
+    emit(now_us, EventKind::kSto, "send_failed", kNoValue, kNoValue, hal::can_status_name(sent),
+         sto.counter);
   }
-
-  last_ = CycleRecord{pending_counter_, pending_bits_, in.peer_bits, in.peer_present,
+  last_ = CycleRecord{pending_.counter, pending_.bits, in.peer_bits, in.peer_present,
                       sto.command,      out.state,     out.cause,    now_us};
   ++voted_;
   if (listener_ != nullptr) {
@@ -378,21 +351,22 @@ void CycleEngine::resync_timed_out(std::uint64_t now_us) {
     if (!outage_seen_[i] && router_.receiver(i).timed_out(now_us)) {
       outage_seen_[i] = true;
       if (i == canp::kHandleSrdoIndex) {
-        have_handle_ = false;  // a stale handle sample must not count after the reset
+        assembly_.forget_handle();  // a stale handle sample must not count after the reset
       }
       router_.reset_one(i, now_us);
-      emit(now_us, "resync", "sct_timeout", kNoValue, kNoValue, "",
+      emit(now_us, EventKind::kResync, "sct_timeout", kNoValue, kNoValue, "",
            router_.receiver(i).config().normal_cob_id);
     }
   }
 }
 
 void CycleEngine::poll(std::uint64_t now_us) {
+  note_lost_frames(now_us);
   if (router_.poll(now_us) > 0U) {
-    field_doubt(now_us, "rejected", "srvt_timeout", "", 0U);
+    field_doubt(now_us, EventKind::kRejected, "srvt_timeout", "", 0U);
   }
   resync_timed_out(now_us);
-  if (vote_pending_ && now_us >= peer_deadline_us_) {
+  if (pending_.pending && now_us >= pending_.deadline_us) {
     vote(now_us);
   }
   if (now_us >= watchdog_us_) {
@@ -404,7 +378,8 @@ void CycleEngine::poll(std::uint64_t now_us) {
 }
 
 std::uint64_t CycleEngine::next_deadline_us() const {
-  return vote_pending_ && peer_deadline_us_ < watchdog_us_ ? peer_deadline_us_ : watchdog_us_;
+  return pending_.pending && pending_.deadline_us < watchdog_us_ ? pending_.deadline_us
+                                                                 : watchdog_us_;
 }
 
 void CycleEngine::send_safe_stop(std::uint64_t now_us) {
@@ -412,11 +387,9 @@ void CycleEngine::send_safe_stop(std::uint64_t now_us) {
   sto.command = canp::kSafeTorqueOff;
   sto.state = static_cast<std::uint8_t>(voter_.state());
   sto.counter = next_counter_;
-  canp::FramePair pair;
-  canp::encode_sto(sto, pair);
-  const hal::CanStatus sent = field_->send(id_ == ChannelId::kA ? pair.normal : pair.inverted);
-  emit(now_us, "stop", sent == hal::CanStatus::kOk ? "sto_sent" : "sto_send_failed", kNoValue,
-       kNoValue, state_name(voter_.state()), 0U);
+  const hal::CanStatus sent = send_sto_half(*field_, id_, sto);
+  emit(now_us, EventKind::kStop, sent == hal::CanStatus::kOk ? "sto_sent" : "sto_send_failed",
+       kNoValue, kNoValue, state_name(voter_.state()), 0U);
 }
 
 }  // namespace plc

@@ -26,6 +26,8 @@ bool VirtualPlc::init(const CellConfig& cell, const CellConfig& cell_b, EventSin
   a_link_ = link_.attach();
   b_link_ = link_.attach();
   sct_us_ = cell.cycle.sct_us;
+  events_a_ = events_a;
+  events_b_ = events_b;
   const hal::CanFilter sto[] = {{canp::kStoCobId, 0x7FFU},
                                 {canp::inverted_cob_id(canp::kStoCobId), 0x7FFU}};
   return a_field_ != nullptr && b_field_ != nullptr && drive_port_ != nullptr &&
@@ -34,8 +36,17 @@ bool VirtualPlc::init(const CellConfig& cell, const CellConfig& cell_b, EventSin
          drive_rx_.configure(canp::SrdoConfig{canp::kStoCobId, canp::kStoDlc, cell.cycle.srvt_us,
                                               cell.cycle.sct_us},
                              start_us) &&
-         a_.init(cell, ChannelId::kA, core_a_, *a_field_, *a_link_, events_a, start_us) &&
-         b_.init(cell_b, ChannelId::kB, core_b_, *b_field_, *b_link_, events_b, start_us);
+         a_.init(cell, ChannelId::kA, core_a_, *a_field_, *a_link_, start_us) &&
+         b_.init(cell_b, ChannelId::kB, core_b_, *b_field_, *b_link_, start_us);
+}
+
+void VirtualPlc::drain_events() {
+  if (events_a_ != nullptr) {
+    (void)a_.drain_events(*events_a_);
+  }
+  if (events_b_ != nullptr) {
+    (void)b_.drain_events(*events_b_);
+  }
 }
 
 bool VirtualPlc::inject(const hal::CanFrame& frame, std::uint64_t at_us) {
@@ -110,6 +121,7 @@ void VirtualPlc::run_until(std::uint64_t t_us) {
     field_.advance_to(next);
     link_.advance_to(next);
     drain(next);
+    drain_events();
     if (next >= t_us && field_.next_delivery_us() > t_us && link_.next_delivery_us() > t_us) {
       break;
     }

@@ -61,6 +61,8 @@ class VirtualPlc {
 
  private:
   void drain(std::uint64_t now_us);
+  /// The front end's step: each engine's events to its sink (if any).
+  void drain_events();
 
   hal::VirtualBus field_{};
   hal::VirtualBus link_{};
@@ -73,6 +75,8 @@ class VirtualPlc {
   CoreB core_b_{};
   CycleEngine a_{};
   CycleEngine b_{};
+  EventSink* events_a_{nullptr};
+  EventSink* events_b_{nullptr};
   bool a_alive_{true};
   bool b_alive_{true};
   canp::SrdoReceiver drive_rx_{};

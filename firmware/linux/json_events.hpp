@@ -4,28 +4,49 @@
  *
  * {"time_us":..., "channel":"a", "cycle":..., "event":"trip", "check":"tcp_speed",
  *  "value":1.31, "bound":1.3, "detail":"own", "number":0}; a missing value is null.
- * Each line is flushed, so a killed process loses nothing it logged.
+ *
+ * Each line goes to the file descriptor with one write(2), no stdio buffer,
+ * so a killed process loses nothing it logged. The descriptor is made
+ * non-blocking: when a reader stalls (a full pipe), the rest of a line waits
+ * here and emit() refuses further events until it is out, so the engine's
+ * ring keeps them (and counts what it must drop) while the cycle goes on.
  */
 #pragma once
 
-#include <cstdio>
+#include <array>
+#include <cstddef>
 
 #include "firmware/engine/events.hpp"
 
 namespace plc {
 
-/// EventSink writing JSON lines to a stdio stream (not owned).
+/// EventSink writing JSON lines to a file descriptor (not owned).
 class JsonEventLog final : public EventSink {
  public:
-  JsonEventLog(std::FILE* out, char channel) : out_{out}, channel_{channel} {}
-  void emit(const EngineEvent& e) override;
-  /// False once a write has failed.
+  /// A line of the log at most this long (the names are short identifiers).
+  static constexpr std::size_t kMaxLine = 320U;
+
+  /// @p fd < 0: a log that takes and drops everything.
+  JsonEventLog(int fd, char channel) : fd_{fd}, channel_{channel} {}
+
+  /// Make the descriptor non-blocking. @return false on failure (errno set)
+  [[nodiscard]] bool make_non_blocking() const;
+  [[nodiscard]] bool emit(const EngineEvent& e) override;
+  /// Write out a held partial line, waiting if need be (at shutdown).
+  void finish();
+  /// False once a write has failed for a reason other than a full pipe.
   [[nodiscard]] bool good() const { return good_; }
 
  private:
-  std::FILE* out_;
+  /// Write the held rest of a line. @return true when nothing is left
+  bool flush_held();
+
+  int fd_;
   char channel_;
   bool good_{true};
+  std::array<char, kMaxLine> held_{};
+  std::size_t held_from_{0U};
+  std::size_t held_to_{0U};
 };
 
 }  // namespace plc

@@ -26,9 +26,10 @@ constexpr double kFast_rad_s = 1.0;  // TCP at 1.37 m/s, above 1.30
 struct Events final : plc::EventSink {
   std::vector<std::string> lines;
   std::vector<std::uint64_t> times_us;
-  void emit(const plc::EngineEvent& e) override {
-    lines.push_back(std::string{e.event} + ":" + e.check);
+  bool emit(const plc::EngineEvent& e) override {
+    lines.push_back(std::string{plc::event_kind_name(e.kind)} + ":" + e.check);
     times_us.push_back(e.time_us);
+    return true;
   }
   /// Time of the first event @p s; UINT64_MAX when there is none.
   [[nodiscard]] std::uint64_t first_time_us(const std::string& s) const {

@@ -1,0 +1,85 @@
+/**
+ * @file peer_link.hpp
+ * @brief This channel's side of the internal link: its own verdict out, the
+ * peer's verdicts in, kept by counter until the vote takes them.
+ *
+ * The peer's verdict for a cycle is accepted once; a second verdict with the
+ * same counter is a doubt (a repetition or a masquerade), never a correction.
+ * No allocation, fixed storage.
+ */
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "can_protocol/link.hpp"
+#include "hal/can_port.hpp"
+
+namespace plc {
+
+enum class ChannelId : std::uint8_t { kA, kB };
+
+class PeerLink {
+ public:
+  /// What became of one frame from the link.
+  enum class Received : std::uint8_t {
+    kStored,    ///< a new verdict of the peer, kept
+    kRefused,   ///< not a valid verdict frame of the peer
+    kRepeated,  ///< a second verdict for a counter already held
+  };
+
+  void init(ChannelId id, hal::CanPort& link) {
+    id_ = id;
+    link_ = &link;
+    held_ = {};
+    next_ = 0U;
+    seen_ = true;
+  }
+
+  /// The filter that lets only the peer's verdicts through.
+  [[nodiscard]] hal::CanFilter peer_filter() const {
+    return {id_ == ChannelId::kA ? canp::kLinkVerdictB : canp::kLinkVerdictA, 0x7FFU};
+  }
+
+  /// Send this channel's verdict.
+  [[nodiscard]] hal::CanStatus send(const canp::LinkVerdict& v) const {
+    return link_->send(canp::encode_link_verdict(id_ == ChannelId::kA, v));
+  }
+
+  /// Take one frame from the link; @p v holds it when kStored.
+  [[nodiscard]] Received on_frame(const hal::CanFrame& frame, canp::LinkVerdict& v);
+
+  /// What the link's port learnt of its bus (lost frames among it).
+  [[nodiscard]] hal::BusHealth health() const { return link_->health(); }
+
+  /// The peer's verdict for @p counter, or nullptr.
+  [[nodiscard]] const canp::LinkVerdict* find(std::uint8_t counter) const;
+
+  /// A vote had the peer's verdict (@p present) or not.
+  /// @return true when the peer has just gone missing (logged once per episode)
+  [[nodiscard]] bool note_presence(bool present) {
+    const bool went_missing = !present && seen_;
+    seen_ = present;
+    return went_missing;
+  }
+
+  /// How long to wait for the peer's verdict: 3/4 of the cycle, so that the
+  /// STO half for k leaves before cycle k + 1 is due.
+  [[nodiscard]] static constexpr std::uint32_t wait_us(std::uint32_t period_us) {
+    return period_us / 4U * 3U;
+  }
+
+ private:
+  struct Held {
+    bool valid{false};
+    canp::LinkVerdict v{};
+  };
+
+  ChannelId id_{ChannelId::kA};
+  hal::CanPort* link_{nullptr};
+  std::array<Held, 4> held_{};  ///< the last four counters: the peer may run ahead by one
+  std::size_t next_{0U};
+  bool seen_{true};  ///< the last vote had the peer's verdict
+};
+
+}  // namespace plc
