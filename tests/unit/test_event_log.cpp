@@ -267,16 +267,28 @@ struct StoTrace {
   std::vector<std::uint8_t> commands;
 };
 
-/// The reset, safe motion and an over-speed trip; the drive's view per cycle.
+constexpr int kForgedCycles = 80;  // a rejection event each: more than the ring holds
+constexpr int kResetCycle = 85;
+constexpr int kOverSpeedCycle = 100;
+
+/// Forged frames, then a reset, safe motion and an over-speed trip; the
+/// drive's view per cycle.
 StoTrace run_with(plc::EventSink* sink_a, plc::EventSink* sink_b, plc::VirtualPlc& p) {
+  static_assert(kForgedCycles > static_cast<int>(plc::kEventRingCapacity));
   StoTrace trace;
   std::uint64_t t = 1000000U;
   assert_true(p.init(testcells::shipped(), sink_a, sink_b, 100U, t));
   testrig::Producer producer{kT};
-  for (int i = 0; i < 40; ++i) {
-    const bool reset = i == 5;
-    const double speed_rad_s = i >= 30 ? 1.0 : 0.5;
+  for (int i = 0; i < kOverSpeedCycle + 10; ++i) {
+    const bool reset = i == kResetCycle;
+    const double speed_rad_s = i >= kOverSpeedCycle ? 1.0 : 0.5;
     producer.cycle(p, t, testrig::Handle{canp::Enabling::kEnabled, true, reset}, speed_rad_s);
+    if (i < kForgedCycles) {
+      hal::CanFrame forged{};
+      forged.id = 0x103U;
+      forged.len = 8U;
+      (void)p.inject(forged, t + 500U);
+    }
     t += kT;
     p.run_until(t);
     trace.counters.push_back(p.drive().counter);
@@ -300,8 +312,9 @@ void a_sink_that_takes_nothing_delays_no_sto_half(void** /*state*/) {
   assert_true(free_trace.counters == blocked_trace.counters);
   assert_true(free_trace.times_us == blocked_trace.times_us);
   assert_true(free_trace.commands == blocked_trace.commands);
-  assert_int_equal(free_trace.commands[29], canp::kTorquePermitted);
-  assert_int_equal(free_trace.commands[30], canp::kSafeTorqueOff);  // the trip, on time
+  assert_int_equal(free_trace.commands[kOverSpeedCycle - 1], canp::kTorquePermitted);
+  assert_int_equal(free_trace.commands[kOverSpeedCycle], canp::kSafeTorqueOff);  // on time
+  assert_true(blocked_plc->engine(plc::ChannelId::kA).events().dropped() > 0U);
   assert_true(shut_a.taken.empty());
   assert_true(!open_a.taken.empty());
 }
