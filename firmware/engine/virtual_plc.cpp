@@ -12,6 +12,19 @@ namespace {
 
 constexpr std::size_t kMaxStepsPerRun = 1000000U;
 
+/// Hand every frame queued on @p port to @p handle (dropped when the node is
+/// silenced). Each port's queue is bounded (kNodeQueueFrames), so the loop is too.
+template <typename Handle>
+void deliver(hal::VirtualPort& port, bool alive, Handle handle) {
+  hal::RxFrame rx;
+  for (std::size_t n = 0U; n < hal::kNodeQueueFrames && port.receive(rx, 0U) == hal::CanStatus::kOk;
+       ++n) {
+    if (alive) {
+      handle(rx);
+    }
+  }
+}
+
 }  // namespace
 
 bool VirtualPlc::init(const CellConfig& cell, const CellConfig& cell_b, EventSink* events_a,
@@ -53,46 +66,25 @@ bool VirtualPlc::inject(const hal::CanFrame& frame, std::uint64_t at_us) {
   return field_.inject(frame, at_us);
 }
 
+void VirtualPlc::on_drive_frame(const hal::RxFrame& rx) {
+  const canp::PairEvent e = drive_rx_.on_frame(rx.frame, rx.rx_time_us);
+  if (e.kind == canp::PairEvent::Kind::kAccepted) {
+    const canp::StoSample s = canp::decode_sto(e.payload.data());
+    drive_.command = s.command;
+    drive_.state = s.state;
+    drive_.counter = s.counter;
+    drive_.pair_time_us = e.time_us;
+  } else if (e.kind == canp::PairEvent::Kind::kRejected) {
+    drive_.command = canp::kSafeTorqueOff;  // the ICD: a rejected pair means torque off
+  }
+}
+
 void VirtualPlc::drain(std::uint64_t now_us) {
-  hal::RxFrame rx;
-  // Each port's queue is bounded (kNodeQueueFrames), so each loop is too.
-  for (std::size_t n = 0U;
-       n < hal::kNodeQueueFrames && a_field_->receive(rx, 0U) == hal::CanStatus::kOk; ++n) {
-    if (a_alive_) {
-      a_.on_field_frame(rx);
-    }
-  }
-  for (std::size_t n = 0U;
-       n < hal::kNodeQueueFrames && b_field_->receive(rx, 0U) == hal::CanStatus::kOk; ++n) {
-    if (b_alive_) {
-      b_.on_field_frame(rx);
-    }
-  }
-  for (std::size_t n = 0U;
-       n < hal::kNodeQueueFrames && a_link_->receive(rx, 0U) == hal::CanStatus::kOk; ++n) {
-    if (a_alive_) {
-      a_.on_link_frame(rx);
-    }
-  }
-  for (std::size_t n = 0U;
-       n < hal::kNodeQueueFrames && b_link_->receive(rx, 0U) == hal::CanStatus::kOk; ++n) {
-    if (b_alive_) {
-      b_.on_link_frame(rx);
-    }
-  }
-  for (std::size_t n = 0U;
-       n < hal::kNodeQueueFrames && drive_port_->receive(rx, 0U) == hal::CanStatus::kOk; ++n) {
-    const canp::PairEvent e = drive_rx_.on_frame(rx.frame, rx.rx_time_us);
-    if (e.kind == canp::PairEvent::Kind::kAccepted) {
-      const canp::StoSample s = canp::decode_sto(e.payload.data());
-      drive_.command = s.command;
-      drive_.state = s.state;
-      drive_.counter = s.counter;
-      drive_.pair_time_us = e.time_us;
-    } else if (e.kind == canp::PairEvent::Kind::kRejected) {
-      drive_.command = canp::kSafeTorqueOff;  // the ICD: a rejected pair means torque off
-    }
-  }
+  deliver(*a_field_, a_alive_, [this](const hal::RxFrame& rx) { a_.on_field_frame(rx); });
+  deliver(*b_field_, b_alive_, [this](const hal::RxFrame& rx) { b_.on_field_frame(rx); });
+  deliver(*a_link_, a_alive_, [this](const hal::RxFrame& rx) { a_.on_link_frame(rx); });
+  deliver(*b_link_, b_alive_, [this](const hal::RxFrame& rx) { b_.on_link_frame(rx); });
+  deliver(*drive_port_, true, [this](const hal::RxFrame& rx) { on_drive_frame(rx); });
   if (a_alive_) {
     a_.poll(now_us);
   }
