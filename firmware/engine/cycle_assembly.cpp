@@ -4,6 +4,8 @@
  */
 #include "firmware/engine/cycle_assembly.hpp"
 
+#include <algorithm>
+
 namespace plc {
 namespace {
 
@@ -12,10 +14,11 @@ constexpr std::uint8_t kAllAxes = (1U << canp::kAxisCount) - 1U;
 }  // namespace
 
 CycleAssembly::Slot& CycleAssembly::slot_for(std::uint8_t counter) {
-  for (Slot& slot : slots_) {
-    if (slot.used && slot.counter == counter) {
-      return slot;
-    }
+  auto* const held = std::find_if(slots_.begin(), slots_.end(), [counter](const Slot& slot) {
+    return slot.used && slot.counter == counter;
+  });
+  if (held != slots_.end()) {
+    return *held;
   }
   // A new counter takes a free slot, or the one with the older counter.
   Slot* slot = !slots_[0].used ? &slots_[0] : (!slots_[1].used ? &slots_[1] : nullptr);

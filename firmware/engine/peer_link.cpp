@@ -4,6 +4,8 @@
  */
 #include "firmware/engine/peer_link.hpp"
 
+#include <algorithm>
+
 namespace plc {
 
 PeerLink::Received PeerLink::on_frame(const hal::CanFrame& frame, canp::LinkVerdict& v) {
@@ -19,12 +21,10 @@ PeerLink::Received PeerLink::on_frame(const hal::CanFrame& frame, canp::LinkVerd
 }
 
 const canp::LinkVerdict* PeerLink::find(std::uint8_t counter) const {
-  for (const Held& h : held_) {
-    if (h.valid && h.v.counter == counter) {
-      return &h.v;
-    }
-  }
-  return nullptr;
+  const auto* const it = std::find_if(held_.begin(), held_.end(), [counter](const Held& h) {
+    return h.valid && h.v.counter == counter;
+  });
+  return it == held_.end() ? nullptr : &it->v;
 }
 
 }  // namespace plc
