@@ -55,6 +55,10 @@ CHANNEL_B_SRC := $(wildcard channel_b/*.cpp)
 CAN_PROTOCOL_SRC := $(wildcard can_protocol/*.cpp)
 HAL_SRC := $(wildcard hal/*.cpp)
 FIRMWARE_SRC := $(wildcard firmware/config/*.cpp firmware/adapt/*.cpp firmware/voter/*.cpp firmware/engine/*.cpp firmware/linux/*.cpp)
+# Host-side tools over the bus and the checks (candump logs, bus timing, both
+# channels' checks side by side) -> libtools.a: for the programs, the simulator
+# and the tests; the PLC runtime never includes them (scripts/lint checks).
+TOOLS_SRC := $(wildcard firmware/tools/*.cpp)
 APP_SRC := $(wildcard firmware/app/*.cpp)
 TEST_SRC := $(wildcard tests/unit/test_*.cpp)
 VCAN_TEST_SRC := $(wildcard tests/vcan/test_*.cpp)
@@ -71,6 +75,7 @@ CHANNEL_B_OBJ := $(call obj_of,$(CHANNEL_B_SRC))
 CAN_PROTOCOL_OBJ := $(call obj_of,$(CAN_PROTOCOL_SRC))
 HAL_OBJ := $(call obj_of,$(HAL_SRC))
 FIRMWARE_OBJ := $(call obj_of,$(FIRMWARE_SRC))
+TOOLS_OBJ := $(call obj_of,$(TOOLS_SRC))
 TEST_SUPPORT_OBJ := $(call obj_of,$(TEST_SUPPORT_SRC))
 SIM_OBJ := $(call obj_of,$(SIM_SRC))
 
@@ -81,6 +86,8 @@ LIB_CAN_PROTOCOL := $(LIB)/libcan_protocol.a
 LIB_HAL := $(LIB)/libhal.a
 # Link order: upper layers first.
 PROJECT_LIBS := $(LIB_FIRMWARE) $(LIB_CHANNEL_A) $(LIB_CHANNEL_B) $(LIB_CAN_PROTOCOL) $(LIB_HAL)
+# The tools sit above the runtime (firmware/tools uses firmware/adapt, the channels, can_protocol).
+LIB_TOOLS := $(LIB)/libtools.a
 # The simulator library sits above them all; it needs KDL.
 LIB_SIM := $(LIB)/libsim.a
 SIM_LDLIBS := -lorocos-kdl
@@ -170,33 +177,34 @@ $(LIB_CHANNEL_B): $(CHANNEL_B_OBJ)
 $(LIB_FIRMWARE): $(FIRMWARE_OBJ)
 $(LIB_CAN_PROTOCOL): $(CAN_PROTOCOL_OBJ)
 $(LIB_HAL): $(HAL_OBJ)
+$(LIB_TOOLS): $(TOOLS_OBJ)
 $(LIB_SIM): $(SIM_OBJ)
-$(PROJECT_LIBS) $(LIB_SIM):
+$(PROJECT_LIBS) $(LIB_TOOLS) $(LIB_SIM):
 	@mkdir -p $(@D)
 	@echo "  AR    $@"
 	$(Q)rm -f $@ && ar rcs $@ $^
 
 .SECONDEXPANSION:
-$(APPS): $(BIN)/%: $(OBJ)/firmware/app/$$(subst -,_,$$*).o $(PROJECT_LIBS)
+$(APPS): $(BIN)/%: $(OBJ)/firmware/app/$$(subst -,_,$$*).o $(LIB_TOOLS) $(PROJECT_LIBS)
 	@mkdir -p $(@D)
 	@echo "  LD    $@"
-	$(Q)$(CXX_A) $(LDFLAGS) $< $(PROJECT_LIBS) $(LDLIBS) -o $@
+	$(Q)$(CXX_A) $(LDFLAGS) $< $(LIB_TOOLS) $(PROJECT_LIBS) $(LDLIBS) -o $@
 
-$(SIM_APP): $(OBJ)/sim/app_main.o $(LIB_SIM) $(PROJECT_LIBS)
+$(SIM_APP): $(OBJ)/sim/app_main.o $(LIB_SIM) $(LIB_TOOLS) $(PROJECT_LIBS)
 	@mkdir -p $(@D)
 	@echo "  LD    $@"
-	$(Q)$(CXX_A) $(LDFLAGS) $< $(LIB_SIM) $(PROJECT_LIBS) $(LDLIBS) $(SIM_LDLIBS) -o $@
+	$(Q)$(CXX_A) $(LDFLAGS) $< $(LIB_SIM) $(LIB_TOOLS) $(PROJECT_LIBS) $(LDLIBS) $(SIM_LDLIBS) -o $@
 
 # Every unit suite links libsim and KDL too (the sim suites need them).
-$(TESTS): $(TESTBIN)/%: $(OBJ)/tests/unit/%.o $(TEST_SUPPORT_OBJ) $(LIB_SIM) $(PROJECT_LIBS)
+$(TESTS): $(TESTBIN)/%: $(OBJ)/tests/unit/%.o $(TEST_SUPPORT_OBJ) $(LIB_SIM) $(LIB_TOOLS) $(PROJECT_LIBS)
 	@mkdir -p $(@D)
 	@echo "  LD    $@"
-	$(Q)$(CXX_A) $(LDFLAGS) $< $(TEST_SUPPORT_OBJ) $(LIB_SIM) $(PROJECT_LIBS) $(LDLIBS) $(SIM_LDLIBS) -lcmocka -o $@
+	$(Q)$(CXX_A) $(LDFLAGS) $< $(TEST_SUPPORT_OBJ) $(LIB_SIM) $(LIB_TOOLS) $(PROJECT_LIBS) $(LDLIBS) $(SIM_LDLIBS) -lcmocka -o $@
 
-$(VCAN_TESTS): $(TESTBIN)/vcan/%: $(OBJ)/tests/vcan/%.o $(TEST_SUPPORT_OBJ) $(PROJECT_LIBS)
+$(VCAN_TESTS): $(TESTBIN)/vcan/%: $(OBJ)/tests/vcan/%.o $(TEST_SUPPORT_OBJ) $(LIB_TOOLS) $(PROJECT_LIBS)
 	@mkdir -p $(@D)
 	@echo "  LD    $@"
-	$(Q)$(CXX_A) $(LDFLAGS) $< $(TEST_SUPPORT_OBJ) $(PROJECT_LIBS) $(LDLIBS) -lcmocka -o $@
+	$(Q)$(CXX_A) $(LDFLAGS) $< $(TEST_SUPPORT_OBJ) $(LIB_TOOLS) $(PROJECT_LIBS) $(LDLIBS) -lcmocka -o $@
 
 -include $(shell find $(OBJ) -name '*.d' 2>/dev/null)
 

@@ -11,7 +11,7 @@
 #include "channel_a/channel.hpp"
 #include "channel_b/channel.hpp"
 #include "firmware/adapt/channel_adapters.hpp"
-#include "firmware/adapt/dual_check.hpp"
+#include "firmware/adapt/channel_verdict.hpp"
 #include "firmware/config/cell_config.hpp"
 
 namespace plc {

@@ -14,8 +14,8 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "can_protocol/bus_timing.hpp"
 #include "firmware/config/config_loader.hpp"
+#include "firmware/tools/bus_timing.hpp"
 
 namespace {
 

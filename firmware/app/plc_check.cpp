@@ -18,8 +18,8 @@
 #include <cstring>
 #include <numbers>
 
-#include "firmware/adapt/dual_check.hpp"
 #include "firmware/config/config_loader.hpp"
+#include "firmware/tools/dual_check.hpp"
 
 namespace {
 

@@ -17,9 +17,9 @@
 #include <cstring>
 #include <memory>
 
-#include "can_protocol/bus_log.hpp"
 #include "firmware/config/config_loader.hpp"
 #include "firmware/engine/virtual_plc.hpp"
+#include "firmware/tools/bus_log_file.hpp"
 
 namespace {
 

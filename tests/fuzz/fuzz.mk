@@ -19,7 +19,8 @@
 # instrumented with -fsanitize=fuzzer-no-link,address,undefined; vptr checks
 # off because the embedded code has no RTTI; UBSan does not recover, so any
 # report is a crash that libFuzzer saves. Only the project sources the
-# harnesses need are compiled (can_protocol, the cell loader).
+# harnesses need are compiled (can_protocol, the candump log of firmware/tools,
+# the cell loader).
 
 FUZZ_DIR := build/fuzz
 FUZZ_SECONDS ?= 30
@@ -29,7 +30,7 @@ FUZZ_HARNESSES := srdo link config bus_log
 FUZZ_SANITIZE := -fsanitize=address,undefined -fno-sanitize=vptr -fno-sanitize-recover=all \
                  -fno-omit-frame-pointer
 FUZZ_CXXFLAGS := -std=c++20 -O1 -g $(WARNINGS) $(FUZZ_SANITIZE) -fsanitize=fuzzer-no-link
-FUZZ_PROJECT_SRC := $(wildcard can_protocol/*.cpp firmware/config/*.cpp)
+FUZZ_PROJECT_SRC := $(wildcard can_protocol/*.cpp firmware/tools/bus_log_*.cpp firmware/config/*.cpp)
 FUZZ_PROJECT_OBJ := $(patsubst %.cpp,$(FUZZ_DIR)/obj/%.o,$(FUZZ_PROJECT_SRC))
 FUZZ_PROJECT_LIB := $(FUZZ_DIR)/lib/libfuzz_project.a
 FUZZ_BINS := $(patsubst %,$(FUZZ_DIR)/bin/fuzz_%,$(FUZZ_HARNESSES))
@@ -79,7 +80,7 @@ FUZZ_REPLAY := $(patsubst %,$(TESTBIN)/fuzz/replay_%,$(FUZZ_HARNESSES))
 
 all: $(FUZZ_REPLAY)
 
-$(FUZZ_REPLAY): $(TESTBIN)/fuzz/replay_%: $(OBJ)/tests/fuzz/fuzz_%.o $(OBJ)/tests/fuzz/replay_main.o $(PROJECT_LIBS)
+$(FUZZ_REPLAY): $(TESTBIN)/fuzz/replay_%: $(OBJ)/tests/fuzz/fuzz_%.o $(OBJ)/tests/fuzz/replay_main.o $(LIB_TOOLS) $(PROJECT_LIBS)
 	@mkdir -p $(@D)
 	@echo "  LD    $@"
-	$(Q)$(CXX_A) $(LDFLAGS) $< $(OBJ)/tests/fuzz/replay_main.o $(PROJECT_LIBS) $(LDLIBS) -o $@
+	$(Q)$(CXX_A) $(LDFLAGS) $< $(OBJ)/tests/fuzz/replay_main.o $(LIB_TOOLS) $(PROJECT_LIBS) $(LDLIBS) -o $@

@@ -1,7 +1,7 @@
 /**
  * @file fuzz_bus_log.cpp
  * @brief libFuzzer harness: the candump log reader and writer
- * (can_protocol/bus_log.hpp).
+ * (firmware/tools/bus_log_*.hpp).
  *
  * The input is the text of a log. Checks:
  *  - line by line, parse_log_line() gives a record, a skip or an error, and
@@ -23,7 +23,10 @@
 #include <cstring>
 #include <vector>
 
-#include "can_protocol/bus_log.hpp"
+#include "firmware/tools/bus_log_file.hpp"
+#include "firmware/tools/bus_log_format.hpp"
+#include "firmware/tools/bus_log_parse.hpp"
+#include "firmware/tools/bus_log_types.hpp"
 #include "hal/can_frame.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 

@@ -14,7 +14,10 @@
 #include <string>
 #include <vector>
 
-#include "can_protocol/bus_log.hpp"
+#include "firmware/tools/bus_log_file.hpp"
+#include "firmware/tools/bus_log_format.hpp"
+#include "firmware/tools/bus_log_parse.hpp"
+#include "firmware/tools/bus_log_types.hpp"
 #include "tests/support/cmocka.hpp"
 
 namespace {

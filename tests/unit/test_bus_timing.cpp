@@ -2,7 +2,7 @@
  * @file test_bus_timing.cpp
  * @brief Worst-case frame lengths and the Davis et al. (2007) response times.
  */
-#include "can_protocol/bus_timing.hpp"
+#include "firmware/tools/bus_timing.hpp"
 #include "tests/support/cmocka.hpp"
 
 namespace {

@@ -9,7 +9,7 @@
 #include <random>
 
 #include "firmware/adapt/channel_adapters.hpp"
-#include "firmware/adapt/dual_check.hpp"
+#include "firmware/tools/dual_check.hpp"
 #include "tests/support/cells.hpp"
 #include "tests/support/cmocka.hpp"
 #include "tests/support/random_poses.hpp"

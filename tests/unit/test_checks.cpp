@@ -13,7 +13,7 @@
 #include <limits>
 
 #include "firmware/adapt/channel_adapters.hpp"
-#include "firmware/adapt/dual_check.hpp"
+#include "firmware/tools/dual_check.hpp"
 #include "tests/support/cells.hpp"
 #include "tests/support/cmocka.hpp"
 

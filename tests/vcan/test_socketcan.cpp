@@ -11,9 +11,9 @@
 #include <cstring>
 #include <string>
 
-#include "can_protocol/bus_log.hpp"
 #include "can_protocol/icd.hpp"
 #include "can_protocol/srdo_receiver.hpp"
+#include "firmware/tools/bus_log_file.hpp"
 #include "hal/linux_clock.hpp"
 #include "hal/socketcan_port.hpp"
 #include "tests/support/cmocka.hpp"

@@ -1,26 +1,17 @@
 /**
- * @file dual_check.hpp
- * @brief Both channels' checks behind one firmware-side record: the cell in,
- * each channel's own verdict out, converted to the firmware's common form.
+ * @file channel_verdict.hpp
+ * @brief Each channel's verdict in the firmware's common form: the record the
+ * cycle engine compares, puts on the link and reports.
  */
 #pragma once
 
-#include <array>
 #include <cstdint>
 
 #include "can_protocol/link.hpp"
 #include "channel_a/checks.hpp"
 #include "channel_b/monitor.hpp"
-#include "firmware/config/cell_config.hpp"
 
 namespace plc {
-
-/// A joint state in SI units (radians, rad/s, rad/s^2).
-struct JointStateSi {
-  std::array<double, kJointCount> q_rad{};
-  std::array<double, kJointCount> qd_rad_s{};
-  std::array<double, kJointCount> qdd_rad_s2{};
-};
 
 /// Bit positions of the checks in ChannelVerdict::bits: the link's layout
 /// (can_protocol/link.hpp), so that a verdict goes on the link as it is.
@@ -52,21 +43,5 @@ struct ChannelVerdict {
 [[nodiscard]] ChannelVerdict from_channel_a(const cha::CheckResult& r);
 /// Channel B's result in the firmware's form (no distance value: NaN).
 [[nodiscard]] ChannelVerdict from_channel_b(const chb::Verdict& b);
-
-/// Channel A's and channel B's checks side by side, configured from one cell.
-class DualCheck {
- public:
-  /// @return false when either channel refuses the cell's parameters
-  [[nodiscard]] bool init(const CellConfig& cell);
-  /// Both channels on the same joint state (bypassing their input stages).
-  void evaluate(const JointStateSi& state, ChannelVerdict& a, ChannelVerdict& b) const;
-
- private:
-  cha::Checker a_{};
-  chb::Monitor b_{};
-};
-
-/// Five characters "tcp,jvel,jacc,dist,vel", '1' = ok, and a NUL.
-void format_bits(std::uint8_t bits, std::array<char, 6>& out);
 
 }  // namespace plc

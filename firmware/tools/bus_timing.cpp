@@ -2,7 +2,7 @@
  * @file bus_timing.cpp
  * @brief Davis et al. (2007) response-time analysis for CAN.
  */
-#include "can_protocol/bus_timing.hpp"
+#include "firmware/tools/bus_timing.hpp"
 
 #include "can_protocol/icd.hpp"
 #include "can_protocol/link.hpp"
@@ -41,11 +41,9 @@ std::uint64_t priority_key(const BusMessage& m) {
   return m.extended ? ((id << 1U) | 1U) : (id << 19U);
 }
 
-ResponseTime analyse_one(const BusMessage* msgs, std::size_t count, std::size_t m,
-                         std::uint64_t bit_ns) {
-  ResponseTime r;
-  const Timing tm = timing_of(msgs[m], bit_ns);
-  const std::uint64_t key = priority_key(msgs[m]);
+/// The longest frame of lower priority than @p key: the blocking B_m.
+std::uint64_t blocking_ns(const BusMessage* msgs, std::size_t count, std::uint64_t key,
+                          std::uint64_t bit_ns) {
   std::uint64_t blocking = 0U;
   for (std::size_t k = 0U; k < count; ++k) {
     const std::uint64_t ck = timing_of(msgs[k], bit_ns).c_ns;
@@ -53,43 +51,67 @@ ResponseTime analyse_one(const BusMessage* msgs, std::size_t count, std::size_t 
       blocking = ck;
     }
   }
+  return blocking;
+}
+
+/// The messages that delay message m within a window: hp(m), or hep(m) with
+/// m itself for the busy period.
+struct Interferers {
+  const BusMessage* msgs;
+  std::size_t count;
+  std::uint64_t key;       ///< priority_key of m
+  bool with_m;             ///< hep(m) (busy period) rather than hp(m) (queuing delay)
+  std::uint64_t extra_ns;  ///< added to every window: tau_bit for a queuing delay
+  std::uint64_t bit_ns;
+};
+
+/// Sum over the interferers k of ceil((window + J_k + extra) / T_k) C_k.
+std::uint64_t interference_ns(const Interferers& in, std::uint64_t window_ns) {
+  std::uint64_t sum = 0U;
+  for (std::size_t k = 0U; k < in.count; ++k) {
+    const std::uint64_t key = priority_key(in.msgs[k]);
+    if (key < in.key || (in.with_m && key == in.key)) {
+      const Timing tk = timing_of(in.msgs[k], in.bit_ns);
+      sum += ceil_div(window_ns + tk.j_ns + in.extra_ns, tk.t_ns) * tk.c_ns;
+    }
+  }
+  return sum;
+}
+
+/// Iterate x = base + interference(x) from @p x until it stands still.
+/// @return false when it does not within kMaxIterations or before @p limit_ns
+bool settle(const Interferers& in, std::uint64_t base_ns, std::uint64_t limit_ns,
+            std::uint64_t& x) {
+  bool settled = false;
+  for (int it = 0; it < kMaxIterations && !settled && x <= limit_ns; ++it) {
+    const std::uint64_t next = base_ns + interference_ns(in, x);
+    settled = next == x;
+    x = next;
+  }
+  return settled;
+}
+
+ResponseTime analyse_one(const BusMessage* msgs, std::size_t count, std::size_t m,
+                         std::uint64_t bit_ns) {
+  const Timing tm = timing_of(msgs[m], bit_ns);
+  const std::uint64_t key = priority_key(msgs[m]);
+  const std::uint64_t blocking = blocking_ns(msgs, count, key, bit_ns);
   const std::uint64_t limit = kBusyLimitPeriods * tm.t_ns;
   // Level-m busy period: t = B + sum over hep(m) of ceil((t + J_k) / T_k) C_k.
   std::uint64_t t = blocking + tm.c_ns;
-  bool settled = false;
-  for (int it = 0; it < kMaxIterations && !settled && t <= limit; ++it) {
-    std::uint64_t next = blocking;
-    for (std::size_t k = 0U; k < count; ++k) {
-      if (priority_key(msgs[k]) <= key) {
-        const Timing tk = timing_of(msgs[k], bit_ns);
-        next += ceil_div(t + tk.j_ns, tk.t_ns) * tk.c_ns;
-      }
-    }
-    settled = next == t;
-    t = next;
+  if (!settle(Interferers{msgs, count, key, true, 0U, bit_ns}, blocking, limit, t)) {
+    return ResponseTime{};
   }
-  if (!settled) {
-    return r;
-  }
+  ResponseTime r;
   r.instances = static_cast<std::uint32_t>(ceil_div(t + tm.j_ns, tm.t_ns));
   r.transmission_ns = tm.c_ns;
+  const Interferers higher{msgs, count, key, false, bit_ns, bit_ns};
   for (std::uint32_t q = 0U; q < r.instances; ++q) {
     // Queuing delay of instance q: w = B + q C_m + sum over hp(m) of
     // ceil((w + J_k + tau_bit) / T_k) C_k.
-    std::uint64_t w = blocking + q * tm.c_ns;
-    bool done = false;
-    for (int it = 0; it < kMaxIterations && !done && w <= limit; ++it) {
-      std::uint64_t next = blocking + q * tm.c_ns;
-      for (std::size_t k = 0U; k < count; ++k) {
-        if (priority_key(msgs[k]) < key) {
-          const Timing tk = timing_of(msgs[k], bit_ns);
-          next += ceil_div(w + tk.j_ns + bit_ns, tk.t_ns) * tk.c_ns;
-        }
-      }
-      done = next == w;
-      w = next;
-    }
-    if (!done) {
+    const std::uint64_t base = blocking + q * tm.c_ns;
+    std::uint64_t w = base;
+    if (!settle(higher, base, limit, w)) {
       return ResponseTime{};
     }
     const std::uint64_t response = tm.j_ns + w + tm.c_ns - q * tm.t_ns;

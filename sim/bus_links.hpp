@@ -1,0 +1,99 @@
+/**
+ * @file bus_links.hpp
+ * @brief The field bus as the simulator uses it: both PLC channels in-process
+ * on a virtual bus in virtual time (FastLink), or SocketCAN and
+ * CLOCK_MONOTONIC against the PLC processes (RealLink).
+ */
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+
+#include "firmware/config/cell_config.hpp"
+#include "firmware/engine/virtual_plc.hpp"
+#include "hal/can_frame.hpp"
+#include "hal/linux_clock.hpp"
+#include "hal/socketcan_port.hpp"
+
+namespace sim {
+
+/// The field bus as the simulator uses it, in virtual or in real time.
+class BusLink {
+ public:
+  BusLink() = default;
+  BusLink(const BusLink&) = delete;
+  BusLink& operator=(const BusLink&) = delete;
+  BusLink(BusLink&&) = delete;
+  BusLink& operator=(BusLink&&) = delete;
+  virtual ~BusLink() = default;
+  /// Set up; @return false with @p error.
+  virtual bool open(std::string& error) = 0;
+  /// Time of cycle 0.
+  [[nodiscard]] virtual std::uint64_t start_us() const = 0;
+  /// Get to the release of the next cycle, planned at @p planned_us; its actual time in @p t_us.
+  virtual bool wait_cycle(std::uint64_t planned_us, std::uint64_t& t_us) = 0;
+  /// One frame received so far; false when none is left.
+  virtual bool receive(hal::RxFrame& out) = 0;
+  /// Send @p f (at @p at_us in virtual time; now in real time).
+  virtual bool send(const hal::CanFrame& f, std::uint64_t at_us) = 0;
+  /// Timestamp for the bus log of a frame sent at @p at_us.
+  [[nodiscard]] virtual std::uint64_t log_sent_us(std::uint64_t at_us) const = 0;
+  /// Timestamp for the bus log of a received frame.
+  [[nodiscard]] virtual std::uint64_t log_received_us(const hal::RxFrame& rx) const = 0;
+  /// Cycles the timer could not release on time (real time only).
+  [[nodiscard]] virtual std::uint32_t missed() const { return 0U; }
+};
+
+/// Both channels in-process on a virtual bus (plc::VirtualPlc), virtual time.
+class FastLink final : public BusLink {
+ public:
+  FastLink(const plc::CellConfig& cell, std::uint32_t latency_us)
+      : cell_{cell}, latency_us_{latency_us} {}
+  bool open(std::string& error) override;
+  [[nodiscard]] std::uint64_t start_us() const override;
+  bool wait_cycle(std::uint64_t planned_us, std::uint64_t& t_us) override;
+  bool receive(hal::RxFrame& out) override;
+  bool send(const hal::CanFrame& f, std::uint64_t at_us) override;
+  [[nodiscard]] std::uint64_t log_sent_us(std::uint64_t at_us) const override { return at_us; }
+  [[nodiscard]] std::uint64_t log_received_us(const hal::RxFrame& rx) const override {
+    return rx.rx_time_us;
+  }
+
+ private:
+  const plc::CellConfig& cell_;
+  std::uint32_t latency_us_;
+  std::unique_ptr<plc::VirtualPlc> plc_;
+  hal::VirtualPort* port_{nullptr};
+};
+
+/// SocketCAN and CLOCK_MONOTONIC: against the PLC processes.
+class RealLink final : public BusLink {
+ public:
+  RealLink(std::string iface, std::uint32_t period_us)
+      : iface_{std::move(iface)}, period_us_{period_us} {}
+  bool open(std::string& error) override;
+  [[nodiscard]] std::uint64_t start_us() const override { return start_us_; }
+  bool wait_cycle(std::uint64_t planned_us, std::uint64_t& t_us) override;
+  bool receive(hal::RxFrame& out) override;
+  bool send(const hal::CanFrame& f, std::uint64_t at_us) override;
+  [[nodiscard]] std::uint64_t log_sent_us(std::uint64_t at_us) const override;
+  [[nodiscard]] std::uint64_t log_received_us(const hal::RxFrame& rx) const override {
+    return rx.rx_epoch_us;
+  }
+  [[nodiscard]] std::uint32_t missed() const override { return missed_; }
+
+ private:
+  std::string iface_;
+  std::uint32_t period_us_;
+  hal::SocketCanPort port_;
+  hal::MonotonicClock clock_;
+  hal::LinuxPeriodicTimer timer_;
+  std::uint64_t start_us_{0U};
+  std::uint32_t missed_{0U};
+  std::uint32_t backlog_{0U};  ///< cycles still to run for the last release
+  std::uint64_t last_deadline_us_{0U};
+};
+
+}  // namespace sim
