@@ -1,4 +1,4 @@
-"""Shared pieces of the availability campaign (issue 7, item 4).
+"""Shared pieces of the availability campaign.
 
 Scenario files for build/bin/sim are written here (TOML, sim/scenario.hpp),
 the simulator is run on them, and its two output lines are parsed:

@@ -1,4 +1,4 @@
-"""Randomized scenarios for the availability campaign (issue 7, item 4).
+"""Randomized scenarios for the availability campaign.
 
 Each generator takes a random.Random and returns a Run: the scenario text and
 what it is meant to show. Everything is drawn from that one generator, so a
