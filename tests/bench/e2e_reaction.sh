@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# End-to-end reaction benchmark, and the PLC processes' resident memory. Runs INSIDE scripts/with-vcan, from the repository root:
+# End-to-end reaction benchmark, and the PLC processes' resident memory.
+# Runs INSIDE scripts/with-vcan, from the repository root:
 #   scripts/with-vcan bash tests/bench/e2e_reaction.sh BUILD OUTDIR
 # (`make bench-e2e`). Re-times the shipped cell (E2E_BENCH_PERIOD ms, default
 # 20: the user-mode-linux guest's one CPU cannot carry two channels at 4 ms;
