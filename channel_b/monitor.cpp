@@ -34,6 +34,61 @@ void share_of_bound(const Joints& x, const std::array<real, kAxes>& bound, real&
   }
 }
 
+/**
+ * @brief Dynamic monitoring, eq. (4): no watched link within min_distance.
+ * @return the end points of the watched links (bit i: end point i)
+ */
+std::uint32_t check_clearance(const Config& config, const Bounds& bounds, const Chain& chain,
+                              const Capsule& person, Verdict& v) {
+  v.clearance_ok = true;
+  std::uint32_t watched_points = 0U;
+  for (std::size_t k = 0U; k < kLinks; ++k) {
+    if ((config.human.watched_links & (1U << k)) == 0U) {
+      continue;
+    }
+    watched_points |= (1U << k) | (1U << (k + 1U));
+    const Capsule link{chain.end_point[k], chain.end_point[k + 1U], config.link_radius_m[k]};
+    if (capsules_within(link, person, bounds.min_distance_m) != Proximity::kClear) {
+      if (v.clearance_ok) {
+        v.first_close_link = static_cast<std::uint8_t>(k + 1U);
+      }
+      v.clearance_ok = false;
+    }
+  }
+  return watched_points;
+}
+
+/// Approach velocity of each watched end point towards the nearest point of
+/// the operator's axis, found by clamping the height.
+void check_approach(const Chain& chain, const std::array<Vec3, kEndPoints>& velocity,
+                    const Vec3& handle, real height_m, real max_approach_m_s,
+                    std::uint32_t watched_points, Verdict& v) {
+  v.max_approach_m_s = -std::numeric_limits<real>::infinity();
+  v.approach_ok = true;
+  bool nan_seen = false;
+  for (std::size_t i = 0U; i < kEndPoints; ++i) {
+    if ((watched_points & (1U << i)) == 0U) {
+      continue;
+    }
+    const Vec3 p = chain.end_point[i];
+    const real z = p.z < 0.0L ? 0.0L : (p.z > height_m ? height_m : p.z);
+    const Vec3 towards = Vec3{handle.x, handle.y, z} - p;
+    const real gap = norm(towards);
+    if (gap < kOnAxis_m) {
+      continue;
+    }
+    const real approach = dot(velocity[i], towards) / gap;
+    if (!(approach <= max_approach_m_s)) {
+      v.approach_ok = false;
+    }
+    if (!nan_seen && (std::isnan(approach) || approach > v.max_approach_m_s)) {
+      v.max_approach_m_s = approach;
+      v.max_approach_point = static_cast<std::uint8_t>(i);
+      nan_seen = std::isnan(approach);
+    }
+  }
+}
+
 }  // namespace
 
 bool Monitor::configure(const Config& config) {
@@ -68,48 +123,8 @@ Verdict Monitor::judge(const Motion& m) const {
   const Capsule person{Vec3{handle.x, handle.y, 0.0L}, Vec3{handle.x, handle.y, h.height_m},
                        h.radius_m};
 
-  // Dynamic monitoring, eq. (4): no watched link within min_distance.
-  v.clearance_ok = true;
-  std::uint32_t watched_points = 0U;
-  for (std::size_t k = 0U; k < kLinks; ++k) {
-    if ((h.watched_links & (1U << k)) == 0U) {
-      continue;
-    }
-    watched_points |= (1U << k) | (1U << (k + 1U));
-    const Capsule link{chain.end_point[k], chain.end_point[k + 1U], config_.link_radius_m[k]};
-    if (capsules_within(link, person, bounds_.min_distance_m) != Proximity::kClear) {
-      if (v.clearance_ok) {
-        v.first_close_link = static_cast<std::uint8_t>(k + 1U);
-      }
-      v.clearance_ok = false;
-    }
-  }
-
-  // Approach velocity: towards the nearest axis point, found by clamping height.
-  v.max_approach_m_s = -std::numeric_limits<real>::infinity();
-  v.approach_ok = true;
-  bool nan_seen = false;
-  for (std::size_t i = 0U; i < kEndPoints; ++i) {
-    if ((watched_points & (1U << i)) == 0U) {
-      continue;
-    }
-    const Vec3 p = chain.end_point[i];
-    const real z = p.z < 0.0L ? 0.0L : (p.z > h.height_m ? h.height_m : p.z);
-    const Vec3 towards = Vec3{handle.x, handle.y, z} - p;
-    const real gap = norm(towards);
-    if (gap < kOnAxis_m) {
-      continue;
-    }
-    const real approach = dot(velocity[i], towards) / gap;
-    if (!(approach <= bounds_.max_approach_m_s)) {
-      v.approach_ok = false;
-    }
-    if (!nan_seen && (std::isnan(approach) || approach > v.max_approach_m_s)) {
-      v.max_approach_m_s = approach;
-      v.max_approach_point = static_cast<std::uint8_t>(i);
-      nan_seen = std::isnan(approach);
-    }
-  }
+  const std::uint32_t watched_points = check_clearance(config_, bounds_, chain, person, v);
+  check_approach(chain, velocity, handle, h.height_m, bounds_.max_approach_m_s, watched_points, v);
   return v;
 }
 

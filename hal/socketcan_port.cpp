@@ -80,6 +80,46 @@ void from_socketcan(const canfd_frame& in, bool is_fd, CanFrame& out) {
   std::memcpy(out.data.data(), in.data, out.len);
 }
 
+/// Wait up to @p timeout_us (> 0) for @p fd to be readable. @return kOk when it is
+CanStatus wait_readable(int fd, std::uint32_t timeout_us) {
+  pollfd pfd{fd, POLLIN, 0};
+  const timespec timeout{static_cast<time_t>(timeout_us / kUsPerS),
+                         static_cast<long>((timeout_us % kUsPerS) * kNsPerUs)};
+  const int ready = ::ppoll(&pfd, 1U, &timeout, nullptr);
+  if (ready < 0) {
+    return errno == EINTR ? CanStatus::kTimeout : from_errno(errno);
+  }
+  if (ready == 0) {
+    return CanStatus::kTimeout;
+  }
+  if ((pfd.revents & (POLLERR | POLLHUP | POLLNVAL)) != 0) {
+    return CanStatus::kIoError;
+  }
+  return CanStatus::kOk;
+}
+
+/// The kernel's receive time (wall clock) of a received message, from its
+/// SCM_TIMESTAMPNS control message. @return false when it carries none
+bool kernel_stamp_us(msghdr& msg, std::uint64_t& stamp_us) {
+  bool stamped = false;
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wold-style-cast"
+#pragma GCC diagnostic ignored "-Wsign-conversion"
+#pragma GCC diagnostic ignored "-Wcast-align"
+  // CMSG_* are the kernel's macros; they cast internally.
+  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
+      timespec ts{};
+      std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+      stamp_us = static_cast<std::uint64_t>(ts.tv_sec) * kUsPerS +
+                 static_cast<std::uint64_t>(ts.tv_nsec) / kNsPerUs;
+      stamped = true;
+    }
+  }
+#pragma GCC diagnostic pop
+  return stamped;
+}
+
 }  // namespace
 
 SocketCanPort::~SocketCanPort() {
@@ -179,18 +219,9 @@ CanStatus SocketCanPort::receive(RxFrame& out, std::uint32_t timeout_us) {
   // With no timeout there is nothing to wait for: read straight away (one
   // system call per frame instead of two; a non-blocking read says EAGAIN).
   if (timeout_us > 0U) {
-    pollfd pfd{fd_, POLLIN, 0};
-    const timespec timeout{static_cast<time_t>(timeout_us / kUsPerS),
-                           static_cast<long>((timeout_us % kUsPerS) * kNsPerUs)};
-    const int ready = ::ppoll(&pfd, 1U, &timeout, nullptr);
-    if (ready < 0) {
-      return errno == EINTR ? CanStatus::kTimeout : from_errno(errno);
-    }
-    if (ready == 0) {
-      return CanStatus::kTimeout;
-    }
-    if ((pfd.revents & (POLLERR | POLLHUP | POLLNVAL)) != 0) {
-      return CanStatus::kIoError;
+    const CanStatus readable = wait_readable(fd_, timeout_us);
+    if (readable != CanStatus::kOk) {
+      return readable;
     }
   }
   canfd_frame in{};
@@ -222,23 +253,7 @@ CanStatus SocketCanPort::receive(RxFrame& out, std::uint32_t timeout_us) {
   }
   frames_since_offset_ = (frames_since_offset_ + 1U) % kOffsetRefresh;
   std::uint64_t stamp = 0U;
-  bool stamped = false;
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wold-style-cast"
-#pragma GCC diagnostic ignored "-Wsign-conversion"
-#pragma GCC diagnostic ignored "-Wcast-align"
-  // CMSG_* are the kernel's macros; they cast internally.
-  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
-      timespec ts{};
-      std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
-      stamp = static_cast<std::uint64_t>(ts.tv_sec) * kUsPerS +
-              static_cast<std::uint64_t>(ts.tv_nsec) / kNsPerUs;
-      stamped = true;
-    }
-  }
-#pragma GCC diagnostic pop
-  if (!stamped) {
+  if (!kernel_stamp_us(msg, stamp)) {
     stamp = epoch_now_us();
   }
   out.rx_epoch_us = stamp;

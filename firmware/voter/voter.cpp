@@ -94,8 +94,7 @@ bool Voter::withheld_by_enabling(const VoteInput& in) const {
   return in.enabling != EnablingPosition::kEnabled || panic_latched_;
 }
 
-VoteOutput Voter::step(const VoteInput& in) {
-  VoteOutput out;
+bool Voter::note_handle(const VoteInput& in) {
   const bool reset_edge = in.handle_present && in.reset_pressed && !reset_was_pressed_;
   if (in.handle_present) {
     reset_was_pressed_ = in.reset_pressed;
@@ -105,8 +104,10 @@ VoteOutput Voter::step(const VoteInput& in) {
       panic_latched_ = false;
     }
   }
+  return reset_edge;
+}
 
-  // Fault: a lasting disagreement of the channels, or different signatures.
+VoteCause Voter::fault_cause(const VoteInput& in) {
   if (in.peer_present && (in.own_bits & kCheckBits) != (in.peer_bits & kCheckBits)) {
     if (!disagreeing_) {
       disagreeing_ = true;
@@ -115,20 +116,16 @@ VoteOutput Voter::step(const VoteInput& in) {
   } else {
     disagreeing_ = false;
   }
-  VoteCause fault = VoteCause::kNone;
   if (in.peer_present && !in.signatures_equal) {
-    fault = VoteCause::kSignature;
-  } else if (disagreeing_ && in.time_us - disagree_since_us_ > discrepancy_us_) {
-    fault = VoteCause::kDiscrepancy;
+    return VoteCause::kSignature;
   }
-  if (fault != VoteCause::kNone && state_ != PlcState::kFault) {
-    state_ = PlcState::kFault;
-    latched_ = fault;
-    out.tripped_now = true;
+  if (disagreeing_ && in.time_us - disagree_since_us_ > discrepancy_us_) {
+    return VoteCause::kDiscrepancy;
   }
+  return VoteCause::kNone;
+}
 
-  const VoteCause problem = trip_cause(in);
-
+bool Voter::advance(VoteCause problem, bool reset_edge, const VoteInput& in) {
   switch (state_) {
     case PlcState::kFault:
       break;
@@ -141,7 +138,7 @@ VoteOutput Voter::step(const VoteInput& in) {
       if (problem != VoteCause::kNone && !(is_motion_check(problem) && withheld_by_enabling(in))) {
         state_ = PlcState::kTripped;
         latched_ = problem;
-        out.tripped_now = true;
+        return true;
       }
       break;
     case PlcState::kTripped:
@@ -152,19 +149,44 @@ VoteOutput Voter::step(const VoteInput& in) {
       }
       break;
   }
+  return false;
+}
+
+VoteCause Voter::withholding_cause(VoteCause problem, const VoteInput& in) const {
+  if (state_ != PlcState::kRun) {
+    return state_ == PlcState::kStartup ? VoteCause::kNotReset : latched_;
+  }
+  if (problem != VoteCause::kNone) {
+    return problem;  // a motion check while the enabling device withholds torque
+  }
+  if (in.enabling != EnablingPosition::kEnabled) {
+    return VoteCause::kEnabling;
+  }
+  if (panic_latched_) {
+    return VoteCause::kPanicRelease;
+  }
+  return VoteCause::kNone;
+}
+
+VoteOutput Voter::step(const VoteInput& in) {
+  VoteOutput out;
+  const bool reset_edge = note_handle(in);
+
+  // Fault: a lasting disagreement of the channels, or different signatures.
+  const VoteCause fault = fault_cause(in);
+  if (fault != VoteCause::kNone && state_ != PlcState::kFault) {
+    state_ = PlcState::kFault;
+    latched_ = fault;
+    out.tripped_now = true;
+  }
+
+  const VoteCause problem = trip_cause(in);
+  if (advance(problem, reset_edge, in)) {
+    out.tripped_now = true;
+  }
 
   out.state = state_;
-  if (state_ != PlcState::kRun) {
-    out.cause = state_ == PlcState::kStartup ? VoteCause::kNotReset : latched_;
-  } else if (problem != VoteCause::kNone) {
-    out.cause = problem;  // a motion check while the enabling device withholds torque
-  } else if (in.enabling != EnablingPosition::kEnabled) {
-    out.cause = VoteCause::kEnabling;
-  } else if (panic_latched_) {
-    out.cause = VoteCause::kPanicRelease;
-  } else {
-    out.cause = VoteCause::kNone;
-  }
+  out.cause = withholding_cause(problem, in);
   out.torque_permitted = out.cause == VoteCause::kNone;
   return out;
 }

@@ -105,6 +105,14 @@ class Voter {
   /// The enabling device does not give torque in this cycle (released, panic,
   /// or back in the middle without having passed through released).
   [[nodiscard]] bool withheld_by_enabling(const VoteInput& in) const;
+  /// Track the reset button and the panic latch. @return a rising reset edge
+  [[nodiscard]] bool note_handle(const VoteInput& in);
+  /// Track the disagreement timer. @return the fault this cycle shows, if any
+  [[nodiscard]] VoteCause fault_cause(const VoteInput& in);
+  /// The state machine's transition for @p problem. @return a trip latched now
+  [[nodiscard]] bool advance(VoteCause problem, bool reset_edge, const VoteInput& in);
+  /// Why torque is withheld after the transition (kNone: it is permitted).
+  [[nodiscard]] VoteCause withholding_cause(VoteCause problem, const VoteInput& in) const;
 
   std::uint32_t discrepancy_us_;
   PlcState state_{PlcState::kStartup};
