@@ -1,7 +1,7 @@
 /**
  * @file producer.hpp
  * @brief A scripted robot for engine tests: the ICD pairs of six drives and
- * the handle, injected onto a VirtualPlc's field bus once per cycle.
+ * the handle, injected onto a field bus once per cycle.
  */
 #pragma once
 
@@ -10,7 +10,7 @@
 #include <cstdint>
 
 #include "can_protocol/icd.hpp"
-#include "firmware/engine/virtual_plc.hpp"
+#include "hal/can_frame.hpp"
 
 namespace testrig {
 
@@ -27,8 +27,11 @@ class Producer {
   explicit Producer(std::uint32_t period_us, std::uint8_t first_counter = 100U)
       : period_us_{period_us}, counter_{first_counter} {}
 
-  /// Queue one cycle's 14 frames at @p t_us (10 us apart) and advance joint 1.
-  void cycle(plc::VirtualPlc& p, std::uint64_t t_us, const Handle& h, double joint1_rad_s) {
+  /// Queue one cycle's 14 frames at @p t_us (10 us apart) and advance joint 1,
+  /// on a plc::VirtualPlc or straight on a hal::VirtualBus (anything with
+  /// inject(frame, at_us)).
+  template <typename FieldBus>
+  void cycle(FieldBus& p, std::uint64_t t_us, const Handle& h, double joint1_rad_s) {
     q1_rad_ += joint1_rad_s * static_cast<double>(period_us_) * 1e-6;
     std::uint64_t at = t_us;
     for (std::size_t axis = 1U; axis <= 6U; ++axis) {
