@@ -98,10 +98,17 @@ CanStatus wait_readable(int fd, std::uint32_t timeout_us) {
   return CanStatus::kOk;
 }
 
-/// The kernel's receive time (wall clock) of a received message, from its
-/// SCM_TIMESTAMPNS control message. @return false when it carries none
-bool kernel_stamp_us(msghdr& msg, std::uint64_t& stamp_us) {
-  bool stamped = false;
+/// What the kernel says beside a received frame.
+struct RxControl {
+  bool stamped{false};
+  std::uint64_t stamp_us{0U};  ///< receive time (wall clock), SCM_TIMESTAMPNS
+  bool counted{false};
+  std::uint32_t dropped{0U};  ///< frames the socket's full queue lost so far, SO_RXQ_OVFL
+};
+
+/// Read the control messages of a received message.
+RxControl read_control(msghdr& msg) {
+  RxControl rc;
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wold-style-cast"
 #pragma GCC diagnostic ignored "-Wsign-conversion"
@@ -111,13 +118,16 @@ bool kernel_stamp_us(msghdr& msg, std::uint64_t& stamp_us) {
     if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
       timespec ts{};
       std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
-      stamp_us = static_cast<std::uint64_t>(ts.tv_sec) * kUsPerS +
-                 static_cast<std::uint64_t>(ts.tv_nsec) / kNsPerUs;
-      stamped = true;
+      rc.stamp_us = static_cast<std::uint64_t>(ts.tv_sec) * kUsPerS +
+                    static_cast<std::uint64_t>(ts.tv_nsec) / kNsPerUs;
+      rc.stamped = true;
+    } else if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+      std::memcpy(&rc.dropped, CMSG_DATA(c), sizeof rc.dropped);
+      rc.counted = true;
     }
   }
 #pragma GCC diagnostic pop
-  return stamped;
+  return rc;
 }
 
 }  // namespace
@@ -160,7 +170,8 @@ CanStatus SocketCanPort::open(const char* ifname, bool fd_frames) {
   const can_err_mask_t all_errors = CAN_ERR_MASK;
   const int on = 1;
   bool ok = ::setsockopt(s, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &all_errors, sizeof all_errors) == 0 &&
-            ::setsockopt(s, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on) == 0;
+            ::setsockopt(s, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on) == 0 &&
+            ::setsockopt(s, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) == 0;
   if (ok && fd_frames) {
     ok = ::setsockopt(s, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &on, sizeof on) == 0;
   }
@@ -226,7 +237,9 @@ CanStatus SocketCanPort::receive(RxFrame& out, std::uint32_t timeout_us) {
   }
   canfd_frame in{};
   iovec iov{&in, sizeof in};
-  alignas(cmsghdr) std::array<char, CMSG_SPACE(sizeof(timespec))> control{};
+  alignas(cmsghdr)
+      std::array<char, CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t))>
+          control{};
   msghdr msg{};
   msg.msg_iov = &iov;
   msg.msg_iovlen = 1U;
@@ -252,10 +265,11 @@ CanStatus SocketCanPort::receive(RxFrame& out, std::uint32_t timeout_us) {
     real_minus_mono_us_ = static_cast<std::int64_t>(real) - static_cast<std::int64_t>(mono);
   }
   frames_since_offset_ = (frames_since_offset_ + 1U) % kOffsetRefresh;
-  std::uint64_t stamp = 0U;
-  if (!kernel_stamp_us(msg, stamp)) {
-    stamp = epoch_now_us();
+  const RxControl rc = read_control(msg);
+  if (rc.counted) {
+    health_.rx_overflows = rc.dropped;  // the kernel's count, cumulative per socket
   }
+  const std::uint64_t stamp = rc.stamped ? rc.stamp_us : epoch_now_us();
   out.rx_epoch_us = stamp;
   const std::int64_t mono = static_cast<std::int64_t>(stamp) - real_minus_mono_us_;
   out.rx_time_us = mono > 0 ? static_cast<std::uint64_t>(mono) : 0U;

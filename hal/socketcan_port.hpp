@@ -4,7 +4,9 @@
  *
  * Raw CAN socket, CAN_RAW_FILTER for the ID filters, all error classes
  * received as error frames (bus-off included), kernel receive timestamps
- * (SO_TIMESTAMPNS, converted to the monotonic time base), poll-based waits
+ * (SO_TIMESTAMPNS, converted to the monotonic time base), the kernel's count
+ * of frames the socket's full receive queue lost (SO_RXQ_OVFL, into
+ * BusHealth::rx_overflows, learnt with the next frame received), poll-based waits
  * (receive with timeout 0 reads without polling),
  * non-blocking sends, optional CAN FD (CAN_RAW_FD_FRAMES). This is the only
  * file pair of the project that touches Linux socket headers, and only in

@@ -252,6 +252,30 @@ void an_id_filter_keeps_other_frames_out(void** /*state*/) {
                    static_cast<int>(hal::CanStatus::kTimeout));
 }
 
+void frames_a_full_receive_queue_lost_are_counted_in_the_ports_health(void** /*state*/) {
+  hal::SocketCanPort tx;
+  hal::SocketCanPort rxp;
+  open_port(tx, "vcan0");
+  open_port(rxp, "vcan0");
+  // Far more than a socket's receive buffer holds, none read meanwhile.
+  const hal::CanFrame f = frame(0x120U, "0102030405060708");
+  std::uint32_t sent = 0U;
+  for (int i = 0; i < 20000; ++i) {
+    sent += tx.send(f) == hal::CanStatus::kOk ? 1U : 0U;
+  }
+  assert_true(sent > 5000U);
+  // The kernel's count comes with the first frame queued after the loss.
+  hal::RxFrame rx;
+  std::uint32_t queued = 0U;
+  while (queued < sent && rxp.receive(rx, 0U) == hal::CanStatus::kOk) {
+    ++queued;
+  }
+  assert_int_equal(rxp.health().rx_overflows, 0U);
+  assert_int_equal(static_cast<int>(tx.send(f)), static_cast<int>(hal::CanStatus::kOk));
+  (void)must_receive(rxp);
+  assert_int_equal(rxp.health().rx_overflows, sent - queued);
+}
+
 void a_can_fd_frame_round_trips_on_an_fd_capable_vcan(void** /*state*/) {
   sh("ip link set vcan1 down && ip link set vcan1 mtu 72 && ip link set vcan1 up");
   hal::SocketCanPort tx;
@@ -293,6 +317,7 @@ int main() {
       cmocka_unit_test(a_log_recorded_with_candump_l_is_read_back_frame_for_frame),
       cmocka_unit_test(receive_timestamps_fall_between_send_and_receive),
       cmocka_unit_test(an_id_filter_keeps_other_frames_out),
+      cmocka_unit_test(frames_a_full_receive_queue_lost_are_counted_in_the_ports_health),
       cmocka_unit_test(a_can_fd_frame_round_trips_on_an_fd_capable_vcan),
       cmocka_unit_test(an_fd_frame_on_a_classic_port_is_refused),
   };
