@@ -58,6 +58,7 @@
  */
 #include "can_protocol/bus_log.hpp"
 
+#include <cerrno>
 #include <cstring>
 
 namespace canp {
@@ -654,7 +655,7 @@ bool LogReader::open(const char* path) {
     error_.fault = LogFault::io_error;
     error_.line_number = 0U;
     (void)std::snprintf(error_.message.data(), error_.message.size(),
-                        "bus log %s: cannot open for reading", path);
+                        "bus log %s: cannot open for reading: %s", path, std::strerror(errno));
     return false;
   }
   owned_ = true;
@@ -708,13 +709,15 @@ LogReader::Next LogReader::next(LogRecord& record) {
     return Next::error;
   }
   while (line_number_ < kMaxLogLines) {
+    errno = 0;
     const LineRead read = read_line();
     if (read == LineRead::end) {
       return Next::end;
     }
     ++line_number_;
     if (read == LineRead::error) {
-      set_error(LogFault::io_error, "read error");
+      // The stream's error says no more than "failed"; errno says why (e.g. a directory).
+      set_error(LogFault::io_error, std::strerror(errno != 0 ? errno : EIO));
       return Next::error;
     }
     LogError line_error{};
@@ -784,7 +787,7 @@ bool LogWriter::open(const char* path, const LogFormat& format) {
     error_.fault = LogFault::io_error;
     error_.line_number = 0U;
     (void)std::snprintf(error_.message.data(), error_.message.size(),
-                        "bus log %s: cannot open for writing", path);
+                        "bus log %s: cannot open for writing: %s", path, std::strerror(errno));
     return false;
   }
   owned_ = true;

@@ -55,7 +55,7 @@ bool number(const char*& p, double& out) {
 bool write_program_csv(const std::string& path, const Program& program, std::string& error) {
   File f{std::fopen(path.c_str(), "w")};
   if (!f) {
-    error = path + ": cannot be written";
+    error = path + ": " + std::strerror(errno);
     return false;
   }
   bool ok = std::fprintf(f.get(), "# period_us = %u\n%s\n", program.period_us, kHeader) > 0;
@@ -81,7 +81,7 @@ bool write_program_csv(const std::string& path, const Program& program, std::str
 bool read_program_csv(const std::string& path, Program& program, std::string& error) {
   File f{std::fopen(path.c_str(), "r")};
   if (!f) {
-    error = path + ": cannot be read";
+    error = path + ": " + std::strerror(errno);
     return false;
   }
   Program out;

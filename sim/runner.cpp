@@ -6,9 +6,11 @@
 #include "sim/runner.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <climits>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <memory>
 
@@ -396,7 +398,7 @@ bool Simulation::set_up(std::string& error) {
   if (!opt_.csv_path.empty()) {
     csv_.reset(std::fopen(opt_.csv_path.c_str(), "w"));
     if (!csv_) {
-      error = opt_.csv_path + ": cannot be written";
+      error = opt_.csv_path + ": " + std::strerror(errno);
       return false;
     }
     (void)std::fprintf(csv_.get(), "time_s,counter");
@@ -411,7 +413,7 @@ bool Simulation::set_up(std::string& error) {
   }
   if (!opt_.record_path.empty()) {
     if (!log_.open(opt_.record_path.c_str())) {
-      error = opt_.record_path + ": cannot be written";
+      error = log_.error().message.data();
       return false;
     }
     log_open_ = true;

@@ -4,8 +4,10 @@
  */
 #include "sim/scenario.hpp"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <initializer_list>
 #include <numbers>
@@ -448,9 +450,10 @@ bool load_scenario_text(const std::string& text, const std::string& source_name,
 }
 
 bool load_scenario_file(const std::string& path, Scenario& out, std::string& error) {
+  errno = 0;
   std::ifstream in{path};
   if (!in) {
-    error = path + ": cannot be read";
+    error = path + ": " + (errno != 0 ? std::strerror(errno) : "cannot be read");
     return false;
   }
   std::ostringstream text;

@@ -10,11 +10,12 @@
  * (--bitrate, default the ICD's nominal 1 Mbit/s), every deadline is met and
  * the load is at most 100 %; 1 otherwise; 2 for a refused file or bad usage.
  */
+#include <cerrno>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 
 #include "can_protocol/bus_timing.hpp"
+#include "firmware/app/cli.hpp"
 #include "firmware/config/config_loader.hpp"
 
 namespace {
@@ -22,9 +23,66 @@ namespace {
 constexpr std::uint32_t kNominalBps = 1000000U;
 constexpr std::uint32_t kSlowBps = 500000U;
 
-int usage() {
-  (void)std::fprintf(stderr, "usage: can-budget --config FILE [--bitrate BPS]\n");
-  return 2;
+constexpr const char* kUsage =
+    "Usage: can-budget --config FILE [--bitrate BPS]\n"
+    "The bus budget of a cell: every frame of one cycle on the field bus and on\n"
+    "the internal link with its worst-case length (stuffing included), the bus\n"
+    "load per cycle at 1 Mbit/s and 500 kbit/s, and each frame's worst-case\n"
+    "response time (period and deadline = the cycle, priority by identifier).\n"
+    "\n"
+    "Options:\n"
+    "  --config FILE    the cell file (TOML, docs/CONFIG.md)\n"
+    "  --bitrate BPS    the bit rate the verdict is judged at, in bit/s: at most\n"
+    "                   1000000 and a divisor of 1e9 (default 1000000, the ICD's)\n"
+    "  -h, --help       print this text and exit\n"
+    "\n"
+    "Exit status: 0 when, at the judged bit rate, every deadline is met and the\n"
+    "load is at most 100 %; 1 otherwise; 2 for a bad command line, a refused\n"
+    "file or a report that could not be written.\n";
+
+enum : int { kOptConfig = plc::cli::kLongOnly, kOptBitrate };
+
+constexpr option kOptions[] = {
+    {"config", required_argument, nullptr, kOptConfig},
+    {"bitrate", required_argument, nullptr, kOptBitrate},
+    {"help", no_argument, nullptr, 'h'},
+    {nullptr, 0, nullptr, 0},
+};
+
+constexpr plc::cli::Program kProgram{"can-budget", kUsage, "-:h", kOptions};
+
+struct Options {
+  const char* config{nullptr};
+  std::uint32_t judged_bps{kNominalBps};
+};
+
+/// One option of the command line (plc::cli::parse's handler).
+int on_option(Options& o, int c, const char* arg) {
+  unsigned long v = 0U;
+  switch (c) {
+    case kOptConfig:
+      o.config = arg;
+      return plc::cli::kProceed;
+    case kOptBitrate:
+      if (!plc::cli::parse_unsigned(arg, 1U, kNominalBps, v) || 1000000000UL % v != 0U) {
+        return plc::cli::bad_value(kProgram, "--bitrate", arg,
+                                   "must divide 1e9 and be at most 1000000");
+      }
+      o.judged_bps = static_cast<std::uint32_t>(v);
+      return plc::cli::kProceed;
+    default:
+      return plc::cli::unexpected(kProgram, arg);
+  }
+}
+
+/// @return plc::cli::kProceed, or the exit status (usage printed).
+int parse(int argc, char** argv, Options& o) {
+  const int status = plc::cli::parse(kProgram, argc, argv,
+                                     [&o](int c, const char* arg) { return on_option(o, c, arg); });
+  if (status == plc::cli::kProceed && o.config == nullptr) {
+    return plc::cli::bad_usage(kProgram, "--config FILE is required");
+  }
+  return status;
 }
 
 struct Verdict {
@@ -82,27 +140,13 @@ bool report_bus(const char* title, const char* iface, const canp::BusMessage (&m
 }  // namespace
 
 int main(int argc, char** argv) {
-  const char* config = nullptr;
-  std::uint32_t judged_bps = kNominalBps;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--config") == 0 && i + 1 < argc) {
-      config = argv[++i];
-    } else if (std::strcmp(argv[i], "--bitrate") == 0 && i + 1 < argc) {
-      char* end = nullptr;
-      const unsigned long v = std::strtoul(argv[++i], &end, 10);
-      if (end == nullptr || *end != '\0' || v == 0U || v > kNominalBps || 1000000000UL % v != 0U) {
-        (void)std::fprintf(stderr,
-                           "can-budget: --bitrate must divide 1e9 and be at most 1000000\n");
-        return 2;
-      }
-      judged_bps = static_cast<std::uint32_t>(v);
-    } else {
-      return usage();
-    }
+  Options opt;
+  const int parsed = parse(argc, argv, opt);
+  if (parsed != plc::cli::kProceed) {
+    return parsed;
   }
-  if (config == nullptr) {
-    return usage();
-  }
+  const char* config = opt.config;
+  const std::uint32_t judged_bps = opt.judged_bps;
   static plc::CellConfig cell{};
   plc::LoadError error{};
   if (!plc::load_cell_file(config, cell, error)) {
@@ -124,6 +168,7 @@ int main(int argc, char** argv) {
   (void)std::printf("\nverdict at %u bit/s: %s\n", judged_bps,
                     ok ? "every deadline met, load within 100 % on both buses" : "NOT SCHEDULABLE");
   if (std::fflush(stdout) != 0) {
+    (void)std::fprintf(stderr, "can-budget: cannot write the output: %s\n", std::strerror(errno));
     return 2;
   }
   return ok ? 0 : 1;

@@ -11,12 +11,14 @@
  */
 #include <poll.h>
 
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
 
 #include "firmware/adapt/channel_cores.hpp"
+#include "firmware/app/cli.hpp"
 #include "firmware/config/config_loader.hpp"
 #include "firmware/engine/cycle_engine.hpp"
 #include "firmware/linux/json_events.hpp"
@@ -35,11 +37,64 @@ void on_signal(int /*signal*/) {
   g_stop = 1;
 }
 
-int usage() {
-  (void)std::fprintf(
-      stderr, "usage: plc --channel a|b --config FILE [--field IF] [--link IF] [--events FILE]\n");
-  return 2;
-}
+#ifdef PLC_FAULT_INJECTION
+#define PLC_NAME "plc-fi"
+#define PLC_FI_SYNOPSIS "\n              [--fi MODE:AFTER[:PARAM]]"
+#define PLC_FI_OPTION                                                               \
+  "  --fi MODE:AFTER[:PARAM]\n"                                                     \
+  "                   a deliberate fault of the channel from cycle AFTER on:\n"     \
+  "                   wrong-result:N, stuck-safe:N or slow:N:US (fault-injection\n" \
+  "                   build only, firmware/app/fault_injection.hpp)\n"
+#else
+#define PLC_NAME "plc"
+#define PLC_FI_SYNOPSIS ""
+#define PLC_FI_OPTION ""
+#endif
+
+constexpr const char* kUsage =
+    "Usage: " PLC_NAME
+    " --channel a|b --config FILE [--field IF] [--link IF] [--events FILE]" PLC_FI_SYNOPSIS
+    "\n"
+    "One channel of the safety PLC as a Linux process on SocketCAN: reads the\n"
+    "field bus and the internal link, runs the channel's cycle engine and sends\n"
+    "this channel's STO half every cycle (SCHED_FIFO 80 and mlockall when\n"
+    "permitted). SIGINT or SIGTERM: sends safe torque off and exits.\n"
+    "\n"
+    "Options:\n"
+    "  --channel a|b    the channel to run: a or b (two diverse implementations)\n"
+    "  --config FILE    the cell file (TOML, docs/CONFIG.md)\n"
+    "  --field IF       the field-bus interface (default: the cell's bus.field)\n"
+    "  --link IF        the internal-link interface (default: the cell's bus.link)\n"
+    "  --events FILE    write the event log to FILE (JSON lines; default: none)\n" PLC_FI_OPTION
+    "  -h, --help       print this text and exit\n"
+    "\n"
+    "Exit status: 0 after SIGINT or SIGTERM; 1 when the event log could not be\n"
+    "written; 2 for a bad command line, a refused cell, an interface that cannot\n"
+    "be opened or a kernel without CAN.\n";
+
+enum : int {
+  kOptChannel = plc::cli::kLongOnly,
+  kOptConfig,
+  kOptField,
+  kOptLink,
+  kOptEvents,
+  kOptFault,
+};
+
+constexpr option kOptions[] = {
+    {"channel", required_argument, nullptr, kOptChannel},
+    {"config", required_argument, nullptr, kOptConfig},
+    {"field", required_argument, nullptr, kOptField},
+    {"link", required_argument, nullptr, kOptLink},
+    {"events", required_argument, nullptr, kOptEvents},
+#ifdef PLC_FAULT_INJECTION
+    {"fi", required_argument, nullptr, kOptFault},
+#endif
+    {"help", no_argument, nullptr, 'h'},
+    {nullptr, 0, nullptr, 0},
+};
+
+constexpr plc::cli::Program kProgram{PLC_NAME, kUsage, "-:h", kOptions};
 
 struct Options {
   char channel{'\0'};
@@ -48,34 +103,58 @@ struct Options {
   const char* link{nullptr};
   const char* events{nullptr};
 #ifdef PLC_FAULT_INJECTION
-  const char* fault{nullptr};  ///< --fi (plc-fi only)
+  plc::FaultPlan fault{};  ///< --fi (plc-fi only)
 #endif
 };
 
-bool parse(int argc, char** argv, Options& o) {
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const char* key = argv[i];
-    const char* value = argv[i + 1];
-    if (std::strcmp(key, "--channel") == 0 &&
-        (std::strcmp(value, "a") == 0 || std::strcmp(value, "b") == 0)) {
-      o.channel = value[0];
-    } else if (std::strcmp(key, "--config") == 0) {
-      o.config = value;
-    } else if (std::strcmp(key, "--field") == 0) {
-      o.field = value;
-    } else if (std::strcmp(key, "--link") == 0) {
-      o.link = value;
-    } else if (std::strcmp(key, "--events") == 0) {
-      o.events = value;
+/// One option of the command line (plc::cli::parse's handler).
+int on_option(Options& o, int c, const char* arg) {
+  switch (c) {
+    case kOptChannel:
+      if (std::strcmp(arg, "a") != 0 && std::strcmp(arg, "b") != 0) {
+        return plc::cli::bad_value(kProgram, "--channel", arg, "is neither a nor b");
+      }
+      o.channel = arg[0];
+      return plc::cli::kProceed;
+    case kOptConfig:
+      o.config = arg;
+      return plc::cli::kProceed;
+    case kOptField:
+      o.field = arg;
+      return plc::cli::kProceed;
+    case kOptLink:
+      o.link = arg;
+      return plc::cli::kProceed;
+    case kOptEvents:
+      o.events = arg;
+      return plc::cli::kProceed;
 #ifdef PLC_FAULT_INJECTION
-    } else if (std::strcmp(key, "--fi") == 0) {
-      o.fault = value;
+    case kOptFault:
+      if (!plc::parse_fault_plan(arg, o.fault)) {
+        return plc::cli::bad_value(kProgram, "--fi", arg,
+                                   "is not wrong-result:N, stuck-safe:N or slow:N:US");
+      }
+      return plc::cli::kProceed;
 #endif
-    } else {
-      return false;
-    }
+    default:
+      return plc::cli::unexpected(kProgram, arg);
   }
-  return argc % 2 == 1 && o.channel != '\0' && o.config != nullptr;
+}
+
+/// @return plc::cli::kProceed, or the exit status (usage printed).
+int parse(int argc, char** argv, Options& o) {
+  const int status = plc::cli::parse(kProgram, argc, argv,
+                                     [&o](int c, const char* arg) { return on_option(o, c, arg); });
+  if (status != plc::cli::kProceed) {
+    return status;
+  }
+  if (o.channel == '\0') {
+    return plc::cli::bad_usage(kProgram, "--channel a|b is required");
+  }
+  if (o.config == nullptr) {
+    return plc::cli::bad_usage(kProgram, "--config FILE is required");
+  }
+  return plc::cli::kProceed;
 }
 
 bool open_port(hal::SocketCanPort& port, const char* name, const char* role) {
@@ -86,6 +165,14 @@ bool open_port(hal::SocketCanPort& port, const char* name, const char* role) {
     return false;
   }
   return true;
+}
+
+/// The field-bus and link ports: the command line's interfaces, else the cell's.
+bool open_ports(const Options& opt, const plc::CellConfig& cell, hal::SocketCanPort& field,
+                hal::SocketCanPort& link) {
+  const char* field_name = opt.field != nullptr ? opt.field : cell.bus.field.data();
+  const char* link_name = opt.link != nullptr ? opt.link : cell.bus.link.data();
+  return open_port(field, field_name, "field-bus") && open_port(link, link_name, "link");
 }
 
 /// Hand every frame already queued on @p port to @p handle (bounded per wake-up).
@@ -101,8 +188,9 @@ void drain(hal::SocketCanPort& port, Handle handle) {
 
 int main(int argc, char** argv) {
   Options opt;
-  if (!parse(argc, argv, opt)) {
-    return usage();
+  const int parsed = parse(argc, argv, opt);
+  if (parsed != plc::cli::kProceed) {
+    return parsed;
   }
   static plc::CellConfig cell{};
   plc::LoadError error{};
@@ -110,18 +198,16 @@ int main(int argc, char** argv) {
     (void)std::fprintf(stderr, "plc: configuration refused: %s\n", error.message.data());
     return 2;
   }
-  const char* field_name = opt.field != nullptr ? opt.field : cell.bus.field.data();
-  const char* link_name = opt.link != nullptr ? opt.link : cell.bus.link.data();
   static hal::SocketCanPort field;
   static hal::SocketCanPort link;
-  if (!open_port(field, field_name, "field-bus") || !open_port(link, link_name, "link")) {
+  if (!open_ports(opt, cell, field, link)) {
     return 2;
   }
   std::FILE* events = nullptr;
   if (opt.events != nullptr) {
     events = std::fopen(opt.events, "w");
     if (events == nullptr) {
-      (void)std::fprintf(stderr, "plc: cannot write the event log %s\n", opt.events);
+      (void)std::fprintf(stderr, "plc: %s: %s\n", opt.events, std::strerror(errno));
       return 2;
     }
   }
@@ -131,13 +217,7 @@ int main(int argc, char** argv) {
   plc::ChannelCore& real_core = opt.channel == 'a' ? static_cast<plc::ChannelCore&>(core_a)
                                                    : static_cast<plc::ChannelCore&>(core_b);
 #ifdef PLC_FAULT_INJECTION
-  plc::FaultPlan plan;
-  if (opt.fault != nullptr && !plc::parse_fault_plan(opt.fault, plan)) {
-    (void)std::fprintf(stderr, "plc-fi: bad --fi %s (wrong-result:N, stuck-safe:N, slow:N:US)\n",
-                       opt.fault);
-    return 2;
-  }
-  static plc::FaultyCore faulty{real_core, plan};
+  static plc::FaultyCore faulty{real_core, opt.fault};
   plc::ChannelCore& core = faulty;
 #else
   plc::ChannelCore& core = real_core;
@@ -154,7 +234,8 @@ int main(int argc, char** argv) {
   sa.sa_handler = on_signal;
   (void)sigemptyset(&sa.sa_mask);
   if (sigaction(SIGINT, &sa, nullptr) != 0 || sigaction(SIGTERM, &sa, nullptr) != 0) {
-    (void)std::fprintf(stderr, "plc: cannot install the signal handlers\n");
+    (void)std::fprintf(stderr, "plc: cannot install the signal handlers: %s\n",
+                       std::strerror(errno));
     return 2;
   }
   (void)plc::enter_realtime(80, "plc");  // warns by itself when not permitted

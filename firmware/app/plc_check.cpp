@@ -19,6 +19,7 @@
 #include <numbers>
 
 #include "firmware/adapt/dual_check.hpp"
+#include "firmware/app/cli.hpp"
 #include "firmware/config/config_loader.hpp"
 
 namespace {
@@ -27,9 +28,66 @@ constexpr std::size_t kColumns = 18U;
 constexpr std::size_t kLineCapacity = 4096U;
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 
-int usage() {
-  (void)std::fprintf(stderr, "usage: plc-check --config FILE --states CSV\n");
-  return 2;
+constexpr const char* kUsage =
+    "Usage: plc-check --config FILE --states CSV\n"
+    "Both channels' checks on joint states given directly (their input stages\n"
+    "bypassed).\n"
+    "\n"
+    "Options:\n"
+    "  --config FILE    the cell file (TOML, docs/CONFIG.md)\n"
+    "  --states CSV     the joint states: the header\n"
+    "                   q1_deg..q6_deg,qd1_deg_s..qd6_deg_s,qdd1_deg_s2..qdd6_deg_s2\n"
+    "                   and one state per row\n"
+    "  -h, --help       print this text and exit\n"
+    "\n"
+    "Output (stdout), one row per state:\n"
+    "  row,a_bits,b_bits,a_tcp_speed_m_s,b_tcp_speed_m_s,a_min_distance_m,\n"
+    "  b_min_distance_m,a_max_approach_m_s,b_max_approach_m_s\n"
+    "bits are \"tcp,jvel,jacc,dist,vel\" (1 = ok); a value a channel does not\n"
+    "compute is nan.\n"
+    "\n"
+    "Exit status: 0 on success; 2 for a bad command line, a refused cell, a CSV\n"
+    "that cannot be read, a bad header or a bad row (named by its number,\n"
+    "counted from 1 after the header).\n";
+
+enum : int { kOptConfig = plc::cli::kLongOnly, kOptStates };
+
+constexpr option kOptions[] = {
+    {"config", required_argument, nullptr, kOptConfig},
+    {"states", required_argument, nullptr, kOptStates},
+    {"help", no_argument, nullptr, 'h'},
+    {nullptr, 0, nullptr, 0},
+};
+
+constexpr plc::cli::Program kProgram{"plc-check", kUsage, "-:h", kOptions};
+
+struct Options {
+  const char* config{nullptr};
+  const char* states{nullptr};
+};
+
+/// @return plc::cli::kProceed, or the exit status (usage printed).
+int parse(int argc, char** argv, Options& o) {
+  const int status = plc::cli::parse(kProgram, argc, argv, [&o](int c, const char* arg) {
+    if (c == kOptConfig) {
+      o.config = arg;
+    } else if (c == kOptStates) {
+      o.states = arg;
+    } else {
+      return plc::cli::unexpected(kProgram, arg);
+    }
+    return plc::cli::kProceed;
+  });
+  if (status != plc::cli::kProceed) {
+    return status;
+  }
+  if (o.config == nullptr) {
+    return plc::cli::bad_usage(kProgram, "--config FILE is required");
+  }
+  if (o.states == nullptr) {
+    return plc::cli::bad_usage(kProgram, "--states CSV is required");
+  }
+  return plc::cli::kProceed;
 }
 
 void strip_newline(char* line) {
@@ -85,6 +143,11 @@ bool parse_row(char* line, double (&v)[kColumns], const char*& reason) {
   return true;
 }
 
+/// Why a read just failed: errno, or EIO when the library left it unset.
+int read_errno() {
+  return errno != 0 ? errno : EIO;
+}
+
 void print_value(double v) {
   if (std::isnan(v)) {
     (void)std::printf(",nan");
@@ -96,20 +159,13 @@ void print_value(double v) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const char* config = nullptr;
-  const char* states = nullptr;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (std::strcmp(argv[i], "--config") == 0) {
-      config = argv[i + 1];
-    } else if (std::strcmp(argv[i], "--states") == 0) {
-      states = argv[i + 1];
-    } else {
-      return usage();
-    }
+  Options opt;
+  const int parsed = parse(argc, argv, opt);
+  if (parsed != plc::cli::kProceed) {
+    return parsed;
   }
-  if (config == nullptr || states == nullptr || argc != 5) {
-    return usage();
-  }
+  const char* config = opt.config;
+  const char* states = opt.states;
   static plc::CellConfig cell{};
   plc::LoadError error{};
   if (!plc::load_cell_file(config, cell, error)) {
@@ -123,12 +179,17 @@ int main(int argc, char** argv) {
   }
   std::FILE* in = std::fopen(states, "r");
   if (in == nullptr) {
-    (void)std::fprintf(stderr, "plc-check: cannot open %s\n", states);
+    (void)std::fprintf(stderr, "plc-check: %s: %s\n", states, std::strerror(errno));
     return 2;
   }
   static char line[kLineCapacity];
+  errno = 0;
   if (std::fgets(line, sizeof line, in) == nullptr) {
-    (void)std::fprintf(stderr, "plc-check: %s: empty file, expected the header\n", states);
+    if (std::ferror(in) != 0) {
+      (void)std::fprintf(stderr, "plc-check: %s: %s\n", states, std::strerror(read_errno()));
+    } else {
+      (void)std::fprintf(stderr, "plc-check: %s: empty file, expected the header\n", states);
+    }
     (void)std::fclose(in);
     return 2;
   }
@@ -183,13 +244,15 @@ int main(int argc, char** argv) {
     print_value(b.max_approach_m_s);
     (void)std::printf("\n");
   }
-  const bool read_error = std::ferror(in) != 0;
+  const int read_error = std::ferror(in) != 0 ? read_errno() : 0;
   (void)std::fclose(in);
-  if (read_error) {
-    (void)std::fprintf(stderr, "plc-check: %s: read error\n", states);
+  if (read_error != 0) {
+    (void)std::fprintf(stderr, "plc-check: %s: read error: %s\n", states,
+                       std::strerror(read_error));
     return 2;
   }
   if (std::fflush(stdout) != 0) {
+    (void)std::fprintf(stderr, "plc-check: cannot write the output: %s\n", std::strerror(errno));
     return 2;
   }
   return status;

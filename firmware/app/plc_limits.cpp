@@ -7,12 +7,14 @@
  * is refused, the command line is wrong or the report could not be written.
  */
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <numbers>
 
 #include "firmware/adapt/channel_adapters.hpp"
+#include "firmware/app/cli.hpp"
 #include "firmware/config/config_loader.hpp"
 
 namespace {
@@ -54,20 +56,57 @@ void print_channel(const char* name, const plc::ChannelLimits& l) {
   (void)std::printf("signature = \"0x%08X\"\n", l.signature);
 }
 
-int usage() {
-  (void)std::fprintf(stderr, "usage: plc-limits --config FILE\n");
-  return 2;
+constexpr const char* kUsage =
+    "Usage: plc-limits --config FILE\n"
+    "The derived limits of both channels for a cell, as TOML on stdout: the\n"
+    "configuration signature, then each channel's joint velocity and\n"
+    "acceleration bounds, minimum distance, maximum relative velocity, TCP\n"
+    "reference point and signature (eq. 1, eq. 2, docs/CONFIG.md).\n"
+    "\n"
+    "Options:\n"
+    "  --config FILE    the cell file (TOML, docs/CONFIG.md)\n"
+    "  -h, --help       print this text and exit\n"
+    "\n"
+    "Exit status: 0 when the file is accepted and both channels agree (signature\n"
+    "equal, every value within 1e-9 relative); 1 when they do not; 2 for a bad\n"
+    "command line, a refused file or a report that could not be written.\n";
+
+enum : int { kOptConfig = plc::cli::kLongOnly };
+
+constexpr option kOptions[] = {
+    {"config", required_argument, nullptr, kOptConfig},
+    {"help", no_argument, nullptr, 'h'},
+    {nullptr, 0, nullptr, 0},
+};
+
+constexpr plc::cli::Program kProgram{"plc-limits", kUsage, "-:h", kOptions};
+
+/// @return plc::cli::kProceed with @p config set, or the exit status (usage printed).
+int parse(int argc, char** argv, const char*& config) {
+  const int status = plc::cli::parse(kProgram, argc, argv, [&config](int c, const char* arg) {
+    if (c != kOptConfig) {
+      return plc::cli::unexpected(kProgram, arg);
+    }
+    config = arg;
+    return plc::cli::kProceed;
+  });
+  if (status == plc::cli::kProceed && config == nullptr) {
+    return plc::cli::bad_usage(kProgram, "--config FILE is required");
+  }
+  return status;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3 || std::strcmp(argv[1], "--config") != 0) {
-    return usage();
+  const char* config = nullptr;
+  const int parsed = parse(argc, argv, config);
+  if (parsed != plc::cli::kProceed) {
+    return parsed;
   }
   static plc::CellConfig cell{};
   plc::LoadError error{};
-  if (!plc::load_cell_file(argv[2], cell, error)) {
+  if (!plc::load_cell_file(config, cell, error)) {
     (void)std::fprintf(stderr, "plc-limits: configuration refused: %s\n", error.message.data());
     return 2;
   }
@@ -82,7 +121,7 @@ int main(int argc, char** argv) {
         a_ok ? "B" : "A");
     return 2;
   }
-  (void)std::printf("# Derived limits of %s (eq. 1, eq. 2, CONFIG.md defaults)\n", argv[2]);
+  (void)std::printf("# Derived limits of %s (eq. 1, eq. 2, CONFIG.md defaults)\n", config);
   (void)std::printf("signature = \"0x%08X\"\n", a.signature);
   print_channel("channel_a", a);
   print_channel("channel_b", b);
@@ -93,7 +132,8 @@ int main(int argc, char** argv) {
                     agree(a.max_rel_velocity_m_s, b.max_rel_velocity_m_s) &&
                     agree_all(a.tcp_ref_m, b.tcp_ref_m);
   if (std::fflush(stdout) != 0 || std::ferror(stdout) != 0) {
-    (void)std::fprintf(stderr, "plc-limits: could not write the report\n");
+    (void)std::fprintf(stderr, "plc-limits: could not write the report: %s\n",
+                       std::strerror(errno));
     return 2;
   }
   if (!same) {

@@ -13,11 +13,13 @@
  * (both channels' when they differ, as "a/b"). Exit 0; 2 for a refused cell,
  * bad usage or an unreadable log (line number named).
  */
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <memory>
 
 #include "can_protocol/bus_log.hpp"
+#include "firmware/app/cli.hpp"
 #include "firmware/config/config_loader.hpp"
 #include "firmware/engine/virtual_plc.hpp"
 
@@ -84,54 +86,99 @@ class Rows final : public plc::CycleListener {
   unsigned long rows_{0U};
 };
 
-int usage() {
-  (void)std::fprintf(stderr, "usage: plc-replay --config FILE [--field IF] LOG\n");
-  return 2;
+constexpr const char* kUsage =
+    "Usage: plc-replay --config FILE [--field IF] LOG\n"
+    "Both channels and the voter on a candump log (candump -l or -L), in virtual\n"
+    "time taken from the log's timestamps, with the internal link simulated\n"
+    "(100 us per frame). Deterministic. Only the frames of the field interface\n"
+    "are fed, and of those not the STO frames 0x101/0x102: they are the PLC's\n"
+    "own output in the recording.\n"
+    "\n"
+    "Options:\n"
+    "  --config FILE    the cell file (TOML, docs/CONFIG.md)\n"
+    "  --field IF       the interface whose frames are fed (default: the cell's\n"
+    "                   bus.field)\n"
+    "  -h, --help       print this text and exit\n"
+    "\n"
+    "Output (stdout): CSV, one row per cycle:\n"
+    "  counter,time_s,a_bits,b_bits,a_sto,b_sto,state\n"
+    "bits are \"tcp,jvel,jacc,dist,vel,inputs,handle\" (1 = ok), a_sto and b_sto\n"
+    "the command byte each channel sent (A5 or 00), state channel A's PLC state\n"
+    "(both channels' as \"a/b\" when they differ).\n"
+    "\n"
+    "Exit status: 0 on success; 2 for a bad command line, a refused cell, an\n"
+    "unreadable log (its line named) or an output that cannot be written.\n";
+
+enum : int { kOptConfig = plc::cli::kLongOnly, kOptField };
+
+constexpr option kOptions[] = {
+    {"config", required_argument, nullptr, kOptConfig},
+    {"field", required_argument, nullptr, kOptField},
+    {"help", no_argument, nullptr, 'h'},
+    {nullptr, 0, nullptr, 0},
+};
+
+constexpr plc::cli::Program kProgram{"plc-replay", kUsage, "-:h", kOptions};
+
+struct Options {
+  const char* config{nullptr};
+  const char* field{nullptr};
+  const char* log_path{nullptr};
+};
+
+/// One option or operand of the command line (plc::cli::parse's handler).
+int on_option(Options& o, int c, const char* arg) {
+  switch (c) {
+    case kOptConfig:
+      o.config = arg;
+      return plc::cli::kProceed;
+    case kOptField:
+      o.field = arg;
+      return plc::cli::kProceed;
+    default:
+      if (o.log_path != nullptr) {
+        return plc::cli::unexpected(kProgram, arg);
+      }
+      o.log_path = arg;
+      return plc::cli::kProceed;
+  }
 }
 
-}  // namespace
+/// @return plc::cli::kProceed, or the exit status (usage printed).
+int parse(int argc, char** argv, Options& o) {
+  const int status = plc::cli::parse(kProgram, argc, argv,
+                                     [&o](int c, const char* arg) { return on_option(o, c, arg); });
+  if (status != plc::cli::kProceed) {
+    return status;
+  }
+  if (o.config == nullptr) {
+    return plc::cli::bad_usage(kProgram, "--config FILE is required");
+  }
+  if (o.log_path == nullptr) {
+    return plc::cli::bad_usage(kProgram, "LOG is required");
+  }
+  return plc::cli::kProceed;
+}
 
-int main(int argc, char** argv) {
-  const char* config = nullptr;
-  const char* field = nullptr;
-  const char* log_path = nullptr;
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--config") == 0 && i + 1 < argc) {
-      config = argv[++i];
-    } else if (std::strcmp(argv[i], "--field") == 0 && i + 1 < argc) {
-      field = argv[++i];
-    } else if (log_path == nullptr && argv[i][0] != '-') {
-      log_path = argv[i];
-    } else {
-      return usage();
-    }
-  }
-  if (config == nullptr || log_path == nullptr) {
-    return usage();
-  }
-  static plc::CellConfig cell{};
-  plc::LoadError error{};
-  if (!plc::load_cell_file(config, cell, error)) {
-    (void)std::fprintf(stderr, "plc-replay: configuration refused: %s\n", error.message.data());
-    return 2;
-  }
-  const char* iface = field != nullptr ? field : cell.bus.field.data();
-  canp::LogReader reader;
-  if (!reader.open(log_path)) {
-    (void)std::fprintf(stderr, "plc-replay: %s\n", reader.error().message.data());
-    return 2;
-  }
+/// A recorded frame the PLC is fed: one of @p iface, and not the PLC's own STO output.
+bool is_input(const canp::LogRecord& rec, const char* iface) {
+  return std::strcmp(rec.iface.data(), iface) == 0 &&
+         (rec.frame.flags != 0U || (rec.frame.id != canp::kStoCobId &&
+                                    rec.frame.id != canp::inverted_cob_id(canp::kStoCobId)));
+}
+
+/**
+ * Feed the input frames of @p reader to both channels in virtual time, the
+ * rows to @p rows. @return 0, or 2 with the reason printed.
+ */
+int replay(const plc::CellConfig& cell, const char* iface, canp::LogReader& reader, Rows& rows) {
   auto plc_pair = std::make_unique<plc::VirtualPlc>();  // start-up: one allocation
-  Rows rows;
   bool started = false;
   std::uint64_t t_us = 0U;
-  (void)std::printf("counter,time_s,a_bits,b_bits,a_sto,b_sto,state\n");
   canp::LogRecord rec;
   canp::LogReader::Next next = reader.next(rec);
   for (; next == canp::LogReader::Next::record; next = reader.next(rec)) {
-    if (std::strcmp(rec.iface.data(), iface) != 0 ||
-        (rec.frame.flags == 0U && (rec.frame.id == canp::kStoCobId ||
-                                   rec.frame.id == canp::inverted_cob_id(canp::kStoCobId)))) {
+    if (!is_input(rec, iface)) {
       continue;
     }
     t_us = rec.seconds * 1000000U + rec.nanoseconds / 1000U;
@@ -160,6 +207,39 @@ int main(int argc, char** argv) {
     plc_pair->run_until(t_us + 2U * std::uint64_t{cell.cycle.period_us});
     rows.flush();
   }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options opt;
+  const int parsed = parse(argc, argv, opt);
+  if (parsed != plc::cli::kProceed) {
+    return parsed;
+  }
+  static plc::CellConfig cell{};
+  plc::LoadError error{};
+  if (!plc::load_cell_file(opt.config, cell, error)) {
+    (void)std::fprintf(stderr, "plc-replay: configuration refused: %s\n", error.message.data());
+    return 2;
+  }
+  const char* iface = opt.field != nullptr ? opt.field : cell.bus.field.data();
+  canp::LogReader reader;
+  if (!reader.open(opt.log_path)) {
+    (void)std::fprintf(stderr, "plc-replay: %s\n", reader.error().message.data());
+    return 2;
+  }
+  Rows rows;
+  (void)std::printf("counter,time_s,a_bits,b_bits,a_sto,b_sto,state\n");
+  const int status = replay(cell, iface, reader, rows);
+  if (status != 0) {
+    return status;
+  }
   (void)reader.close();
-  return std::fflush(stdout) == 0 ? 0 : 2;
+  if (std::fflush(stdout) != 0) {
+    (void)std::fprintf(stderr, "plc-replay: cannot write the output: %s\n", std::strerror(errno));
+    return 2;
+  }
+  return 0;
 }

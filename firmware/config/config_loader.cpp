@@ -7,6 +7,7 @@
  */
 #include "firmware/config/config_loader.hpp"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -490,19 +491,26 @@ bool load_cell_text(const char* text, std::size_t length, const char* source_nam
 bool load_cell_file(const char* path, CellConfig& cell, LoadError& error) {
   std::FILE* f = std::fopen(path, "rb");
   if (f == nullptr) {
-    (void)std::snprintf(error.message.data(), error.message.size(), "%s: cannot open the cell file",
-                        path);
+    (void)std::snprintf(error.message.data(), error.message.size(), "%s: %s", path,
+                        std::strerror(errno));
     return false;
   }
   // Start-up only: one buffer for the file, released before the cyclic part.
   static std::array<char, kMaxFileBytes> buffer{};
+  errno = 0;
   const std::size_t n = std::fread(buffer.data(), 1U, buffer.size(), f);
-  const bool read_error = std::ferror(f) != 0;
+  // fread says no more than ferror; errno, when set, says why (e.g. a directory).
+  const int read_errno = std::ferror(f) == 0 ? 0 : (errno != 0 ? errno : EIO);
   const bool too_big = n == buffer.size();
   (void)std::fclose(f);
-  if (read_error || too_big) {
-    (void)std::snprintf(error.message.data(), error.message.size(), "%s: %s", path,
-                        read_error ? "read error" : "file larger than 1 MiB");
+  if (read_errno != 0) {
+    (void)std::snprintf(error.message.data(), error.message.size(), "%s: read error: %s", path,
+                        std::strerror(read_errno));
+    return false;
+  }
+  if (too_big) {
+    (void)std::snprintf(error.message.data(), error.message.size(), "%s: file larger than 1 MiB",
+                        path);
     return false;
   }
   return load_cell_text(buffer.data(), n, path, cell, error);

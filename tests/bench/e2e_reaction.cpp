@@ -93,6 +93,7 @@
 #include "can_protocol/crc8.hpp"
 #include "can_protocol/icd.hpp"
 #include "firmware/adapt/channel_adapters.hpp"
+#include "firmware/app/cli.hpp"
 #include "firmware/config/config_loader.hpp"
 
 namespace {
@@ -122,75 +123,173 @@ struct Options {
   long max_failures{100};
 };
 
-[[noreturn]] void usage(const char* why) {
-  std::fprintf(stderr,
-               "e2e_reaction: %s\n"
-               "usage: e2e_reaction --config CELL [--iface IF] [--trips N] [--csv FILE] "
-               "[--summary FILE] [--rt-priority P (0: none)] [--velocity-deg-s V] [--joint J] "
-               "[--rest-cycles N] [--reset-cycles N] [--confirm-cycles N] "
-               "[--rearm-timeout-cycles N] [--decide-timeout-cycles N] [--max-failures N]\n",
-               why);
-  std::exit(2);
+constexpr const char* kUsage =
+    "Usage: e2e_reaction --config CELL [--iface IF] [--trips N] [--csv FILE]\n"
+    "                    [--summary FILE] [--rt-priority P] [--velocity-deg-s V]\n"
+    "                    [--joint J] [--rest-cycles N] [--reset-cycles N]\n"
+    "                    [--confirm-cycles N] [--rearm-timeout-cycles N]\n"
+    "                    [--decide-timeout-cycles N] [--max-failures N]\n"
+    "End-to-end reaction of the two PLC processes on SocketCAN: plays the six\n"
+    "drives and the handle, makes joint J violate its acceleration bound once\n"
+    "per trip, and measures from the kernel receive time of the violating\n"
+    "cycle's last frame to that of the STO pair that turns torque off.\n"
+    "\n"
+    "Options:\n"
+    "  --config CELL              the cell the PLC runs (TOML, docs/CONFIG.md)\n"
+    "  --iface IF                 the field-bus interface (default vcan0)\n"
+    "  --trips N                  trips to measure, 1..1000000 (default 1000)\n"
+    "  --csv FILE                 write one row per trip to FILE\n"
+    "  --summary FILE             write the summary to FILE too\n"
+    "  --rt-priority P            SCHED_FIFO P when permitted, 0..99 (0: none;\n"
+    "                             default 90)\n"
+    "  --velocity-deg-s V         the violating velocity, in (0, 150] deg/s\n"
+    "                             (default 20)\n"
+    "  --joint J                  the violating joint, 1..6 (default 1)\n"
+    "  --rest-cycles N            cycles at rest after a trip, 2..1000 (default 2)\n"
+    "  --reset-cycles N           cycles the reset button is held, 1..1000\n"
+    "                             (default 3)\n"
+    "  --confirm-cycles N         valid torque-on STO pairs that confirm a\n"
+    "                             re-arm, 1..1000 (default 2)\n"
+    "  --rearm-timeout-cycles N   cycles before a re-arm counts as failed,\n"
+    "                             5..100000 (default 25)\n"
+    "  --decide-timeout-cycles N  cycles before a trip counts as missed,\n"
+    "                             2..100000 (default 10)\n"
+    "  --max-failures N           failed re-arms and voided trips before giving\n"
+    "                             up, 0..1000000 (default 100)\n"
+    "  -h, --help                 print this text and exit\n"
+    "\n"
+    "Exit status: 0 when all N trips were measured, every decision was on the\n"
+    "violating cycle, in state 1, no trip lacked t0, the observer dropped no\n"
+    "frame and the PLC did not go to FAULT; 1 otherwise; 2 for a bad command\n"
+    "line, a cell whose limits the violation does not fit, or sockets that\n"
+    "cannot be opened.\n";
+
+enum : int {
+  kOptConfig = plc::cli::kLongOnly,
+  kOptIface,
+  kOptCsv,
+  kOptSummary,
+  kOptTrips,
+  kOptRtPriority,
+  kOptVelocity,
+  kOptJoint,
+  kOptRestCycles,
+  kOptResetCycles,
+  kOptConfirmCycles,
+  kOptRearmTimeout,
+  kOptDecideTimeout,
+  kOptMaxFailures,
+};
+
+constexpr option kOptions[] = {
+    {"config", required_argument, nullptr, kOptConfig},
+    {"iface", required_argument, nullptr, kOptIface},
+    {"csv", required_argument, nullptr, kOptCsv},
+    {"summary", required_argument, nullptr, kOptSummary},
+    {"trips", required_argument, nullptr, kOptTrips},
+    {"rt-priority", required_argument, nullptr, kOptRtPriority},
+    {"velocity-deg-s", required_argument, nullptr, kOptVelocity},
+    {"joint", required_argument, nullptr, kOptJoint},
+    {"rest-cycles", required_argument, nullptr, kOptRestCycles},
+    {"reset-cycles", required_argument, nullptr, kOptResetCycles},
+    {"confirm-cycles", required_argument, nullptr, kOptConfirmCycles},
+    {"rearm-timeout-cycles", required_argument, nullptr, kOptRearmTimeout},
+    {"decide-timeout-cycles", required_argument, nullptr, kOptDecideTimeout},
+    {"max-failures", required_argument, nullptr, kOptMaxFailures},
+    {"help", no_argument, nullptr, 'h'},
+    {nullptr, 0, nullptr, 0},
+};
+
+constexpr plc::cli::Program kProgram{"e2e_reaction", kUsage, "-:h", kOptions};
+
+/// An integer option's range and where it goes.
+struct IntOption {
+  int id;
+  long lo;
+  long hi;
+  long Options::*field;
+};
+
+constexpr IntOption kIntOptions[] = {
+    {kOptTrips, 1, 1000000, &Options::trips},
+    {kOptJoint, 1, 6, &Options::joint},
+    {kOptRestCycles, 2, 1000, &Options::rest_cycles},
+    {kOptResetCycles, 1, 1000, &Options::reset_cycles},
+    {kOptConfirmCycles, 1, 1000, &Options::confirm_cycles},
+    {kOptRearmTimeout, 5, 100000, &Options::rearm_timeout_cycles},
+    {kOptDecideTimeout, 2, 100000, &Options::decide_timeout_cycles},
+    {kOptMaxFailures, 0, 1000000, &Options::max_failures},
+};
+
+/// The option's name as written in the table (for messages).
+std::string option_name(int id) {
+  const option* o = plc::cli::option_by_value(kOptions, id);
+  return std::string("--") + (o != nullptr ? o->name : "?");
 }
 
-long to_long(const std::string& key, const char* value, long lo, long hi) {
-  char* end = nullptr;
-  errno = 0;
-  const long v = std::strtol(value, &end, 10);
-  if (errno != 0 || end == value || *end != '\0' || v < lo || v > hi) {
-    usage((key + ": not an integer in range: " + value).c_str());
+/// A decimal integer in [lo, hi] (0 <= lo) into @p out; false with the reason and the usage
+/// printed.
+bool to_long(int id, const char* value, long lo, long hi, long& out) {
+  unsigned long v = 0U;
+  if (!plc::cli::parse_unsigned(value, static_cast<unsigned long>(lo),
+                                static_cast<unsigned long>(hi), v)) {
+    const std::string range =
+        "is not an integer in " + std::to_string(lo) + ".." + std::to_string(hi);
+    (void)plc::cli::bad_value(kProgram, option_name(id).c_str(), value, range.c_str());
+    return false;
   }
-  return v;
+  out = static_cast<long>(v);
+  return true;
 }
 
-Options parse(int argc, char** argv) {
-  Options o;
-  for (int i = 1; i < argc; i += 2) {
-    const std::string key = argv[i];
-    if (i + 1 >= argc) {
-      usage((key + " needs a value").c_str());
+/// One option of the command line (plc::cli::parse's handler).
+int on_option(Options& o, int c, const char* value) {
+  for (const IntOption& i : kIntOptions) {
+    if (i.id == c) {
+      return to_long(c, value, i.lo, i.hi, o.*i.field) ? plc::cli::kProceed : plc::cli::kExitUsage;
     }
-    const char* value = argv[i + 1];
-    if (key == "--config") {
+  }
+  long priority = 0;
+  char* end = nullptr;
+  switch (c) {
+    case kOptConfig:
       o.config = value;
-    } else if (key == "--iface") {
+      return plc::cli::kProceed;
+    case kOptIface:
       o.iface = value;
-    } else if (key == "--csv") {
+      return plc::cli::kProceed;
+    case kOptCsv:
       o.csv = value;
-    } else if (key == "--summary") {
+      return plc::cli::kProceed;
+    case kOptSummary:
       o.summary = value;
-    } else if (key == "--trips") {
-      o.trips = to_long(key, value, 1, 1000000);
-    } else if (key == "--rt-priority") {
-      o.rt_priority = static_cast<int>(to_long(key, value, 0, 99));
-    } else if (key == "--velocity-deg-s") {
-      char* end = nullptr;
+      return plc::cli::kProceed;
+    case kOptRtPriority:
+      if (!to_long(c, value, 0, 99, priority)) {
+        return plc::cli::kExitUsage;
+      }
+      o.rt_priority = static_cast<int>(priority);
+      return plc::cli::kProceed;
+    case kOptVelocity:
       o.velocity_deg_s = std::strtod(value, &end);
       if (end == value || *end != '\0' || !(o.velocity_deg_s > 0.0) || o.velocity_deg_s > 150.0) {
-        usage("--velocity-deg-s: a number in (0, 150]");
+        return plc::cli::bad_value(kProgram, "--velocity-deg-s", value,
+                                   "is not a number in (0, 150]");
       }
-    } else if (key == "--joint") {
-      o.joint = to_long(key, value, 1, 6);
-    } else if (key == "--rest-cycles") {
-      o.rest_cycles = to_long(key, value, 2, 1000);
-    } else if (key == "--reset-cycles") {
-      o.reset_cycles = to_long(key, value, 1, 1000);
-    } else if (key == "--confirm-cycles") {
-      o.confirm_cycles = to_long(key, value, 1, 1000);
-    } else if (key == "--rearm-timeout-cycles") {
-      o.rearm_timeout_cycles = to_long(key, value, 5, 100000);
-    } else if (key == "--decide-timeout-cycles") {
-      o.decide_timeout_cycles = to_long(key, value, 2, 100000);
-    } else if (key == "--max-failures") {
-      o.max_failures = to_long(key, value, 0, 1000000);
-    } else {
-      usage(("unknown option " + key).c_str());
-    }
+      return plc::cli::kProceed;
+    default:
+      return plc::cli::unexpected(kProgram, value);
   }
-  if (o.config.empty()) {
-    usage("--config is required");
+}
+
+/// @return plc::cli::kProceed, or the exit status (usage printed).
+int parse(int argc, char** argv, Options& o) {
+  const int status = plc::cli::parse(
+      kProgram, argc, argv, [&o](int c, const char* value) { return on_option(o, c, value); });
+  if (status == plc::cli::kProceed && o.config.empty()) {
+    return plc::cli::bad_usage(kProgram, "--config CELL is required");
   }
-  return o;
+  return status;
 }
 
 std::int64_t mono_ns() {
@@ -675,6 +774,7 @@ void Bench::write_summary(double wall_s) {
                 observer_drops_, observer_incomplete_, wall_s);
   lines.emplace_back(buf);
   std::FILE* f = opt_.summary.empty() ? nullptr : std::fopen(opt_.summary.c_str(), "w");
+  const int open_errno = errno;
   for (const std::string& l : lines) {
     std::printf("%s\n", l.c_str());
     if (f != nullptr) {
@@ -685,12 +785,12 @@ void Bench::write_summary(double wall_s) {
   if (f != nullptr) {
     std::fclose(f);
   } else if (!opt_.summary.empty()) {
-    throw std::runtime_error("cannot write " + opt_.summary);
+    throw std::runtime_error(opt_.summary + ": " + std::strerror(open_errno));
   }
   if (!opt_.csv.empty()) {
     std::FILE* c = std::fopen(opt_.csv.c_str(), "w");
     if (c == nullptr) {
-      throw std::runtime_error("cannot write " + opt_.csv);
+      throw std::runtime_error(opt_.csv + ": " + std::strerror(errno));
     }
     std::fprintf(c, "trip,counter,reaction_us,a_us,b_us,deciding_counter\n");
     for (const Trip& t : trips_) {
@@ -698,7 +798,7 @@ void Bench::write_summary(double wall_s) {
                    t.b_us, t.deciding);
     }
     if (std::fclose(c) != 0) {
-      throw std::runtime_error("cannot write " + opt_.csv);
+      throw std::runtime_error(opt_.csv + ": " + std::strerror(errno));
     }
   }
 }
@@ -953,7 +1053,11 @@ bool check_violation(const Options& opt, const plc::CellConfig& cell, Violation&
 }
 
 int run_main(int argc, char** argv) {
-  const Options opt = parse(argc, argv);
+  Options opt;
+  const int parsed = parse(argc, argv, opt);
+  if (parsed != plc::cli::kProceed) {
+    return parsed;
+  }
   static plc::CellConfig cell{};
   plc::LoadError error{};
   if (!plc::load_cell_file(opt.config.c_str(), cell, error)) {

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "firmware/adapt/channel_cores.hpp"
+#include "firmware/app/cli.hpp"
 #include "tests/bench/bench_pool.hpp"
 #include "tests/support/cells.hpp"
 #include "tests/support/counting_malloc.hpp"
@@ -223,9 +224,37 @@ void print_disagreements(const plc::CellConfig& cell, plc::CoreA& a, plc::CoreB&
   }
 }
 
+constexpr const char* kUsage =
+    "Usage: worst_case\n"
+    "Worst-case cycle times of both channels on the shipped cell: pinned to\n"
+    "core 1, memory locked, warmed up, then 1,000,000 full cycles per channel\n"
+    "(input stage included) on a smooth trajectory and on the pool of states of\n"
+    "all regimes, each timed by CLOCK_MONOTONIC; heap allocations during the\n"
+    "timed cycles counted; the channels' disagreements on the trajectory and\n"
+    "their state sizes. Reported on stdout, never asserted.\n"
+    "\n"
+    "Options:\n"
+    "  -h, --help    print this text and exit\n"
+    "\n"
+    "Exit status: 0 after the report; 1 when a channel refuses the shipped cell;\n"
+    "2 for a bad command line.\n";
+
+constexpr option kOptions[] = {
+    {"help", no_argument, nullptr, 'h'},
+    {nullptr, 0, nullptr, 0},
+};
+
+constexpr plc::cli::Program kProgram{"worst_case", kUsage, "-:h", kOptions};
+
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  const int parsed = plc::cli::parse(kProgram, argc, argv, [](int /*c*/, const char* arg) {
+    return plc::cli::unexpected(kProgram, arg);
+  });
+  if (parsed != plc::cli::kProceed) {
+    return parsed;
+  }
   cpu_set_t set;
   CPU_ZERO(&set);
   CPU_SET(kCore, &set);

@@ -13,17 +13,17 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <system_error>
 #include <vector>
 
+#include "firmware/app/cli.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 
 namespace {
@@ -44,23 +44,37 @@ void on_fatal_signal(int sig) {
   (void)std::raise(sig);
 }
 
+/// The bytes of @p path; false with errno set when it cannot be read.
 bool read_file(const fs::path& path, std::vector<std::uint8_t>& bytes) {
-  std::ifstream in{path, std::ios::binary};
-  if (!in) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) {
     return false;
   }
-  bytes.assign(std::istreambuf_iterator<char>{in}, std::istreambuf_iterator<char>{});
-  return !in.bad();
+  bytes.clear();
+  std::uint8_t chunk[4096];
+  std::size_t n = 0U;
+  while ((n = std::fread(chunk, 1U, sizeof chunk, f)) > 0U) {
+    bytes.insert(bytes.end(), chunk, chunk + n);
+  }
+  const int read_errno = std::ferror(f) != 0 ? (errno != 0 ? errno : EIO) : 0;
+  (void)std::fclose(f);
+  errno = read_errno;
+  return read_errno == 0;
 }
 
-/// The files to replay: @p arg itself, or the regular files directly inside it.
-bool collect(const fs::path& arg, std::vector<fs::path>& files) {
-  std::error_code ec;
-  if (fs::is_regular_file(arg, ec)) {
+/// The files to replay: @p arg itself, or the regular files directly inside it;
+/// false with the reason in @p ec.
+bool collect(const fs::path& arg, std::vector<fs::path>& files, std::error_code& ec) {
+  const fs::file_status st = fs::status(arg, ec);
+  if (ec) {
+    return false;
+  }
+  if (fs::is_regular_file(st)) {
     files.push_back(arg);
     return true;
   }
-  if (!fs::is_directory(arg, ec)) {
+  if (!fs::is_directory(st)) {
+    ec = std::make_error_code(std::errc::invalid_argument);
     return false;
   }
   std::vector<fs::path> inside;
@@ -78,23 +92,45 @@ bool collect(const fs::path& arg, std::vector<fs::path>& files) {
 
 int main(int argc, char** argv) {
   const std::string name = argc > 0 ? fs::path{argv[0]}.filename().string() : "replay";
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: %s FILE_OR_DIR...\n", name.c_str());
-    return 2;
-  }
+  const std::string usage =
+      "Usage: " + name +
+      " FILE_OR_DIR...\n"
+      "Runs the fuzz harness once on every FILE given and on every regular file\n"
+      "directly inside each DIR (in name order), without libFuzzer; a failed\n"
+      "harness invariant aborts and names the input.\n"
+      "Prints \"" +
+      name +
+      ": N inputs replayed\".\n"
+      "\n"
+      "Options:\n"
+      "  -h, --help    print this text and exit\n"
+      "\n"
+      "Exit status: 0 when every input was replayed; 1 when there was none; 2 for\n"
+      "a bad command line or an input that cannot be read; killed by SIGABRT or\n"
+      "SIGSEGV when the harness failed on an input.\n";
+  const option options[] = {{"help", no_argument, nullptr, 'h'}, {nullptr, 0, nullptr, 0}};
+  const plc::cli::Program program{name.c_str(), usage.c_str(), "-:h", options};
   std::vector<fs::path> files;
-  for (int i = 1; i < argc; ++i) {
-    if (!collect(fs::path{argv[i]}, files)) {
-      std::fprintf(stderr, "%s: %s: no such file or directory\n", name.c_str(), argv[i]);
+  const int parsed = plc::cli::parse(program, argc, argv, [&](int /*c*/, const char* arg) {
+    std::error_code ec;
+    if (!collect(fs::path{arg}, files, ec)) {
+      std::fprintf(stderr, "%s: %s: %s\n", name.c_str(), arg, ec.message().c_str());
       return 2;
     }
+    return plc::cli::kProceed;
+  });
+  if (parsed != plc::cli::kProceed) {
+    return parsed;
+  }
+  if (argc < 2) {
+    return plc::cli::bad_usage(program, "no FILE_OR_DIR given");
   }
   (void)std::signal(SIGABRT, on_fatal_signal);
   (void)std::signal(SIGSEGV, on_fatal_signal);
   std::vector<std::uint8_t> bytes;
   for (const fs::path& f : files) {
     if (!read_file(f, bytes)) {
-      std::fprintf(stderr, "%s: %s: cannot read\n", name.c_str(), f.c_str());
+      std::fprintf(stderr, "%s: %s: %s\n", name.c_str(), f.c_str(), std::strerror(errno));
       return 2;
     }
     g_current = f.c_str();

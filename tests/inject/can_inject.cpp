@@ -249,10 +249,12 @@ int main(int argc, char** argv) {
   std::string error;
   switch (inject::parse_options(args, options, error)) {
     case inject::ParseOutcome::kHelp:
-      std::fputs(inject::help_text(), stdout);
-      return 0;
+      return std::fputs(inject::help_text(), stdout) >= 0 && std::fflush(stdout) == 0
+                 ? 0
+                 : inject::kExitUsage;
     case inject::ParseOutcome::kError:
       std::fprintf(stderr, "can-inject: %s\n", error.c_str());
+      std::fputs(inject::usage_text(), stderr);
       return inject::kExitUsage;
     case inject::ParseOutcome::kRun:
       break;

@@ -1,13 +1,18 @@
 /**
  * @file options.cpp
- * @brief can-inject's command line and its help.
+ * @brief can-inject's command line (getopt_long, as every program of the
+ * project: firmware/app/cli.hpp) and its help.
  */
 #include "tests/inject/options.hpp"
+
+#include <getopt.h>
 
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <string_view>
+
+#include "firmware/app/cli.hpp"
 
 namespace inject {
 namespace {
@@ -52,132 +57,155 @@ bool check_ifname(const char* option, const std::string& name, std::string& erro
   return true;
 }
 
+enum : int {
+  kOptRobot = plc::cli::kLongOnly,
+  kOptPlc,
+  kOptLog,
+  kOptSeed,
+  kOptRandomRate,
+  kOptRandomKinds,
+  kOptStartDelay,
+};
+
+constexpr option kOptions[] = {
+    {"robot", required_argument, nullptr, kOptRobot},
+    {"plc", required_argument, nullptr, kOptPlc},
+    {"log", required_argument, nullptr, kOptLog},
+    {"seed", required_argument, nullptr, kOptSeed},
+    {"random-rate", required_argument, nullptr, kOptRandomRate},
+    {"random-kinds", required_argument, nullptr, kOptRandomKinds},
+    {"start-delay-s", required_argument, nullptr, kOptStartDelay},
+    {"help", no_argument, nullptr, 'h'},
+    {nullptr, 0, nullptr, 0},
+};
+
+/// What the options said beyond Options itself.
+struct Given {
+  bool kinds{false};
+  bool rate{false};
+};
+
+/// One option (getopt value @p c) or FAULT word (plc::cli::kOperand) into @p o.
+bool apply(int c, const std::string& value, Options& o, Given& given, std::string& error) {
+  std::string why;
+  switch (c) {
+    case kOptRobot:
+      o.robot_if = value;
+      return check_ifname("--robot", value, error);
+    case kOptPlc:
+      o.plc_if = value;
+      return check_ifname("--plc", value, error);
+    case kOptLog:
+      if (value.empty()) {
+        error = "--log needs a file name";
+        return false;
+      }
+      o.log_path = value == "-" ? "" : value;
+      return true;
+    case kOptSeed:
+      o.seed_given = true;
+      if (!parse_u64(value, o.seed)) {
+        error = "--seed '" + value + "' is not an unsigned 64-bit decimal integer";
+        return false;
+      }
+      return true;
+    case kOptRandomRate:
+      given.rate = true;
+      if (!parse_rate(value, o.random_rate)) {
+        error = "--random-rate '" + value + "' is not a probability 0..1 (e.g. 0.01)";
+        return false;
+      }
+      return true;
+    case kOptRandomKinds:
+      given.kinds = true;
+      return parse_random_kinds(value, o.random_kinds, error);
+    case kOptStartDelay:
+      if (!parse_seconds(value, o.start_delay_us, why)) {
+        error = "--start-delay-s '" + value + "' " + why;
+        return false;
+      }
+      return true;
+    default: {
+      FaultSpec spec;
+      if (!parse_fault(value, spec, error)) {
+        return false;
+      }
+      o.faults.push_back(std::move(spec));
+      return true;
+    }
+  }
+}
+
+/// The rules between options, once all are read.
+bool consistent(const Options& o, const Given& given, std::string& error) {
+  if (o.robot_if.empty() || o.plc_if.empty()) {
+    error = std::string(o.robot_if.empty() ? "--robot" : "--plc") + " IF is required";
+    return false;
+  }
+  if (o.robot_if == o.plc_if) {
+    error = "--robot and --plc are both '" + o.robot_if +
+            "': they must be two interfaces (the injector sits between them)";
+    return false;
+  }
+  if (given.kinds && !given.rate) {
+    error = "--random-kinds needs --random-rate P";
+    return false;
+  }
+  return true;
+}
+
+const plc::cli::Program kProgram{"can-inject", usage_text(), "-:h", kOptions};
+
 }  // namespace
 
 ParseOutcome parse_options(const std::vector<std::string>& args, Options& out, std::string& error) {
   Options o;
   o.args = args;
-  bool kinds_given = false;
-  bool rate_given = false;
-  for (std::size_t i = 0U; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a == "--help" || a == "-h") {
+  Given given;
+  // getopt_long wants a mutable argv with the program's name first.
+  std::vector<std::string> words{"can-inject"};
+  words.insert(words.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& w : words) {
+    argv.push_back(w.data());
+  }
+  argv.push_back(nullptr);
+  const int argc = static_cast<int>(words.size());
+  optind = 0;  // glibc: start afresh (parse_options may run more than once)
+  opterr = 0;
+  for (int c = getopt_long(argc, argv.data(), kProgram.optstring, kOptions, nullptr); c != -1;
+       c = getopt_long(argc, argv.data(), kProgram.optstring, kOptions, nullptr)) {
+    if (c == 'h') {
       return ParseOutcome::kHelp;
     }
-    if (a.rfind("--", 0U) != 0U) {
-      if (!a.empty() && a[0] == '-') {
-        error = "unknown option '" + a + "' (see --help)";
-        return ParseOutcome::kError;
-      }
-      FaultSpec spec;
-      if (!parse_fault(a, spec, error)) {
-        return ParseOutcome::kError;
-      }
-      o.faults.push_back(std::move(spec));
-      continue;
-    }
-    std::string name = a;
-    std::string value;
-    bool has_value = false;
-    const std::size_t eq = a.find('=');
-    if (eq != std::string::npos) {
-      name = a.substr(0U, eq);
-      value = a.substr(eq + 1U);
-      has_value = true;
-    }
-    static const char* const kWithValue[] = {"--robot",        "--plc",         "--log",
-                                             "--seed",         "--random-rate", "--random-kinds",
-                                             "--start-delay-s"};
-    bool known = false;
-    for (const char* k : kWithValue) {
-      known = known || name == k;
-    }
-    if (!known) {
-      error = "unknown option '" + name + "' (see --help)";
+    if (c == '?' || c == ':') {
+      char message[plc::cli::kMessageCapacity] = {};
+      plc::cli::option_message(kProgram, c, argv.data(), message);
+      error = message;
       return ParseOutcome::kError;
     }
-    if (!has_value) {
-      if (i + 1U >= args.size()) {
-        error = name + " needs a value (see --help)";
-        return ParseOutcome::kError;
-      }
-      value = args[++i];
-    }
-    if (name == "--robot") {
-      if (!check_ifname("--robot", value, error)) {
-        return ParseOutcome::kError;
-      }
-      o.robot_if = value;
-    } else if (name == "--plc") {
-      if (!check_ifname("--plc", value, error)) {
-        return ParseOutcome::kError;
-      }
-      o.plc_if = value;
-    } else if (name == "--log") {
-      if (value.empty()) {
-        error = "--log needs a file name";
-        return ParseOutcome::kError;
-      }
-      o.log_path = value == "-" ? "" : value;
-    } else if (name == "--seed") {
-      if (!parse_u64(value, o.seed)) {
-        error = "--seed '" + value + "' is not an unsigned 64-bit decimal integer";
-        return ParseOutcome::kError;
-      }
-      o.seed_given = true;
-    } else if (name == "--random-rate") {
-      if (!parse_rate(value, o.random_rate)) {
-        error = "--random-rate '" + value + "' is not a probability 0..1 (e.g. 0.01)";
-        return ParseOutcome::kError;
-      }
-      rate_given = true;
-    } else if (name == "--random-kinds") {
-      if (!parse_random_kinds(value, o.random_kinds, error)) {
-        return ParseOutcome::kError;
-      }
-      kinds_given = true;
-    } else {  // --start-delay-s
-      std::string why;
-      if (!parse_seconds(value, o.start_delay_us, why)) {
-        error = "--start-delay-s '" + value + "' " + why;
-        return ParseOutcome::kError;
-      }
+    if (!apply(c, optarg, o, given, error)) {
+      return ParseOutcome::kError;
     }
   }
-  if (o.robot_if.empty() || o.plc_if.empty()) {
-    error = std::string(o.robot_if.empty() ? "--robot" : "--plc") + " IF is required (see --help)";
-    return ParseOutcome::kError;
+  // What follows "--" is FAULT words only.
+  for (int i = optind; i < argc; ++i) {
+    if (!apply(plc::cli::kOperand, argv[static_cast<std::size_t>(i)], o, given, error)) {
+      return ParseOutcome::kError;
+    }
   }
-  if (o.robot_if == o.plc_if) {
-    error = "--robot and --plc are both '" + o.robot_if +
-            "': they must be two interfaces (the injector sits between them)";
-    return ParseOutcome::kError;
-  }
-  if (kinds_given && !rate_given) {
-    error = "--random-kinds needs --random-rate P";
+  if (!consistent(o, given, error)) {
     return ParseOutcome::kError;
   }
   out = std::move(o);
   return ParseOutcome::kRun;
 }
 
-const char* help_text() {
-  return R"(can-inject: a CAN fault injector between two interfaces.
-
-Usage:
-  can-inject --robot IF --plc IF [--log FILE] [--seed N] [--random-rate P]
-             [--random-kinds k1,k2,...] [--start-delay-s S] FAULT...
-
-It forwards every frame received on --robot to --plc and every frame
-received on --plc to --robot, like a wire, and injects the FAULTs. The robot
-side carries the encoders (0x103..0x10E) and the handle (0x10F/0x110), the
-PLC side the STO halves (0x101 from channel A, 0x102 from channel B). The
-internal link can be bridged the same way (--robot = channel A's link
-interface, --plc = channel B's: 0x181 travels robot->plc, 0x182 plc->robot).
-Every fault applies to the frames of its COB-ID in whichever direction they
-travel. Only standard identifiers match a COB-ID (an extended frame is
-another identifier); CAN FD and remote frames are forwarded too; error
-frames are never forwarded (a wire carries none as frames).
+const char* usage_text() {
+  return R"(Usage: can-inject --robot IF --plc IF [--log FILE] [--seed N] [--random-rate P]
+                  [--random-kinds k1,k2,...] [--start-delay-s S] FAULT...
+A CAN fault injector between two interfaces: forwards every frame both ways,
+like a wire, and injects the FAULTs (--help: every FAULT word and the log).
 
 Options:
   --robot IF           the robot-side interface (e.g. vcan2)
@@ -192,7 +220,26 @@ Options:
                        (default: drop,duplicate,flip,delay)
   --start-delay-s S    the fault times' origin is S seconds after the start
                        (default 0); nothing is injected before it
-  -h, --help           this text
+  -h, --help           print this text, every FAULT word and the log, and exit
+
+Exit status: 0 after SIGINT or SIGTERM (the log flushed, the stop record
+written); 1 when an interface cannot be opened or the log cannot be written;
+2 for bad arguments.
+)";
+}
+
+const char* help_text() {
+  static const std::string text = std::string(usage_text()) + R"(
+It forwards every frame received on --robot to --plc and every frame
+received on --plc to --robot, like a wire, and injects the FAULTs. The robot
+side carries the encoders (0x103..0x10E) and the handle (0x10F/0x110), the
+PLC side the STO halves (0x101 from channel A, 0x102 from channel B). The
+internal link can be bridged the same way (--robot = channel A's link
+interface, --plc = channel B's: 0x181 travels robot->plc, 0x182 plc->robot).
+Every fault applies to the frames of its COB-ID in whichever direction they
+travel. Only standard identifiers match a COB-ID (an extended frame is
+another identifier); CAN FD and remote frames are forwarded too; error
+frames are never forwarded (a wire carries none as frames).
 
 FAULT words (T = START, D = DURATION: seconds since the origin, decimal,
 at most 6 decimals; COB = a standard COB-ID in hex, 0x000..0x7FF). A window
@@ -280,11 +327,8 @@ candump -l stamps frames); a window is logged when it closes, with the
 frames it affected; a random injection has spec "random". A final "stop"
 record has the counters (forwarded per direction, dropped, withheld by a
 flood, delayed, reordered, modified, injected, send failures).
-
-Exit status: 0 after SIGINT or SIGTERM (the log flushed, the stop record
-written); 1 when an interface cannot be opened or the log cannot be written;
-2 for bad arguments.
 )";
+  return text.c_str();
 }
 
 }  // namespace inject

@@ -6,7 +6,8 @@
  *                [--random-kinds k1,k2,...] [--start-delay-s S] FAULT...
  *
  * Options take their value as the next word or after '=' (`--seed=7`), in any
- * order, before, between or after the FAULT words (fault_spec.hpp).
+ * order, before, between or after the FAULT words (fault_spec.hpp); getopt_long
+ * reads them, so a unique prefix of an option's name works too.
  */
 #pragma once
 
@@ -39,7 +40,7 @@ struct Options {
 enum class ParseOutcome : std::uint8_t {
   kRun,    ///< run with the options
   kHelp,   ///< --help (or -h): print help_text(), exit 0
-  kError,  ///< bad arguments: print the message, exit kExitUsage
+  kError,  ///< bad arguments: print the message and usage_text() on stderr, exit kExitUsage
 };
 
 /**
@@ -49,7 +50,10 @@ enum class ParseOutcome : std::uint8_t {
 [[nodiscard]] ParseOutcome parse_options(const std::vector<std::string>& args, Options& out,
                                          std::string& error);
 
-/// The --help text: the options, every fault word, the log, the caveats.
+/// The usage: the synopsis, every option, the exit statuses (after an error, on stderr).
+[[nodiscard]] const char* usage_text();
+
+/// The --help text: usage_text(), then what the injector does, every fault word, the log.
 [[nodiscard]] const char* help_text();
 
 }  // namespace inject

@@ -374,6 +374,29 @@ void help_is_recognised_anywhere(void** /*state*/) {
   expect_contains(inject::help_text(), "vcan has no arbitration");
 }
 
+void words_after_a_double_dash_are_fault_words_in_their_order(void** /*state*/) {
+  inject::Options o;
+  std::string error;
+  assert_int_equal(
+      static_cast<int>(inject::parse_options(
+          {"drop:0x103@1", "--rob", "vcan2", "--plc", "vcan0", "--", "flip:0x104:0:1@2"}, o,
+          error)),
+      static_cast<int>(inject::ParseOutcome::kRun));
+  assert_string_equal(o.robot_if.c_str(), "vcan2");
+  assert_int_equal(o.faults.size(), 2U);
+  assert_int_equal(static_cast<int>(o.faults[0].kind), static_cast<int>(inject::FaultKind::kDrop));
+  assert_int_equal(static_cast<int>(o.faults[1].kind), static_cast<int>(inject::FaultKind::kFlip));
+}
+
+void the_usage_names_every_option_and_the_exit_statuses(void** /*state*/) {
+  for (const char* option :
+       {"--robot IF", "--plc IF", "--log FILE", "--seed N", "--random-rate P",
+        "--random-kinds LIST", "--start-delay-s S", "-h, --help", "Exit status:"}) {
+    expect_contains(inject::usage_text(), option);
+  }
+  expect_contains(inject::help_text(), inject::usage_text());
+}
+
 void bad_command_lines_are_refused_with_a_precise_message(void** /*state*/) {
   struct Case {
     std::vector<std::string> args;
@@ -386,6 +409,8 @@ void bad_command_lines_are_refused_with_a_precise_message(void** /*state*/) {
       {{"--robot", "vcan2", "--plc"}, "--plc needs a value"},
       {{"--robot", "vcan2", "--plc", "vcan0", "--bogus"}, "unknown option '--bogus'"},
       {{"--robot", "vcan2", "--plc", "vcan0", "-x"}, "unknown option '-x'"},
+      {{"--robot", "vcan2", "--plc", "vcan0", "--random", "0.1"}, "ambiguous option '--random'"},
+      {{"--robot", "vcan2", "--plc", "vcan0", "--help=yes"}, "--help takes no value"},
       {{"--robot", "a_name_far_too_long", "--plc", "vcan0"}, "is not an interface name"},
       {{"--robot", "vcan2", "--plc", "vcan0", "--seed", "-1"}, "--seed '-1' is not an unsigned"},
       {{"--robot", "vcan2", "--plc", "vcan0", "--random-rate", "1.5"},
@@ -1077,6 +1102,8 @@ int main() {
       cmocka_unit_test(the_command_line_reads_every_option_and_fault),
       cmocka_unit_test(help_is_recognised_anywhere),
       cmocka_unit_test(bad_command_lines_are_refused_with_a_precise_message),
+      cmocka_unit_test(words_after_a_double_dash_are_fault_words_in_their_order),
+      cmocka_unit_test(the_usage_names_every_option_and_the_exit_statuses),
       cmocka_unit_test(without_faults_every_frame_goes_unchanged_to_the_other_side),
       cmocka_unit_test(error_frames_received_are_not_forwarded),
       cmocka_unit_test(nothing_is_injected_before_the_origin),
