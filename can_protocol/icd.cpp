@@ -9,6 +9,13 @@
 namespace canp {
 namespace {
 
+/// Handle byte 1 (ICD: SRDO 8).
+constexpr std::uint8_t kEstopHealthyBit = 0x01U;
+constexpr std::uint8_t kResetPressedBit = 0x02U;
+constexpr auto kHandleReservedBits =
+    static_cast<std::uint8_t>(0xFFU ^ (kEstopHealthyBit | kResetPressedBit));
+static_assert(kHandleReservedBits == 0xFCU, "ICD: bits 2..7 of handle byte 1 are reserved");
+
 hal::CanFrame classic(std::uint16_t id, std::uint8_t len) {
   hal::CanFrame f;
   f.id = id;
@@ -58,8 +65,8 @@ bool encode_encoder(std::size_t axis, const EncoderSample& sample, FramePair& ou
 void encode_handle(const HandleSample& sample, FramePair& out) {
   hal::CanFrame f = classic(kHandleCobId, kHandleDlc);
   f.data[0] = static_cast<std::uint8_t>(sample.enabling);
-  f.data[1] = static_cast<std::uint8_t>((sample.estop_healthy ? 0x01U : 0x00U) |
-                                        (sample.reset_pressed ? 0x02U : 0x00U));
+  f.data[1] = static_cast<std::uint8_t>((sample.estop_healthy ? kEstopHealthyBit : 0U) |
+                                        (sample.reset_pressed ? kResetPressedBit : 0U));
   f.data[2] = sample.counter;
   seal(f, out);
 }
@@ -86,15 +93,19 @@ EncoderSample decode_encoder(const std::uint8_t* p) {
   return s;
 }
 
-bool decode_handle(const std::uint8_t* p, HandleSample& out) {
-  if (p[0] > static_cast<std::uint8_t>(Enabling::kPanic) || (p[1] & 0xFCU) != 0U) {
-    return false;
+hal::Expected<HandleSample, HandleFault> decode_handle(const std::uint8_t* p) {
+  if (p[0] > static_cast<std::uint8_t>(Enabling::kPanic)) {
+    return hal::make_error(HandleFault::kUndefinedEnabling);
   }
+  if ((p[1] & kHandleReservedBits) != 0U) {
+    return hal::make_error(HandleFault::kReservedBitSet);
+  }
+  HandleSample out;
   out.enabling = static_cast<Enabling>(p[0]);
-  out.estop_healthy = (p[1] & 0x01U) != 0U;
-  out.reset_pressed = (p[1] & 0x02U) != 0U;
+  out.estop_healthy = (p[1] & kEstopHealthyBit) != 0U;
+  out.reset_pressed = (p[1] & kResetPressedBit) != 0U;
   out.counter = p[2];
-  return true;
+  return out;
 }
 
 StoSample decode_sto(const std::uint8_t* p) {
@@ -107,13 +118,12 @@ StoSample decode_sto(const std::uint8_t* p) {
 
 bool content_valid(std::uint16_t normal_cob_id, const std::uint8_t* payload) {
   if (normal_cob_id == kHandleCobId) {
-    HandleSample ignored;
-    return decode_handle(payload, ignored);
+    return decode_handle(payload).has_value();
   }
   if (normal_cob_id == kStoCobId) {
     // Every command byte has a meaning (anything but 0xA5 is torque off);
     // a state byte beyond the four the ICD defines does not.
-    return payload[1] <= static_cast<std::uint8_t>(PlcState::kStartup);
+    return payload[1] <= state_byte(PlcState::kStartup);
   }
   return true;  // encoder fields use their whole range
 }

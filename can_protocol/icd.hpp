@@ -13,6 +13,7 @@
 #include <cstdint>
 
 #include "hal/can_frame.hpp"
+#include "hal/expected.hpp"
 
 namespace canp {
 
@@ -61,13 +62,19 @@ struct HandleSample {
 inline constexpr std::uint8_t kTorquePermitted = 0xA5U;
 inline constexpr std::uint8_t kSafeTorqueOff = 0x00U;
 
-/// PLC state reported with the STO command (ICD: SRDO 1, byte 1).
+/// PLC state reported with the STO command (ICD: SRDO 1, byte 1) and on
+/// the internal link; the voter's state machine runs on it.
 enum class PlcState : std::uint8_t { kRun = 0U, kTripped = 1U, kFault = 2U, kStartup = 3U };
+
+/// The byte that stands for @p state on the bus.
+[[nodiscard]] constexpr std::uint8_t state_byte(PlcState state) {
+  return static_cast<std::uint8_t>(state);
+}
 
 /// The STO command as the PLC decided it for one cycle.
 struct StoSample {
   std::uint8_t command{kSafeTorqueOff};
-  std::uint8_t state{static_cast<std::uint8_t>(PlcState::kStartup)};
+  std::uint8_t state{state_byte(PlcState::kStartup)};  ///< as received: may be any byte
   std::uint8_t counter{0U};  ///< counter of the encoder data the decision used
 };
 
@@ -98,12 +105,14 @@ void encode_sto(const StoSample& sample, FramePair& out);
 /// Fields of a validated 8-byte encoder payload.
 [[nodiscard]] EncoderSample decode_encoder(const std::uint8_t* payload);
 
-/**
- * @brief Fields of a validated 4-byte handle payload.
- * @return false when the content is invalid: byte 0 not 0x00/0x01/0x02, or a
- * reserved bit (2..7) of byte 1 set
- */
-[[nodiscard]] bool decode_handle(const std::uint8_t* payload, HandleSample& out);
+/// Why the content of a handle payload is refused.
+enum class HandleFault : std::uint8_t {
+  kUndefinedEnabling,  ///< byte 0 is none of 0x00, 0x01, 0x02
+  kReservedBitSet,     ///< a reserved bit (2..7) of byte 1 is set
+};
+
+/// Fields of a validated 4-byte handle payload, or why its content is invalid.
+[[nodiscard]] hal::Expected<HandleSample, HandleFault> decode_handle(const std::uint8_t* payload);
 
 /// Fields of a validated 4-byte STO payload.
 [[nodiscard]] StoSample decode_sto(const std::uint8_t* payload);

@@ -9,7 +9,9 @@
 
 #include <cstdint>
 
+#include "can_protocol/icd.hpp"
 #include "hal/can_frame.hpp"
+#include "hal/expected.hpp"
 
 namespace canp {
 
@@ -18,7 +20,8 @@ inline constexpr std::uint16_t kLinkVerdictA = 0x181U;
 inline constexpr std::uint16_t kLinkVerdictB = 0x182U;
 inline constexpr std::uint8_t kLinkDlc = 8U;
 
-/// Bits of LinkVerdict::bits: each 1 = ok.
+/// Bits of LinkVerdict::bits: each 1 = ok. The one definition of the verdict
+/// bits: the channels' verdicts, the voter and the tools all use these.
 enum VerdictBit : std::uint8_t {
   kVerdictTcp = 1U << 0U,
   kVerdictJointVel = 1U << 1U,
@@ -28,13 +31,16 @@ enum VerdictBit : std::uint8_t {
   kVerdictInputs = 1U << 5U,  ///< the cycle's inputs were complete and plausible
   kVerdictHandle = 1U << 6U,  ///< handle sample present, enabling in the middle, e-stop healthy
 };
-inline constexpr std::uint8_t kVerdictAllSafe = 0x7FU;
+inline constexpr std::uint8_t kVerdictAllSafe = kVerdictTcp | kVerdictJointVel | kVerdictJointAcc |
+                                                kVerdictRelDist | kVerdictRelVel | kVerdictInputs |
+                                                kVerdictHandle;
+static_assert(kVerdictAllSafe == 0x7FU, "ICD: bits 0..6 of the verdict byte, bit 7 reserved");
 
 /// One channel's verdict for one cycle.
 struct LinkVerdict {
-  std::uint8_t counter{0U};     ///< the encoder cycle counter the verdict is for
-  std::uint8_t bits{0U};        ///< VerdictBit set = ok; bit 7 is zero
-  std::uint8_t state{3U};       ///< the sender's PLC state (ICD STO byte 1), 0..3
+  std::uint8_t counter{0U};  ///< the encoder cycle counter the verdict is for
+  std::uint8_t bits{0U};     ///< VerdictBit set = ok; bit 7 is zero
+  std::uint8_t state{state_byte(PlcState::kStartup)};  ///< the sender's PLC state, 0..3
   bool wants_torque{false};     ///< reserved for diagnostics: the sender's own checks all passed
   std::uint32_t signature{0U};  ///< configuration signature of the sender
 };
@@ -43,12 +49,11 @@ struct LinkVerdict {
 [[nodiscard]] hal::CanFrame encode_link_verdict(bool from_a, const LinkVerdict& v);
 
 /// Why a link frame was refused.
-enum class LinkFault : std::uint8_t { kNone, kWrongId, kWrongDlc, kWrongFormat, kCrc, kBadContent };
+enum class LinkFault : std::uint8_t { kWrongId, kWrongDlc, kWrongFormat, kCrc, kBadContent };
 
-/**
- * @brief Decode a link frame sent by channel A (@p from_a) or B.
- * @return kNone with @p out filled, or the reason it was refused
- */
-[[nodiscard]] LinkFault decode_link_verdict(bool from_a, const hal::CanFrame& f, LinkVerdict& out);
+/// Decode a link frame sent by channel A (@p from_a) or B: the verdict, or
+/// why the frame was refused.
+[[nodiscard]] hal::Expected<LinkVerdict, LinkFault> decode_link_verdict(bool from_a,
+                                                                        const hal::CanFrame& f);
 
 }  // namespace canp

@@ -22,34 +22,6 @@ std::uint64_t elapsed(std::uint64_t later, std::uint64_t earlier) {
 
 }  // namespace
 
-const char* rejection_name(Rejection cause) {
-  switch (cause) {
-    case Rejection::kWrongDlc:
-      return "wrong_dlc";
-    case Rejection::kWrongFormat:
-      return "wrong_format";
-    case Rejection::kNotInverted:
-      return "not_inverted";
-    case Rejection::kCrc:
-      return "crc";
-    case Rejection::kCounterRepeated:
-      return "counter_repeated";
-    case Rejection::kCounterSkipped:
-      return "counter_skipped";
-    case Rejection::kSrvtTimeout:
-      return "srvt_timeout";
-    case Rejection::kDuplicateHalf:
-      return "duplicate_half";
-    case Rejection::kInvalidContent:
-      return "invalid_content";
-    case Rejection::kSctTimeout:
-      return "sct_timeout";
-    case Rejection::kUnknownCobId:
-      return "unknown_cob_id";
-  }
-  return "unknown_cause";
-}
-
 bool SrdoReceiver::configure(const SrdoConfig& config, std::uint64_t now_us) {
   config_ = config;
   valid_ = config.dlc >= 2U && config.dlc <= hal::kClassicMaxPayload && config.srvt_us > 0U &&

@@ -14,7 +14,9 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
+#include <string_view>
 
 #include "hal/can_frame.hpp"
 
@@ -22,22 +24,68 @@ namespace canp {
 
 /// Why a frame or a pair was not accepted. Each has a diagnostic counter.
 enum class Rejection : std::uint8_t {
-  kWrongDlc = 0U,    ///< a frame of the pair has another length than the ICD's
-  kWrongFormat,      ///< remote, FD or error frame on an SRDO's COB-ID
-  kNotInverted,      ///< inverted[i] != ~normal[i] for some byte
-  kCrc,              ///< CRC-8 of the normal frame wrong
-  kCounterRepeated,  ///< same counter as the last accepted pair
-  kCounterSkipped,   ///< any other counter than last + 1
-  kSrvtTimeout,      ///< the other half did not arrive within SRVT
-  kDuplicateHalf,    ///< the same half again within SRVT, the first discarded
-  kInvalidContent,   ///< a field value the ICD does not define
-  kSctTimeout,       ///< no accepted pair within SCT (counted once per outage)
-  kUnknownCobId,     ///< a frame no receiver of the node is for (router only)
+  kWrongDlc = 0U,         ///< a frame of the pair has another length than the ICD's
+  kWrongFormat,           ///< remote, FD or error frame on an SRDO's COB-ID
+  kNotInverted,           ///< inverted[i] != ~normal[i] for some byte
+  kCrc,                   ///< CRC-8 of the normal frame wrong
+  kCounterRepeated,       ///< same counter as the last accepted pair
+  kCounterSkipped,        ///< any other counter than last + 1
+  kSrvtTimeout,           ///< the other half did not arrive within SRVT
+  kDuplicateHalf,         ///< the same half again within SRVT, the first discarded
+  kInvalidContent,        ///< a field value the ICD does not define
+  kSctTimeout,            ///< no accepted pair within SCT (counted once per outage)
+  kUnknownCobId,          ///< a frame no receiver of the node is for (router only)
+  kLast = kUnknownCobId,  ///< not a cause of its own: keep it naming the last one
 };
-inline constexpr std::size_t kRejectionCount = 11U;
+inline constexpr std::size_t kRejectionCount = static_cast<std::size_t>(Rejection::kLast) + 1U;
 
 /// Stable name of a rejection cause, for logs ("wrong_dlc", "crc", ...).
-[[nodiscard]] const char* rejection_name(Rejection cause);
+[[nodiscard]] constexpr const char* rejection_name(Rejection cause) {
+  switch (cause) {
+    case Rejection::kWrongDlc:
+      return "wrong_dlc";
+    case Rejection::kWrongFormat:
+      return "wrong_format";
+    case Rejection::kNotInverted:
+      return "not_inverted";
+    case Rejection::kCrc:
+      return "crc";
+    case Rejection::kCounterRepeated:
+      return "counter_repeated";
+    case Rejection::kCounterSkipped:
+      return "counter_skipped";
+    case Rejection::kSrvtTimeout:
+      return "srvt_timeout";
+    case Rejection::kDuplicateHalf:
+      return "duplicate_half";
+    case Rejection::kInvalidContent:
+      return "invalid_content";
+    case Rejection::kSctTimeout:
+      return "sct_timeout";
+    case Rejection::kUnknownCobId:
+      return "unknown_cob_id";
+  }
+  return "unknown_cause";
+}
+
+namespace detail {
+
+/// Every cause below kRejectionCount has a name, and the value after the
+/// last has none: a cause appended after kLast without moving kLast (which
+/// would leave it without a diagnostic counter) fails here.
+[[nodiscard]] constexpr bool rejection_names_match_the_count() {
+  for (std::size_t i = 0U; i <= kRejectionCount; ++i) {
+    const bool named =
+        std::string_view{rejection_name(static_cast<Rejection>(i))} != "unknown_cause";
+    if (named != (i < kRejectionCount)) {
+      return false;
+    }
+  }
+  return true;
+}
+static_assert(rejection_names_match_the_count(), "kRejectionCount and rejection_name() disagree");
+
+}  // namespace detail
 
 /// Diagnostic counters of one receiver.
 struct SrdoDiagnostics {

@@ -6,12 +6,12 @@
 
 namespace cha {
 
-bool Channel::init(const Params& params) {
+bool ChannelA::init(const Params& params) {
   stage_.reset();
   return checker_.init(params);
 }
 
-CycleResult Channel::cycle(const CycleInput& input) {
+CycleResult ChannelA::cycle(const CycleInput& input) {
   CycleResult r;
   const InputResult in = stage_.step(checker_.params(), input);
   r.inputs_ok = in.inputs_ok && checker_.ready();

@@ -22,7 +22,7 @@ struct CycleResult {
 };
 
 /// Channel A: checks and input stage together; fixed storage.
-class Channel {
+class ChannelA {
  public:
   /// @return false when the parameters are refused (every cycle is then unsafe)
   [[nodiscard]] bool init(const Params& params);

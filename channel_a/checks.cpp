@@ -38,7 +38,7 @@ void worst_ratio(const JointVector& x, const std::array<double, kJoints>& bound,
 
 bool Checker::init(const Params& params) {
   params_ = params;
-  ready_ = derive_limits(params_, limits_);
+  ready_ = derive_limits(params_, limits_).ok();
   return ready_;
 }
 

@@ -5,6 +5,7 @@
 #include "channel_b/bounds.hpp"
 
 #include <cmath>
+#include <initializer_list>
 
 #include "channel_b/chain.hpp"
 
@@ -17,7 +18,7 @@ namespace {
 
 }  // namespace
 
-bool derive_bounds(const Config& config, Bounds& out) {
+BoundsOutcome derive_bounds(const Config& config, Bounds& out) {
   Joints q_ref{};
   for (std::size_t i = 0U; i < kAxes; ++i) {
     q_ref[i] = config.axis[i].ref_rad;
@@ -27,7 +28,18 @@ bool derive_bounds(const Config& config, Bounds& out) {
 
   Bounds b;
   const Task& task = config.task;
-  bool ok = positive_finite(task.stop_time_s) && positive_finite(task.tcp_speed_max_m_s);
+  BoundsOutcome outcome;
+  const auto note = [&outcome](BoundsIssue issue, std::size_t axis, real value) {
+    if (outcome.accepted()) {
+      outcome = BoundsOutcome{issue, static_cast<std::uint8_t>(axis), value};
+    }
+  };
+  if (!positive_finite(task.stop_time_s)) {
+    note(BoundsIssue::kStopTime, 0U, task.stop_time_s);
+  }
+  if (!positive_finite(task.tcp_speed_max_m_s)) {
+    note(BoundsIssue::kTcpSpeed, 0U, task.tcp_speed_max_m_s);
+  }
   for (std::size_t k = 0U; k < kAxes; ++k) {
     Joints unit_rate{};
     unit_rate[k] = 1.0L;
@@ -42,7 +54,12 @@ bool derive_bounds(const Config& config, Bounds& out) {
     if (config.axis[k].accel_max_rad_s2 < accel) {
       accel = config.axis[k].accel_max_rad_s2;
     }
-    ok = ok && positive_finite(rate) && positive_finite(accel);
+    if (!positive_finite(rate)) {
+      note(BoundsIssue::kRate, k + 1U, rate);
+    }
+    if (!positive_finite(accel)) {
+      note(BoundsIssue::kAccel, k + 1U, accel);
+    }
     b.rate_ub_rad_s[k] = rate;
     b.accel_ub_rad_s2[k] = accel;
   }
@@ -50,10 +67,13 @@ bool derive_bounds(const Config& config, Bounds& out) {
       task.min_distance_set ? task.min_distance_m : task.stop_time_s * task.tcp_speed_max_m_s;
   b.max_approach_m_s = task.max_approach_set ? task.max_approach_m_s : task.tcp_speed_max_m_s;
   b.tcp_at_ref_m = chain.end_point[kEndPoints - 1U];
-  ok = ok && std::isfinite(b.tcp_at_ref_m.x) && std::isfinite(b.tcp_at_ref_m.y) &&
-       std::isfinite(b.tcp_at_ref_m.z);
+  for (const real c : {b.tcp_at_ref_m.x, b.tcp_at_ref_m.y, b.tcp_at_ref_m.z}) {
+    if (!std::isfinite(c)) {
+      note(BoundsIssue::kTcpAtRef, 0U, c);
+    }
+  }
   out = b;
-  return ok;
+  return outcome;
 }
 
 }  // namespace chb

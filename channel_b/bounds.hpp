@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 
 #include "channel_b/params.hpp"
 #include "channel_b/vec.hpp"
@@ -23,11 +24,31 @@ struct Bounds {
   Vec3 tcp_at_ref_m{};
 };
 
+/// Why derive_bounds() refused the configuration (the channel must then not run).
+enum class BoundsIssue : std::uint8_t {
+  kNone,
+  kStopTime,  ///< task stop time not finite and positive
+  kTcpSpeed,  ///< task TCP speed limit not finite and positive
+  kRate,      ///< an axis's eq. (1) bound not finite and positive
+  kAccel,     ///< an axis's eq. (2) bound not finite and positive
+  kTcpAtRef,  ///< the TCP at the reference pose not finite
+};
+
+/// What derive_bounds() found: the first issue, or none.
+struct BoundsOutcome {
+  BoundsIssue issue{BoundsIssue::kNone};
+  std::uint8_t issue_axis{0U};  ///< 1..6 for an axis's bound, 0 otherwise
+  real issue_value{0.0L};       ///< the refused setting or bound
+  [[nodiscard]] bool accepted() const { return issue == BoundsIssue::kNone; }
+};
+
 /**
  * @brief Derive the bounds: the TCP speed produced by a unit rate of each joint
  * alone at q_ref (by velocity propagation) replaces the Jacobian column norm.
- * @return false when a bound is not finite and positive (the channel must not run)
+ * @p out is filled either way.
+ * @return not accepted() when a bound is not finite and positive (the channel
+ * must not run): the first issue, in the order of BoundsIssue, axes from 1
  */
-[[nodiscard]] bool derive_bounds(const Config& config, Bounds& out);
+[[nodiscard]] BoundsOutcome derive_bounds(const Config& config, Bounds& out);
 
 }  // namespace chb

@@ -38,7 +38,7 @@ void share_of_bound(const Joints& x, const std::array<real, kAxes>& bound, real&
 
 bool Monitor::configure(const Config& config) {
   config_ = config;
-  configured_ = derive_bounds(config_, bounds_);
+  configured_ = derive_bounds(config_, bounds_).accepted();
   return configured_;
 }
 

@@ -134,12 +134,12 @@ int main(int argc, char** argv) {
     (void)std::fprintf(stderr, "sim: note: %s is written for the cell %s; running it on %s\n",
                        scenario_path.c_str(), scenario.cell.c_str(), config.c_str());
   }
-  static plc::CellConfig cell{};
-  plc::LoadError load_error{};
-  if (!plc::load_cell_file(config.c_str(), cell, load_error)) {
-    (void)std::fprintf(stderr, "sim: configuration refused: %s\n", load_error.message.data());
+  const hal::Expected<plc::CellConfig, plc::LoadError> loaded = plc::load_cell_file(config.c_str());
+  if (!loaded) {
+    (void)std::fprintf(stderr, "sim: configuration refused: %s\n", loaded.error().message.data());
     return 2;
   }
+  const plc::CellConfig& cell = loaded.value();
   if (!fast) {
     enter_realtime(rt_priority);
   }

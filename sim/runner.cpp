@@ -90,8 +90,12 @@ class FastLink final : public BusLink {
       : cell_{cell}, latency_us_{latency_us} {}
   bool open(std::string& error) override {
     plc_ = std::make_unique<plc::VirtualPlc>();
-    if (!plc_->init(cell_, nullptr, nullptr, latency_us_, kVirtualStartUs)) {
-      error = "the PLC refuses the cell (a channel's limits or its receivers)";
+    const hal::Expected<void, plc::StartRefusal> up =
+        plc_->init(cell_, nullptr, nullptr, latency_us_, kVirtualStartUs);
+    if (!up) {
+      std::array<char, plc::kRefusalTextCapacity> why{};
+      plc::describe(up.error(), why);
+      error = std::string{"the PLC refuses the cell: "} + why.data();
       return false;
     }
     port_ = plc_->field_bus().attach();
@@ -211,15 +215,21 @@ void min_jerk(double tau, double& s, double& ds) {
   ds = 30.0 * t * t * (1.0 - t) * (1.0 - t);
 }
 
+/// The STO pair's state bytes (ICD SRDO 1, byte 1) the simulator reads.
+constexpr std::uint8_t kRun = canp::state_byte(canp::PlcState::kRun);
+constexpr std::uint8_t kTripped = canp::state_byte(canp::PlcState::kTripped);
+constexpr std::uint8_t kFault = canp::state_byte(canp::PlcState::kFault);
+constexpr std::uint8_t kStartup = canp::state_byte(canp::PlcState::kStartup);
+
 const char* state_label(std::uint8_t s) {
   switch (s) {
-    case 0U:
+    case kRun:
       return "run";
-    case 1U:
+    case kTripped:
       return "tripped";
-    case 2U:
+    case kFault:
       return "fault";
-    case 3U:
+    case kStartup:
       return "startup";
     default:
       return "invalid";
@@ -331,7 +341,7 @@ class Simulation {
   std::array<bool, kRing> counter_sent_{};
   std::array<CycleInfo, kRing> ring_{};
   std::uint32_t accepted_seen_{0U};
-  std::uint8_t prev_state_{3U};
+  std::uint8_t prev_state_{kStartup};
   std::uint8_t prev_command_{canp::kSafeTorqueOff};
   std::uint32_t segment_start_cycle_{0U};
   bool event_pending_stop_{false};  ///< waiting for standstill after the first trip / torque off
@@ -470,14 +480,14 @@ void Simulation::on_sto_pair(const StoSeen& pair) {
   const double t_s = info.valid && info.cycle == cycle ? info.t_s : 0.0;
   if (s.command == canp::kTorquePermitted) {
     o.torque_released = true;
-    if (o.tripped && s.state == 0U) {
+    if (o.tripped && s.state == kRun) {
       o.resumed = true;
     }
   }
-  if (s.state == 0U && prev_state_ != 0U) {
+  if (s.state == kRun && prev_state_ != kRun) {
     segment_start_cycle_ = cycle;  // torque released (or about to be): a new run segment
   }
-  if (prev_state_ == 0U && (s.state == 1U || s.state == 2U)) {
+  if (prev_state_ == kRun && (s.state == kTripped || s.state == kFault)) {
     if (!o.tripped) {
       o.tripped = true;
       o.trip_cycle = cycle;
@@ -494,7 +504,7 @@ void Simulation::on_sto_pair(const StoSeen& pair) {
       o.second_trip = true;
     }
   }
-  if (s.state == 0U && prev_state_ == 0U && prev_command_ == canp::kTorquePermitted &&
+  if (s.state == kRun && prev_state_ == kRun && prev_command_ == canp::kTorquePermitted &&
       s.command != canp::kTorquePermitted && !o.torque_off_without_trip && !o.tripped) {
     o.torque_off_without_trip = true;
     o.off_cycle = cycle;
@@ -899,7 +909,7 @@ void Simulation::write_row(double t_s, const CheckValues& v) {
   row.min_distance_m = v.human.min_distance_m;
   row.max_approach_m_s = v.human.max_approach_m_s;
   row.torque = torque_;
-  row.sto_state = drive_.last_pair().valid ? drive_.last_pair().sample.state : std::uint8_t{3U};
+  row.sto_state = drive_.last_pair().valid ? drive_.last_pair().sample.state : kStartup;
   if (csv_) {
     (void)std::fprintf(csv_.get(), "%.6f,%u", row.time_s, static_cast<unsigned>(row.counter));
     for (const double x : row.q_rad) {
@@ -991,8 +1001,7 @@ RunResult Simulation::run() {
     t_prev_us = t_us;
   }
   out_.observed.cycles = cycle_;
-  out_.observed.final_state =
-      drive_.last_pair().valid ? drive_.last_pair().sample.state : std::uint8_t{3U};
+  out_.observed.final_state = drive_.last_pair().valid ? drive_.last_pair().sample.state : kStartup;
   if (log_open_) {
     log_ok_ = log_.close() && log_ok_;
     if (!log_ok_ && out_.ran) {

@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "can_protocol/icd.hpp"
 #include "firmware/config/cell_config.hpp"
 #include "sim/program.hpp"
 #include "sim/scenario.hpp"
@@ -60,7 +61,7 @@ struct CycleRow {
   double min_distance_m{0.0};
   double max_approach_m_s{0.0};
   bool torque{false};
-  std::uint8_t sto_state{3U};
+  std::uint8_t sto_state{canp::state_byte(canp::PlcState::kStartup)};
 };
 
 /// What happened, as the simulator saw it.
@@ -70,9 +71,10 @@ struct Observed {
   double trip_time_s{0.0};      ///< sample time of the trip cycle
   std::uint32_t trip_cycle{0U};
   std::uint8_t trip_counter{0U};
-  std::uint8_t trip_state{0U};  ///< the PLC state byte of the tripping STO pair
-  std::string trip_check;       ///< the simulator's finding ("unknown" when none failed)
-  double trip_value{0.0};       ///< the check's value at the trip cycle (simulator's)
+  /// The PLC state byte of the tripping STO pair.
+  std::uint8_t trip_state{canp::state_byte(canp::PlcState::kRun)};
+  std::string trip_check;  ///< the simulator's finding ("unknown" when none failed)
+  double trip_value{0.0};  ///< the check's value at the trip cycle (simulator's)
   double trip_bound{0.0};
   std::uint32_t check_first_cycle{0U};  ///< first cycle the simulator saw that check fail
   bool torque_off_without_trip{false};
@@ -87,7 +89,7 @@ struct Observed {
   double min_distance_m{0.0};
   double max_approach_m_s{0.0};
   std::uint32_t cycles{0U};
-  std::uint8_t final_state{3U};
+  std::uint8_t final_state{canp::state_byte(canp::PlcState::kStartup)};
   // The simulator's own truth, whatever the PLC did, on the cycles before the
   // PLC first took torque away (trip or torque off), or on all of them when it
   // never did (tests/availability: a missed trip is a failure here without one).

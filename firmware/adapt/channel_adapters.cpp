@@ -4,6 +4,9 @@
  */
 #include "firmware/adapt/channel_adapters.hpp"
 
+#include <cstdio>
+#include <limits>
+
 #include "channel_a/limits.hpp"
 #include "channel_a/signature.hpp"
 #include "channel_b/bounds.hpp"
@@ -19,6 +22,58 @@ chb::real ext(double v) {
 
 chb::Vec3 ext3(const std::array<double, 3>& v) {
   return chb::Vec3{ext(v[0]), ext(v[1]), ext(v[2])};
+}
+
+constexpr double kNoValue = std::numeric_limits<double>::quiet_NaN();
+
+/// Channel A's own reason in the firmware's terms.
+ChannelRefusal refusal_of(const cha::LimitsCheck& c) {
+  Refused what = Refused::kChecks;
+  switch (c.fault) {
+    case cha::LimitsFault::kStopTime:
+      what = Refused::kStopTime;
+      break;
+    case cha::LimitsFault::kTcpSpeed:
+      what = Refused::kTcpSpeed;
+      break;
+    case cha::LimitsFault::kJointVelocity:
+      what = Refused::kJointVelocityBound;
+      break;
+    case cha::LimitsFault::kJointAcceleration:
+      what = Refused::kJointAccelerationBound;
+      break;
+    case cha::LimitsFault::kTcpReference:
+      what = Refused::kTcpAtReference;
+      break;
+    case cha::LimitsFault::kNone:
+      break;
+  }
+  return ChannelRefusal{'A', what, c.fault_joint, c.fault_value};
+}
+
+/// Channel B's own reason in the firmware's terms.
+ChannelRefusal refusal_of(const chb::BoundsOutcome& o) {
+  Refused what = Refused::kChecks;
+  switch (o.issue) {
+    case chb::BoundsIssue::kStopTime:
+      what = Refused::kStopTime;
+      break;
+    case chb::BoundsIssue::kTcpSpeed:
+      what = Refused::kTcpSpeed;
+      break;
+    case chb::BoundsIssue::kRate:
+      what = Refused::kJointVelocityBound;
+      break;
+    case chb::BoundsIssue::kAccel:
+      what = Refused::kJointAccelerationBound;
+      break;
+    case chb::BoundsIssue::kTcpAtRef:
+      what = Refused::kTcpAtReference;
+      break;
+    case chb::BoundsIssue::kNone:
+      break;
+  }
+  return ChannelRefusal{'B', what, o.issue_axis, static_cast<double>(o.issue_value)};
 }
 
 }  // namespace
@@ -92,29 +147,88 @@ chb::Config to_channel_b(const CellConfig& cell) {
   return c;
 }
 
-bool channel_a_limits(const CellConfig& cell, ChannelLimits& out) {
+void describe(const ChannelRefusal& r, std::array<char, kRefusalTextCapacity>& out) {
+  const unsigned joint = r.joint;
+  const unsigned index = joint > 0U ? joint - 1U : 0U;
+  switch (r.what) {
+    case Refused::kStopTime:
+      (void)std::snprintf(out.data(), out.size(),
+                          "channel %c refuses limits.stop_time_s = %g: it must be positive and "
+                          "finite",
+                          r.channel, r.value);
+      return;
+    case Refused::kTcpSpeed:
+      (void)std::snprintf(out.data(), out.size(),
+                          "channel %c refuses limits.tcp_speed_max_m_s = %g: it must be positive "
+                          "and finite",
+                          r.channel, r.value);
+      return;
+    case Refused::kJointVelocityBound:
+      (void)std::snprintf(out.data(), out.size(),
+                          "channel %c refuses joint %u's velocity bound qdot_ub = %g rad/s (eq. 1 "
+                          "of robot.qdot_max_deg_s[%u] and limits.tcp_speed_max_m_s): it must be "
+                          "positive and finite",
+                          r.channel, joint, r.value, index);
+      return;
+    case Refused::kJointAccelerationBound:
+      (void)std::snprintf(out.data(), out.size(),
+                          "channel %c refuses joint %u's acceleration bound qddot_ub = %g rad/s^2 "
+                          "(eq. 2 of robot.qddot_max_deg_s2[%u], qdot_ub and limits.stop_time_s): "
+                          "it must be positive and finite",
+                          r.channel, joint, r.value, index);
+      return;
+    case Refused::kTcpAtReference:
+      (void)std::snprintf(out.data(), out.size(),
+                          "channel %c refuses the cell: the TCP at robot.q_ref_deg has the "
+                          "coordinate %g (robot.dh, robot.tool_m): it must be finite",
+                          r.channel, r.value);
+      return;
+    case Refused::kSignature:
+      (void)std::snprintf(out.data(), out.size(),
+                          "channel %c refuses the cell: its configuration signature cannot "
+                          "encode every parameter (one is NaN or not exactly a binary64)",
+                          r.channel);
+      return;
+    case Refused::kChecks:
+      break;
+  }
+  (void)std::snprintf(out.data(), out.size(), "channel %c: its checks refuse the parameters",
+                      r.channel);
+}
+
+hal::Expected<ChannelLimits, ChannelRefusal> channel_a_limits(const CellConfig& cell) {
   const cha::Params params = to_channel_a(cell);
   cha::DerivedLimits lim;
-  std::uint32_t signature = 0U;
-  if (!cha::derive_limits(params, lim) || !cha::config_signature(params, signature)) {
-    return false;
+  const cha::LimitsCheck check = cha::derive_limits(params, lim);
+  if (!check.ok()) {
+    return hal::make_error(refusal_of(check));
   }
+  std::uint32_t signature = 0U;
+  if (!cha::config_signature(params, signature)) {
+    return hal::make_error(ChannelRefusal{'A', Refused::kSignature, 0U, kNoValue});
+  }
+  ChannelLimits out;
   out.qdot_ub_rad_s = lim.qdot_ub_rad_s;
   out.qddot_ub_rad_s2 = lim.qddot_ub_rad_s2;
   out.min_distance_m = lim.min_distance_m;
   out.max_rel_velocity_m_s = lim.max_rel_velocity_m_s;
   out.tcp_ref_m = {lim.tcp_ref_m.x(), lim.tcp_ref_m.y(), lim.tcp_ref_m.z()};
   out.signature = signature;
-  return true;
+  return out;
 }
 
-bool channel_b_limits(const CellConfig& cell, ChannelLimits& out) {
+hal::Expected<ChannelLimits, ChannelRefusal> channel_b_limits(const CellConfig& cell) {
   const chb::Config config = to_channel_b(cell);
   chb::Bounds b;
-  std::uint32_t signature = 0U;
-  if (!chb::derive_bounds(config, b) || !chb::fingerprint(config, signature)) {
-    return false;
+  const chb::BoundsOutcome outcome = chb::derive_bounds(config, b);
+  if (!outcome.accepted()) {
+    return hal::make_error(refusal_of(outcome));
   }
+  std::uint32_t signature = 0U;
+  if (!chb::fingerprint(config, signature)) {
+    return hal::make_error(ChannelRefusal{'B', Refused::kSignature, 0U, kNoValue});
+  }
+  ChannelLimits out;
   for (std::size_t k = 0U; k < kJointCount; ++k) {
     out.qdot_ub_rad_s[k] = static_cast<double>(b.rate_ub_rad_s[k]);
     out.qddot_ub_rad_s2[k] = static_cast<double>(b.accel_ub_rad_s2[k]);
@@ -124,7 +238,7 @@ bool channel_b_limits(const CellConfig& cell, ChannelLimits& out) {
   out.tcp_ref_m = {static_cast<double>(b.tcp_at_ref_m.x), static_cast<double>(b.tcp_at_ref_m.y),
                    static_cast<double>(b.tcp_at_ref_m.z)};
   out.signature = signature;
-  return true;
+  return out;
 }
 
 }  // namespace plc

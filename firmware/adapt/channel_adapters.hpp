@@ -9,11 +9,13 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 #include "channel_a/params.hpp"
 #include "channel_b/params.hpp"
 #include "firmware/config/cell_config.hpp"
+#include "hal/expected.hpp"
 
 namespace plc {
 
@@ -33,16 +35,35 @@ struct ChannelLimits {
   std::uint32_t signature{0U};
 };
 
-/**
- * @brief Let channel A derive its limits and signature for @p cell.
- * @return false when channel A refuses the parameters
- */
-[[nodiscard]] bool channel_a_limits(const CellConfig& cell, ChannelLimits& out);
+/// What a channel refused in a cell: a setting, or a limit it derived from them.
+enum class Refused : std::uint8_t {
+  kStopTime,                ///< limits.stop_time_s
+  kTcpSpeed,                ///< limits.tcp_speed_max_m_s
+  kJointVelocityBound,      ///< a joint's eq. (1) bound qdot_ub
+  kJointAccelerationBound,  ///< a joint's eq. (2) bound qddot_ub
+  kTcpAtReference,          ///< the TCP at robot.q_ref_deg
+  kSignature,               ///< the configuration signature cannot encode a value
+  kChecks,                  ///< the channel's checks refused their parameters
+};
 
-/**
- * @brief Let channel B derive its limits and signature for @p cell.
- * @return false when channel B refuses the parameters
- */
-[[nodiscard]] bool channel_b_limits(const CellConfig& cell, ChannelLimits& out);
+/// Why a channel refused a cell (the first problem it found).
+struct ChannelRefusal {
+  char channel{'A'};  ///< 'A' or 'B'
+  Refused what{Refused::kChecks};
+  std::uint8_t joint{0U};  ///< 1..6 for a joint's bound, 0 otherwise
+  double value{0.0};       ///< the refused value (NaN when there is none)
+};
+
+inline constexpr std::size_t kRefusalTextCapacity = 256U;
+
+/// One sentence naming the channel, what it refused, the value and the rule,
+/// e.g. "channel A refuses limits.stop_time_s = 0: it must be positive and finite".
+void describe(const ChannelRefusal& refusal, std::array<char, kRefusalTextCapacity>& out);
+
+/// Channel A's derived limits and signature for @p cell, or why it refuses them.
+[[nodiscard]] hal::Expected<ChannelLimits, ChannelRefusal> channel_a_limits(const CellConfig& cell);
+
+/// Channel B's derived limits and signature for @p cell, or why it refuses them.
+[[nodiscard]] hal::Expected<ChannelLimits, ChannelRefusal> channel_b_limits(const CellConfig& cell);
 
 }  // namespace plc

@@ -4,8 +4,16 @@
  */
 #include "firmware/adapt/channel_cores.hpp"
 
+#include <limits>
+
 namespace plc {
 namespace {
+
+/// The channel's own checks refused what its limits accepted: they share
+/// the rule, so this names a defect of the channel rather than of the cell.
+ChannelRefusal checks_refused(char channel) {
+  return ChannelRefusal{channel, Refused::kChecks, 0U, std::numeric_limits<double>::quiet_NaN()};
+}
 
 const char* name_of(cha::InputFault f) {
   switch (f) {
@@ -45,9 +53,19 @@ const char* name_of(chb::IntakeIssue i) {
 
 }  // namespace
 
-bool CoreA::init(const CellConfig& cell) {
-  const bool limits_ok = channel_a_limits(cell, limits_);
-  return channel_.init(to_channel_a(cell)) && limits_ok;
+hal::Expected<void, ChannelRefusal> CoreA::init(const CellConfig& cell) {
+  // The channel takes the parameters even when it refuses them: it then
+  // judges every cycle unsafe.
+  const bool taken = channel_.init(to_channel_a(cell));
+  const hal::Expected<ChannelLimits, ChannelRefusal> limits = channel_a_limits(cell);
+  if (!limits) {
+    return hal::make_error(limits.error());
+  }
+  limits_ = limits.value();
+  if (!taken) {
+    return hal::make_error(checks_refused('A'));
+  }
+  return {};
 }
 
 CoreResult CoreA::cycle(const EncoderCycle& in) {
@@ -66,9 +84,17 @@ CoreResult CoreA::cycle(const EncoderCycle& in) {
   return out;
 }
 
-bool CoreB::init(const CellConfig& cell) {
-  const bool limits_ok = channel_b_limits(cell, limits_);
-  return channel_.configure(to_channel_b(cell)) && limits_ok;
+hal::Expected<void, ChannelRefusal> CoreB::init(const CellConfig& cell) {
+  const bool taken = channel_.configure(to_channel_b(cell));
+  const hal::Expected<ChannelLimits, ChannelRefusal> limits = channel_b_limits(cell);
+  if (!limits) {
+    return hal::make_error(limits.error());
+  }
+  limits_ = limits.value();
+  if (!taken) {
+    return hal::make_error(checks_refused('B'));
+  }
+  return {};
 }
 
 CoreResult CoreB::cycle(const EncoderCycle& in) {

@@ -13,6 +13,7 @@
 #include "firmware/adapt/channel_adapters.hpp"
 #include "firmware/adapt/dual_check.hpp"
 #include "firmware/config/cell_config.hpp"
+#include "hal/expected.hpp"
 
 namespace plc {
 
@@ -42,8 +43,9 @@ class ChannelCore {
   ChannelCore& operator=(ChannelCore&&) = delete;
   virtual ~ChannelCore() = default;
 
-  /// Take the cell; derive limits and signature. @return false when refused
-  [[nodiscard]] virtual bool init(const CellConfig& cell) = 0;
+  /// Take the cell; derive limits and signature. @return why the channel
+  /// refused the cell, if it did (it then judges every cycle unsafe)
+  [[nodiscard]] virtual hal::Expected<void, ChannelRefusal> init(const CellConfig& cell) = 0;
   /// Forget the input history.
   virtual void reset() = 0;
   /// Evaluate one cycle (never allocates).
@@ -57,21 +59,21 @@ class ChannelCore {
 /// Channel A behind ChannelCore.
 class CoreA final : public ChannelCore {
  public:
-  [[nodiscard]] bool init(const CellConfig& cell) override;
+  [[nodiscard]] hal::Expected<void, ChannelRefusal> init(const CellConfig& cell) override;
   void reset() override { channel_.reset(); }
   [[nodiscard]] CoreResult cycle(const EncoderCycle& in) override;
   [[nodiscard]] std::uint32_t signature() const override { return limits_.signature; }
   [[nodiscard]] const ChannelLimits& limits() const override { return limits_; }
 
  private:
-  cha::Channel channel_{};
+  cha::ChannelA channel_{};
   ChannelLimits limits_{};
 };
 
 /// Channel B behind ChannelCore.
 class CoreB final : public ChannelCore {
  public:
-  [[nodiscard]] bool init(const CellConfig& cell) override;
+  [[nodiscard]] hal::Expected<void, ChannelRefusal> init(const CellConfig& cell) override;
   void reset() override { channel_.restart(); }
   [[nodiscard]] CoreResult cycle(const EncoderCycle& in) override;
   [[nodiscard]] std::uint32_t signature() const override { return limits_.signature; }

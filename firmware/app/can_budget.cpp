@@ -103,12 +103,13 @@ int main(int argc, char** argv) {
   if (config == nullptr) {
     return usage();
   }
-  static plc::CellConfig cell{};
-  plc::LoadError error{};
-  if (!plc::load_cell_file(config, cell, error)) {
-    (void)std::fprintf(stderr, "can-budget: configuration refused: %s\n", error.message.data());
+  const hal::Expected<plc::CellConfig, plc::LoadError> loaded = plc::load_cell_file(config);
+  if (!loaded) {
+    (void)std::fprintf(stderr, "can-budget: configuration refused: %s\n",
+                       loaded.error().message.data());
     return 2;
   }
+  const plc::CellConfig& cell = loaded.value();
   const std::uint32_t period_us = cell.cycle.period_us;
   canp::BusMessage field_msgs[canp::kFieldBusMessages];
   canp::field_bus_messages(period_us, field_msgs);

@@ -63,7 +63,9 @@ class FaultyCore final : public ChannelCore {
  public:
   FaultyCore(ChannelCore& inner, const FaultPlan& plan) : inner_{inner}, plan_{plan} {}
 
-  [[nodiscard]] bool init(const CellConfig& cell) override { return inner_.init(cell); }
+  [[nodiscard]] hal::Expected<void, ChannelRefusal> init(const CellConfig& cell) override {
+    return inner_.init(cell);
+  }
   void reset() override { inner_.reset(); }
   [[nodiscard]] CoreResult cycle(const EncoderCycle& in) override {
     CoreResult r = inner_.cycle(in);
@@ -82,11 +84,12 @@ class FaultyCore final : public ChannelCore {
     switch (plan_.fault) {
       case InjectedFault::kWrongResult:
         r.verdict.tcp_speed_m_s = 9.99;
-        r.verdict.bits = static_cast<std::uint8_t>(r.verdict.bits & ~kBitTcp);
+        r.verdict.bits = static_cast<std::uint8_t>(r.verdict.bits & ~canp::kVerdictTcp);
         break;
       case InjectedFault::kStuckSafe:
-        r.verdict.bits = static_cast<std::uint8_t>(kBitTcp | kBitJointVel | kBitJointAcc |
-                                                   kBitRelDist | kBitRelVel);
+        r.verdict.bits = static_cast<std::uint8_t>(canp::kVerdictTcp | canp::kVerdictJointVel |
+                                                   canp::kVerdictJointAcc | canp::kVerdictRelDist |
+                                                   canp::kVerdictRelVel);
         r.inputs_ok = true;
         r.input_fault = "none";
         break;

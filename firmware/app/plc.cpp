@@ -11,6 +11,7 @@
  */
 #include <poll.h>
 
+#include <array>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -104,12 +105,12 @@ int main(int argc, char** argv) {
   if (!parse(argc, argv, opt)) {
     return usage();
   }
-  static plc::CellConfig cell{};
-  plc::LoadError error{};
-  if (!plc::load_cell_file(opt.config, cell, error)) {
-    (void)std::fprintf(stderr, "plc: configuration refused: %s\n", error.message.data());
+  const hal::Expected<plc::CellConfig, plc::LoadError> loaded = plc::load_cell_file(opt.config);
+  if (!loaded) {
+    (void)std::fprintf(stderr, "plc: configuration refused: %s\n", loaded.error().message.data());
     return 2;
   }
+  const plc::CellConfig& cell = loaded.value();
   const char* field_name = opt.field != nullptr ? opt.field : cell.bus.field.data();
   const char* link_name = opt.link != nullptr ? opt.link : cell.bus.link.data();
   static hal::SocketCanPort field;
@@ -142,11 +143,20 @@ int main(int argc, char** argv) {
 #else
   plc::ChannelCore& core = real_core;
 #endif
+  // The channel on its own first, for its reason; the engine takes it again.
+  if (const hal::Expected<void, plc::ChannelRefusal> taken = core.init(cell); !taken) {
+    std::array<char, plc::kRefusalTextCapacity> why{};
+    plc::describe(taken.error(), why);
+    (void)std::fprintf(stderr, "plc: cell refused: %s\n", why.data());
+    return 2;
+  }
   static plc::CycleEngine engine;
   const hal::MonotonicClock clock;
   if (!engine.init(cell, opt.channel == 'a' ? plc::ChannelId::kA : plc::ChannelId::kB, core, field,
                    link, events != nullptr ? &log : nullptr, clock.now_us())) {
-    (void)std::fprintf(stderr, "plc: channel %c refused the cell (limits or receivers)\n",
+    (void)std::fprintf(stderr,
+                       "plc: channel %c's engine refused the cell: its SRDO receivers refused "
+                       "cycle.srvt_ms or cycle.sct_ms, or the CAN filters were refused\n",
                        opt.channel);
     return 2;
   }

@@ -11,13 +11,16 @@
  * Exit 0; 2 for a refused cell, bad usage, a bad header or a bad row (named
  * by its number, counted from 1 after the header).
  */
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <initializer_list>
 #include <numbers>
 
+#include "firmware/adapt/channel_adapters.hpp"
 #include "firmware/adapt/dual_check.hpp"
 #include "firmware/config/config_loader.hpp"
 
@@ -110,15 +113,26 @@ int main(int argc, char** argv) {
   if (config == nullptr || states == nullptr || argc != 5) {
     return usage();
   }
-  static plc::CellConfig cell{};
-  plc::LoadError error{};
-  if (!plc::load_cell_file(config, cell, error)) {
-    (void)std::fprintf(stderr, "plc-check: configuration refused: %s\n", error.message.data());
+  const hal::Expected<plc::CellConfig, plc::LoadError> loaded = plc::load_cell_file(config);
+  if (!loaded) {
+    (void)std::fprintf(stderr, "plc-check: configuration refused: %s\n",
+                       loaded.error().message.data());
     return 2;
+  }
+  const plc::CellConfig& cell = loaded.value();
+  // Each channel's limits first, for the reason of a refusal: the checks
+  // refuse exactly what the limits refuse.
+  for (const auto& limits : {plc::channel_a_limits(cell), plc::channel_b_limits(cell)}) {
+    if (!limits) {
+      std::array<char, plc::kRefusalTextCapacity> why{};
+      plc::describe(limits.error(), why);
+      (void)std::fprintf(stderr, "plc-check: cell refused: %s\n", why.data());
+      return 2;
+    }
   }
   static plc::DualCheck checks;
   if (!checks.init(cell)) {
-    (void)std::fprintf(stderr, "plc-check: a channel refused the cell's parameters\n");
+    (void)std::fprintf(stderr, "plc-check: a channel's checks refused the cell's parameters\n");
     return 2;
   }
   std::FILE* in = std::fopen(states, "r");

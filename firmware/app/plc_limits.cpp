@@ -7,9 +7,11 @@
  * is refused, the command line is wrong or the report could not be written.
  */
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <initializer_list>
 #include <numbers>
 
 #include "firmware/adapt/channel_adapters.hpp"
@@ -65,23 +67,27 @@ int main(int argc, char** argv) {
   if (argc != 3 || std::strcmp(argv[1], "--config") != 0) {
     return usage();
   }
-  static plc::CellConfig cell{};
-  plc::LoadError error{};
-  if (!plc::load_cell_file(argv[2], cell, error)) {
-    (void)std::fprintf(stderr, "plc-limits: configuration refused: %s\n", error.message.data());
+  const hal::Expected<plc::CellConfig, plc::LoadError> loaded = plc::load_cell_file(argv[2]);
+  if (!loaded) {
+    (void)std::fprintf(stderr, "plc-limits: configuration refused: %s\n",
+                       loaded.error().message.data());
     return 2;
   }
-  plc::ChannelLimits a{};
-  plc::ChannelLimits b{};
-  const bool a_ok = plc::channel_a_limits(cell, a);
-  const bool b_ok = plc::channel_b_limits(cell, b);
-  if (!a_ok || !b_ok) {
-    (void)std::fprintf(
-        stderr,
-        "plc-limits: channel %s refused the parameters (non-finite or non-positive bound)\n",
-        a_ok ? "B" : "A");
-    return 2;
+  const plc::CellConfig& cell = loaded.value();
+  const hal::Expected<plc::ChannelLimits, plc::ChannelRefusal> a_limits =
+      plc::channel_a_limits(cell);
+  const hal::Expected<plc::ChannelLimits, plc::ChannelRefusal> b_limits =
+      plc::channel_b_limits(cell);
+  for (const auto* limits : {&a_limits, &b_limits}) {
+    if (!*limits) {
+      std::array<char, plc::kRefusalTextCapacity> why{};
+      plc::describe(limits->error(), why);
+      (void)std::fprintf(stderr, "plc-limits: cell refused: %s\n", why.data());
+      return 2;
+    }
   }
+  const plc::ChannelLimits& a = a_limits.value();
+  const plc::ChannelLimits& b = b_limits.value();
   (void)std::printf("# Derived limits of %s (eq. 1, eq. 2, CONFIG.md defaults)\n", argv[2]);
   (void)std::printf("signature = \"0x%08X\"\n", a.signature);
   print_channel("channel_a", a);

@@ -13,6 +13,7 @@
  * (both channels' when they differ, as "a/b"). Exit 0; 2 for a refused cell,
  * bad usage or an unreadable log (line number named).
  */
+#include <array>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -109,12 +110,13 @@ int main(int argc, char** argv) {
   if (config == nullptr || log_path == nullptr) {
     return usage();
   }
-  static plc::CellConfig cell{};
-  plc::LoadError error{};
-  if (!plc::load_cell_file(config, cell, error)) {
-    (void)std::fprintf(stderr, "plc-replay: configuration refused: %s\n", error.message.data());
+  const hal::Expected<plc::CellConfig, plc::LoadError> loaded = plc::load_cell_file(config);
+  if (!loaded) {
+    (void)std::fprintf(stderr, "plc-replay: configuration refused: %s\n",
+                       loaded.error().message.data());
     return 2;
   }
+  const plc::CellConfig& cell = loaded.value();
   const char* iface = field != nullptr ? field : cell.bus.field.data();
   canp::LogReader reader;
   if (!reader.open(log_path)) {
@@ -137,8 +139,12 @@ int main(int argc, char** argv) {
     t_us = rec.seconds * 1000000U + rec.nanoseconds / 1000U;
     if (!started) {
       // Virtual time starts one period before the first frame, as if powered up then.
-      if (!plc_pair->init(cell, nullptr, nullptr, kLinkLatency_us, t_us - cell.cycle.period_us)) {
-        (void)std::fprintf(stderr, "plc-replay: a channel refused the cell\n");
+      const hal::Expected<void, plc::StartRefusal> up =
+          plc_pair->init(cell, nullptr, nullptr, kLinkLatency_us, t_us - cell.cycle.period_us);
+      if (!up) {
+        std::array<char, plc::kRefusalTextCapacity> why{};
+        plc::describe(up.error(), why);
+        (void)std::fprintf(stderr, "plc-replay: cell refused: %s\n", why.data());
         return 2;
       }
       plc_pair->engine(plc::ChannelId::kA).set_listener(&rows);

@@ -3,16 +3,21 @@
  * @brief TOML cell loader on toml++ (header-only, exceptions disabled).
  *
  * The schema is walked explicitly, table by table, so that every key the file
- * holds is either consumed or refused. The first problem found is reported.
+ * holds is either consumed or refused. The first problem found is reported,
+ * with the value as the file holds it and the limit it broke.
  */
 #include "firmware/config/config_loader.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <initializer_list>
+#include <limits>
 #include <numbers>
 #include <string_view>
+#include <system_error>
 
 // toml++ follows the compiler: with -fno-exceptions it reports parse errors
 // through toml::parse_result, and nothing is thrown into the firmware.
@@ -29,8 +34,19 @@ namespace plc {
 namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
-constexpr std::size_t kPathCapacity = 96U;
 constexpr std::size_t kMaxFileBytes = 1U << 20U;  // a cell file is a few kB
+constexpr std::size_t kReasonCapacity = 288U;
+constexpr std::size_t kValueCapacity = 80U;
+constexpr std::size_t kQuotedCapacity = 48U;
+constexpr std::size_t kNumberCapacity = 32U;
+/// Longest string quoted in a message; the rest is cut off ("...").
+constexpr int kQuotedStringMax = 32;
+static_assert(kQuotedCapacity > kQuotedStringMax + sizeof "\"...\"");
+
+using Reason = std::array<char, kReasonCapacity>;
+using ValueText = std::array<char, kValueCapacity>;
+using QuotedText = std::array<char, kQuotedCapacity>;
+using NumberText = std::array<char, kNumberCapacity>;
 
 /// A dotted key path such as "robot.dh[2].a_m", built without allocation.
 class KeyPath {
@@ -47,7 +63,7 @@ class KeyPath {
   [[nodiscard]] const char* c_str() const { return buf_.data(); }
 
  private:
-  std::array<char, kPathCapacity> buf_{};
+  std::array<char, kLoadKeyCapacity> buf_{};
 };
 
 /// Inclusive or exclusive numeric range with its printable form.
@@ -57,20 +73,78 @@ struct Range {
   bool lo_open;  ///< true: lo itself is refused
 };
 
+/// The shortest text that reads back as @p v ("0.35", "3600.0001", "nan").
+void number_text(double v, NumberText& out) {
+  const std::to_chars_result r = std::to_chars(out.data(), out.data() + out.size() - 1U, v);
+  *(r.ec == std::errc{} ? r.ptr : out.data()) = '\0';
+}
+
+/// A string as a message quotes it: at most kQuotedStringMax characters,
+/// anything unprintable as '?'.
+void quoted(std::string_view s, QuotedText& out) {
+  std::array<char, kQuotedStringMax + 1> shown{};
+  const std::size_t n = s.size() < static_cast<std::size_t>(kQuotedStringMax)
+                            ? s.size()
+                            : static_cast<std::size_t>(kQuotedStringMax);
+  for (std::size_t i = 0U; i < n; ++i) {
+    const char c = s[i];
+    shown[i] = (c >= ' ' && c <= '~') ? c : '?';
+  }
+  (void)std::snprintf(out.data(), out.size(), "\"%s%s\"", shown.data(), n < s.size() ? "..." : "");
+}
+
+/// What a node holds, for a message: "the integer 25", "the string \"fast\"", "a table".
+void describe(const toml::node* node, ValueText& out) {
+  if (node == nullptr) {
+    (void)std::snprintf(out.data(), out.size(), "nothing");
+  } else if (const auto* i = node->as_integer(); i != nullptr) {
+    (void)std::snprintf(out.data(), out.size(), "the integer %lld",
+                        static_cast<long long>(i->get()));
+  } else if (const auto* f = node->as_floating_point(); f != nullptr) {
+    NumberText n{};
+    number_text(f->get(), n);
+    (void)std::snprintf(out.data(), out.size(), "the float %s", n.data());
+  } else if (const auto* b = node->as_boolean(); b != nullptr) {
+    (void)std::snprintf(out.data(), out.size(), "the boolean %s", b->get() ? "true" : "false");
+  } else if (const auto* s = node->as_string(); s != nullptr) {
+    QuotedText q{};
+    quoted(s->get(), q);
+    (void)std::snprintf(out.data(), out.size(), "the string %s", q.data());
+  } else if (node->is_table()) {
+    (void)std::snprintf(out.data(), out.size(), "a table");
+  } else if (node->is_array()) {
+    (void)std::snprintf(out.data(), out.size(), "an array");
+  } else {
+    (void)std::snprintf(out.data(), out.size(), "a date or time");
+  }
+}
+
+/// The number a node holds as written (integer or float; already validated).
+double number_of(const toml::node* node) {
+  if (const auto* i = node->as_integer(); i != nullptr) {
+    return static_cast<double>(i->get());
+  }
+  const auto* f = node->as_floating_point();
+  return f != nullptr ? f->get() : std::numeric_limits<double>::quiet_NaN();
+}
+
 /// Holds the first error; every check returns false once it has failed.
 class Checker {
  public:
-  Checker(const char* source, LoadError& error) : source_{source}, error_{error} {}
+  explicit Checker(const char* source) : source_{source} {}
 
   /// Record the first failure: "<file>:<line>: <key>: <reason>".
-  bool fail(const char* key, const toml::node* where, const char* reason) {
+  bool fail(LoadFault fault, const char* key, const toml::node* where, const char* reason) {
     if (failed_) {
       return false;
     }
     failed_ = true;
-    if (where != nullptr && where->source().begin.line > 0U) {
+    error_.fault = fault;
+    error_.line = where != nullptr ? static_cast<std::uint32_t>(where->source().begin.line) : 0U;
+    (void)std::snprintf(error_.key.data(), error_.key.size(), "%s", key);
+    if (error_.line > 0U) {
       (void)std::snprintf(error_.message.data(), error_.message.size(), "%s:%u: %s: %s", source_,
-                          static_cast<unsigned>(where->source().begin.line), key, reason);
+                          static_cast<unsigned>(error_.line), key, reason);
     } else {
       (void)std::snprintf(error_.message.data(), error_.message.size(), "%s: %s: %s", source_, key,
                           reason);
@@ -78,25 +152,52 @@ class Checker {
     return false;
   }
 
-  /// As fail(), with a reason that carries a numeric pair, e.g. a range.
-  bool fail_pair(const char* key, const toml::node* where, const char* what, char open, double a,
-                 double b, char close) {
-    std::array<char, 128> reason{};
-    (void)std::snprintf(reason.data(), reason.size(), "%s %c%g, %g%c", what, open, a, b, close);
-    return fail(key, where, reason.data());
+  /// A problem of the file as a whole (no key): "<file>[:<line>]: <reason>".
+  bool fail_file(LoadFault fault, std::uint32_t line, const char* reason) {
+    if (failed_) {
+      return false;
+    }
+    failed_ = true;
+    error_.fault = fault;
+    error_.line = line;
+    if (line > 0U) {
+      (void)std::snprintf(error_.message.data(), error_.message.size(), "%s:%u: %s", source_,
+                          static_cast<unsigned>(line), reason);
+    } else {
+      (void)std::snprintf(error_.message.data(), error_.message.size(), "%s: %s", source_, reason);
+    }
+    return false;
+  }
+
+  /// "wrong type: expected <expected>, got <what the node holds>".
+  bool fail_type(const char* key, const toml::node* node, const char* expected) {
+    ValueText got{};
+    describe(node, got);
+    Reason reason{};
+    (void)std::snprintf(reason.data(), reason.size(), "wrong type: expected %s, got %s", expected,
+                        got.data());
+    return fail(LoadFault::kWrongType, key, node, reason.data());
+  }
+
+  /// "<value> is out of range [lo, hi]<note>" ('(' for an open lower end).
+  bool fail_range(const char* key, const toml::node* node, const char* value, const Range& range,
+                  const char* note) {
+    Reason reason{};
+    (void)std::snprintf(reason.data(), reason.size(), "%s is out of range %c%g, %g]%s", value,
+                        range.lo_open ? '(' : '[', range.lo, range.hi, note);
+    return fail(LoadFault::kOutOfRange, key, node, reason.data());
   }
 
   [[nodiscard]] bool ok() const { return !failed_; }
-  [[nodiscard]] const char* source() const { return source_; }
-  LoadError& error() { return error_; }
+  [[nodiscard]] const LoadError& error() const { return error_; }
 
  private:
   const char* source_;
-  LoadError& error_;
+  LoadError error_{};
   bool failed_{false};
 };
 
-/// Refuse any key of @p table that is not in @p allowed.
+/// Refuse any key of @p table that is not in @p allowed (the message lists them).
 bool no_unknown_keys(Checker& chk, const toml::table& table, const char* table_name,
                      std::initializer_list<std::string_view> allowed) {
   for (auto&& [key, node] : table) {
@@ -105,11 +206,26 @@ bool no_unknown_keys(Checker& chk, const toml::table& table, const char* table_n
       known = known || (key.str() == name);
     }
     if (!known) {
-      std::array<char, kPathCapacity> name{};
+      std::array<char, kLoadKeyCapacity> name{};
       (void)std::snprintf(name.data(), name.size(), "%s%s%.*s", table_name,
                           table_name[0] == '\0' ? "" : ".", static_cast<int>(key.str().size()),
                           key.str().data());
-      return chk.fail(name.data(), &node, "unknown key");
+      Reason reason{};
+      std::size_t used = static_cast<std::size_t>(
+          std::snprintf(reason.data(), reason.size(), "unknown key (allowed here:"));
+      const char* separator = " ";
+      for (const std::string_view a : allowed) {
+        if (used < reason.size()) {
+          used += static_cast<std::size_t>(std::snprintf(&reason[used], reason.size() - used,
+                                                         "%s%.*s", separator,
+                                                         static_cast<int>(a.size()), a.data()));
+        }
+        separator = ", ";
+      }
+      if (used < reason.size()) {
+        (void)std::snprintf(&reason[used], reason.size() - used, ")");
+      }
+      return chk.fail(LoadFault::kUnknownKey, name.data(), &node, reason.data());
     }
   }
   return chk.ok();
@@ -119,7 +235,7 @@ const toml::node* require(Checker& chk, const toml::table& table, const KeyPath&
                           const char* key) {
   const toml::node* node = table.get(key);
   if (node == nullptr) {
-    (void)chk.fail(path.c_str(), nullptr, "missing required key");
+    (void)chk.fail(LoadFault::kMissingKey, path.c_str(), nullptr, "missing required key");
   }
   return node;
 }
@@ -133,12 +249,14 @@ const toml::array* require_array(Checker& chk, const toml::table& table, const K
   }
   const toml::array* arr = node->as_array();
   if (arr == nullptr) {
-    (void)chk.fail(path.c_str(), node, "wrong type: expected an array");
+    (void)chk.fail_type(path.c_str(), node, "an array");
     return nullptr;
   }
   if (arr->size() != length) {
-    (void)chk.fail_pair(path.c_str(), node, "wrong array length (got, expected) =", '(',
-                        static_cast<double>(arr->size()), static_cast<double>(length), ')');
+    Reason reason{};
+    (void)std::snprintf(reason.data(), reason.size(),
+                        "wrong array length: %zu values, expected %zu", arr->size(), length);
+    (void)chk.fail(LoadFault::kWrongLength, path.c_str(), node, reason.data());
     return nullptr;
   }
   return arr;
@@ -160,22 +278,26 @@ bool read_real(Checker& chk, const toml::node* node, const KeyPath& path, const 
   } else if (const auto* f = node->as_floating_point(); f != nullptr) {
     v = f->get();
   } else {
-    return chk.fail(path.c_str(), node, "wrong type: expected a number");
+    return chk.fail_type(path.c_str(), node, "a number");
   }
+  NumberText text{};
+  number_text(v, text);
   if (!std::isfinite(v)) {
-    return chk.fail(path.c_str(), node, "not a finite number");
+    Reason reason{};
+    (void)std::snprintf(reason.data(), reason.size(), "not a finite number: %s", text.data());
+    return chk.fail(LoadFault::kNotFinite, path.c_str(), node, reason.data());
   }
   if (!in_range(v, range)) {
-    return chk.fail_pair(path.c_str(), node, "out of range", range.lo_open ? '(' : '[', range.lo,
-                         range.hi, ']');
+    return chk.fail_range(path.c_str(), node, text.data(), range, "");
   }
   out = v;
   return true;
 }
 
-/// A whole number of milliseconds inside [lo, hi], converted to microseconds.
+/// A whole number of milliseconds inside [lo, hi], converted to microseconds;
+/// @p note says where a bound comes from ("" when it is the key's own).
 bool read_ms(Checker& chk, const toml::table& table, const KeyPath& parent, const char* key,
-             std::int64_t lo, std::int64_t hi, std::uint32_t& out_us) {
+             std::int64_t lo, std::int64_t hi, const char* note, std::uint32_t& out_us) {
   const KeyPath path{parent, key};
   const toml::node* node = require(chk, table, path, key);
   if (node == nullptr) {
@@ -183,11 +305,13 @@ bool read_ms(Checker& chk, const toml::table& table, const KeyPath& parent, cons
   }
   const auto* i = node->as_integer();
   if (i == nullptr) {
-    return chk.fail(path.c_str(), node, "wrong type: expected a whole number of ms");
+    return chk.fail_type(path.c_str(), node, "a whole number of ms");
   }
   if (i->get() < lo || i->get() > hi) {
-    return chk.fail_pair(path.c_str(), node, "out of range", '[', static_cast<double>(lo),
-                         static_cast<double>(hi), ']');
+    std::array<char, kNumberCapacity> text{};
+    (void)std::snprintf(text.data(), text.size(), "%lld", static_cast<long long>(i->get()));
+    return chk.fail_range(path.c_str(), node, text.data(),
+                          Range{static_cast<double>(lo), static_cast<double>(hi), false}, note);
   }
   out_us = static_cast<std::uint32_t>(i->get() * 1000);
   return true;
@@ -227,17 +351,26 @@ bool read_ifname(Checker& chk, const toml::table& table, const KeyPath& parent, 
   }
   const auto* s = node->as_string();
   if (s == nullptr) {
-    return chk.fail(path.c_str(), node, "wrong type: expected a string");
+    return chk.fail_type(path.c_str(), node, "a string");
   }
   const std::string_view name = s->get();
+  QuotedText shown{};
+  quoted(name, shown);
+  Reason reason{};
   if (name.empty() || name.size() >= kIfNameCapacity) {
-    return chk.fail(path.c_str(), node, "interface name must have 1 to 15 characters");
+    (void)std::snprintf(reason.data(), reason.size(),
+                        "%s has %zu characters: an interface name must have 1 to %zu", shown.data(),
+                        name.size(), kIfNameCapacity - 1U);
+    return chk.fail(LoadFault::kBadValue, path.c_str(), node, reason.data());
   }
   for (const char c : name) {
     const bool allowed = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
                          (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.';
     if (!allowed) {
-      return chk.fail(path.c_str(), node, "interface name has a character outside [A-Za-z0-9_.-]");
+      (void)std::snprintf(reason.data(), reason.size(),
+                          "interface name %s has the byte 0x%02X, outside [A-Za-z0-9_.-]",
+                          shown.data(), static_cast<unsigned>(static_cast<unsigned char>(c)));
+      return chk.fail(LoadFault::kBadValue, path.c_str(), node, reason.data());
     }
   }
   out.fill('\0');
@@ -248,12 +381,12 @@ bool read_ifname(Checker& chk, const toml::table& table, const KeyPath& parent, 
 const toml::table* require_table(Checker& chk, const toml::table& root, const char* key) {
   const toml::node* node = root.get(key);
   if (node == nullptr) {
-    (void)chk.fail(key, nullptr, "missing required table");
+    (void)chk.fail(LoadFault::kMissingTable, key, nullptr, "missing required table");
     return nullptr;
   }
   const toml::table* t = node->as_table();
   if (t == nullptr) {
-    (void)chk.fail(key, node, "wrong type: expected a table");
+    (void)chk.fail_type(key, node, "a table");
   }
   return t;
 }
@@ -263,15 +396,24 @@ bool load_cycle(Checker& chk, const toml::table& t, CycleConfig& c) {
   if (!no_unknown_keys(chk, t, "cycle", {"period_ms", "sct_ms", "srvt_ms", "discrepancy_ms"})) {
     return false;
   }
-  if (!read_ms(chk, t, p, "period_ms", 2, 20, c.period_us)) {
+  if (!read_ms(chk, t, p, "period_ms", 2, 20, "", c.period_us)) {
     return false;
   }
   const std::int64_t period_ms = c.period_us / 1000U;
   // A producer sends once per period, so SCT must leave room for one late pair;
   // a pair's two frames belong to one cycle, so SRVT cannot exceed the period.
-  return read_ms(chk, t, p, "sct_ms", period_ms + 1, 1000, c.sct_us) &&
-         read_ms(chk, t, p, "srvt_ms", 1, period_ms, c.srvt_us) &&
-         read_ms(chk, t, p, "discrepancy_ms", period_ms, 1000, c.discrepancy_us);
+  std::array<char, 64> above{};
+  std::array<char, 64> within{};
+  (void)std::snprintf(above.data(), above.size(), ": more than cycle.period_ms = %lld",
+                      static_cast<long long>(period_ms));
+  (void)std::snprintf(within.data(), within.size(), ": at most cycle.period_ms = %lld",
+                      static_cast<long long>(period_ms));
+  std::array<char, 64> at_least{};
+  (void)std::snprintf(at_least.data(), at_least.size(), ": at least cycle.period_ms = %lld",
+                      static_cast<long long>(period_ms));
+  return read_ms(chk, t, p, "sct_ms", period_ms + 1, 1000, above.data(), c.sct_us) &&
+         read_ms(chk, t, p, "srvt_ms", 1, period_ms, within.data(), c.srvt_us) &&
+         read_ms(chk, t, p, "discrepancy_ms", period_ms, 1000, at_least.data(), c.discrepancy_us);
 }
 
 bool load_bus(Checker& chk, const toml::table& t, BusConfig& b) {
@@ -295,7 +437,7 @@ bool load_dh(Checker& chk, const toml::table& robot, const KeyPath& parent,
     const KeyPath row_path{path, j};
     const toml::table* row = arr->get(j)->as_table();
     if (row == nullptr) {
-      return chk.fail(row_path.c_str(), arr->get(j), "wrong type: expected a table");
+      return chk.fail_type(row_path.c_str(), arr->get(j), "a table");
     }
     if (!no_unknown_keys(chk, *row, row_path.c_str(),
                          {"a_m", "alpha_deg", "d_m", "theta_offset_deg"})) {
@@ -337,16 +479,31 @@ bool load_robot(Checker& chk, const toml::table& t, RobotConfig& r) {
     return false;
   }
   // Cross-key rules: a range must be non-empty and hold the reference pose.
+  // The message quotes the degrees as the file holds them.
+  const toml::array* qmin = t.get("q_min_deg")->as_array();
   const toml::array* qmax = t.get("q_max_deg")->as_array();
   const toml::array* qref = t.get("q_ref_deg")->as_array();
   for (std::size_t k = 0U; k < kJointCount; ++k) {
+    NumberText lo{};
+    NumberText hi{};
+    NumberText ref{};
+    number_text(number_of(qmin->get(k)), lo);
+    number_text(number_of(qmax->get(k)), hi);
+    number_text(number_of(qref->get(k)), ref);
+    Reason reason{};
     if (!(r.q_min_rad[k] < r.q_max_rad[k])) {
-      return chk.fail(KeyPath{KeyPath{p, "q_max_deg"}, k}.c_str(), qmax->get(k),
-                      "must be greater than q_min_deg of the same joint");
+      (void)std::snprintf(reason.data(), reason.size(),
+                          "%s must be greater than q_min_deg of the same joint (%s)", hi.data(),
+                          lo.data());
+      return chk.fail(LoadFault::kInconsistent, KeyPath{KeyPath{p, "q_max_deg"}, k}.c_str(),
+                      qmax->get(k), reason.data());
     }
     if (r.q_ref_rad[k] < r.q_min_rad[k] || r.q_ref_rad[k] > r.q_max_rad[k]) {
-      return chk.fail(KeyPath{KeyPath{p, "q_ref_deg"}, k}.c_str(), qref->get(k),
-                      "outside q_min_deg..q_max_deg of the same joint");
+      (void)std::snprintf(reason.data(), reason.size(),
+                          "%s is outside q_min_deg..q_max_deg of the same joint (%s..%s)",
+                          ref.data(), lo.data(), hi.data());
+      return chk.fail(LoadFault::kInconsistent, KeyPath{KeyPath{p, "q_ref_deg"}, k}.c_str(),
+                      qref->get(k), reason.data());
     }
   }
   return true;
@@ -384,24 +541,31 @@ bool load_monitored(Checker& chk, const toml::table& t, const KeyPath& parent,
   }
   const toml::array* arr = node->as_array();
   if (arr == nullptr) {
-    return chk.fail(path.c_str(), node, "wrong type: expected an array");
+    return chk.fail_type(path.c_str(), node, "an array");
   }
+  Reason reason{};
   if (arr->empty() || arr->size() > kCapsuleCount) {
-    return chk.fail(path.c_str(), node, "must list 1 to 7 capsules");
+    (void)std::snprintf(reason.data(), reason.size(), "lists %zu capsules: must list 1 to %zu",
+                        arr->size(), kCapsuleCount);
+    return chk.fail(LoadFault::kWrongLength, path.c_str(), node, reason.data());
   }
   mask = 0U;
   for (std::size_t i = 0U; i < arr->size(); ++i) {
     const KeyPath item{path, i};
     const auto* v = arr->get(i)->as_integer();
     if (v == nullptr) {
-      return chk.fail(item.c_str(), arr->get(i), "wrong type: expected a capsule number");
+      return chk.fail_type(item.c_str(), arr->get(i), "a capsule number");
     }
     if (v->get() < 1 || v->get() > static_cast<std::int64_t>(kCapsuleCount)) {
-      return chk.fail(item.c_str(), arr->get(i), "capsule outside 1..7");
+      (void)std::snprintf(reason.data(), reason.size(), "capsule %lld is outside 1..%zu",
+                          static_cast<long long>(v->get()), kCapsuleCount);
+      return chk.fail(LoadFault::kOutOfRange, item.c_str(), arr->get(i), reason.data());
     }
     const std::uint32_t bit = 1U << static_cast<std::uint32_t>(v->get() - 1);
     if ((mask & bit) != 0U) {
-      return chk.fail(item.c_str(), arr->get(i), "capsule listed twice");
+      (void)std::snprintf(reason.data(), reason.size(), "capsule %lld listed twice",
+                          static_cast<long long>(v->get()));
+      return chk.fail(LoadFault::kBadValue, item.c_str(), arr->get(i), reason.data());
     }
     mask |= bit;
   }
@@ -425,14 +589,19 @@ bool load_operator(Checker& chk, const toml::table& t, OperatorConfig& o) {
   }
   const auto* s = frame->as_string();
   if (s == nullptr) {
-    return chk.fail(frame_path.c_str(), frame, "wrong type: expected \"flange\" or \"world\"");
+    return chk.fail_type(frame_path.c_str(), frame, "\"flange\" or \"world\"");
   }
   if (s->get() == "flange") {
     o.offset_frame = OffsetFrame::kFlange;
   } else if (s->get() == "world") {
     o.offset_frame = OffsetFrame::kWorld;
   } else {
-    return chk.fail(frame_path.c_str(), frame, "unknown frame: expected \"flange\" or \"world\"");
+    QuotedText shown{};
+    quoted(s->get(), shown);
+    Reason reason{};
+    (void)std::snprintf(reason.data(), reason.size(),
+                        "unknown frame %s: expected \"flange\" or \"world\"", shown.data());
+    return chk.fail(LoadFault::kBadValue, frame_path.c_str(), frame, reason.data());
   }
   return read_real_key(chk, t, p, "radius_m", Range{0.0, 2.0, true}, o.radius_m) &&
          read_real_key(chk, t, p, "height_m", Range{0.0, 3.0, true}, o.height_m) &&
@@ -441,9 +610,9 @@ bool load_operator(Checker& chk, const toml::table& t, OperatorConfig& o) {
 
 }  // namespace
 
-bool load_cell_text(const char* text, std::size_t length, const char* source_name, CellConfig& cell,
-                    LoadError& error) {
-  Checker chk{source_name, error};
+hal::Expected<CellConfig, LoadError> load_cell_text(const char* text, std::size_t length,
+                                                    const char* source_name) {
+  Checker chk{source_name};
   // The cell file is ASCII (docs/CONFIG.md): toml++ 3.3 has undefined
   // behaviour on some non-ASCII whitespace code points (upstream #295), so
   // such bytes are refused before it parses anything.
@@ -453,24 +622,28 @@ bool load_cell_text(const char* text, std::size_t length, const char* source_nam
     if (byte == static_cast<unsigned char>('\n')) {
       ++line;
     } else if (byte > 0x7FU) {
-      (void)std::snprintf(error.message.data(), error.message.size(),
-                          "%s:%u: not ASCII (byte 0x%02X): the cell file must be ASCII",
-                          source_name, static_cast<unsigned>(line), static_cast<unsigned>(byte));
-      return false;
+      Reason reason{};
+      (void)std::snprintf(reason.data(), reason.size(),
+                          "not ASCII (byte 0x%02X): the cell file must be ASCII",
+                          static_cast<unsigned>(byte));
+      (void)chk.fail_file(LoadFault::kNotAscii, line, reason.data());
+      return hal::make_error(chk.error());
     }
   }
   toml::parse_result parsed =
       toml::parse(std::string_view{text, length}, std::string_view{source_name});
   if (!parsed) {
     const toml::parse_error& e = parsed.error();
-    (void)std::snprintf(error.message.data(), error.message.size(), "%s:%u: not valid TOML: %.*s",
-                        source_name, static_cast<unsigned>(e.source().begin.line),
+    Reason reason{};
+    (void)std::snprintf(reason.data(), reason.size(), "not valid TOML: %.*s",
                         static_cast<int>(e.description().size()), e.description().data());
-    return false;
+    (void)chk.fail_file(LoadFault::kNotToml, static_cast<std::uint32_t>(e.source().begin.line),
+                        reason.data());
+    return hal::make_error(chk.error());
   }
   const toml::table& root = parsed.table();
   if (!no_unknown_keys(chk, root, "", {"cycle", "bus", "robot", "limits", "operator"})) {
-    return false;
+    return hal::make_error(chk.error());
   }
   CellConfig c{};
   const toml::table* cycle = require_table(chk, root, "cycle");
@@ -481,18 +654,18 @@ bool load_cell_text(const char* text, std::size_t length, const char* source_nam
   const bool ok = chk.ok() && load_cycle(chk, *cycle, c.cycle) && load_bus(chk, *bus, c.bus) &&
                   load_robot(chk, *robot, c.robot) && load_limits(chk, *limits, c.limits) &&
                   load_operator(chk, *op, c.op);
-  if (ok) {
-    cell = c;
+  if (!ok) {
+    return hal::make_error(chk.error());
   }
-  return ok;
+  return c;
 }
 
-bool load_cell_file(const char* path, CellConfig& cell, LoadError& error) {
+hal::Expected<CellConfig, LoadError> load_cell_file(const char* path) {
+  Checker chk{path};
   std::FILE* f = std::fopen(path, "rb");
   if (f == nullptr) {
-    (void)std::snprintf(error.message.data(), error.message.size(), "%s: cannot open the cell file",
-                        path);
-    return false;
+    (void)chk.fail_file(LoadFault::kCannotOpen, 0U, "cannot open the cell file");
+    return hal::make_error(chk.error());
   }
   // Start-up only: one buffer for the file, released before the cyclic part.
   static std::array<char, kMaxFileBytes> buffer{};
@@ -501,11 +674,11 @@ bool load_cell_file(const char* path, CellConfig& cell, LoadError& error) {
   const bool too_big = n == buffer.size();
   (void)std::fclose(f);
   if (read_error || too_big) {
-    (void)std::snprintf(error.message.data(), error.message.size(), "%s: %s", path,
+    (void)chk.fail_file(read_error ? LoadFault::kReadError : LoadFault::kTooLarge, 0U,
                         read_error ? "read error" : "file larger than 1 MiB");
-    return false;
+    return hal::make_error(chk.error());
   }
-  return load_cell_text(buffer.data(), n, path, cell, error);
+  return load_cell_text(buffer.data(), n, path);
 }
 
 }  // namespace plc

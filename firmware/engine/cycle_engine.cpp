@@ -140,9 +140,8 @@ bool CycleEngine::on_field_frame_routed(const hal::RxFrame& rx) {
   }
   outage_seen_[ev.index] = false;
   if (ev.index == canp::kHandleSrdoIndex) {
-    canp::HandleSample h;
-    if (canp::decode_handle(ev.event.payload.data(), h)) {
-      handle_ = h;
+    if (const auto h = canp::decode_handle(ev.event.payload.data())) {
+      handle_ = h.value();
       have_handle_ = true;
     }
     return expired;
@@ -193,9 +192,9 @@ void CycleEngine::decide(std::uint8_t counter, const EncoderCycle& data, std::ui
       have_handle_ && !router_.receiver(canp::kHandleSrdoIndex).timed_out(now_us);
   std::uint8_t bits = static_cast<std::uint8_t>(r.verdict.bits & kAllChecks);
   if (r.inputs_ok && data.complete && encoders_fresh && field_doubt_ == nullptr) {
-    bits = static_cast<std::uint8_t>(bits | kBitInputs);
+    bits = static_cast<std::uint8_t>(bits | canp::kVerdictInputs);
   }
-  if ((bits & kBitInputs) == 0U && r.inputs_ok) {
+  if ((bits & canp::kVerdictInputs) == 0U && r.inputs_ok) {
     // The channel's own input stage passed: name what failed around it.
     r.input_fault = !data.complete            ? "incomplete_cycle"
                     : !encoders_fresh         ? "encoder_timeout"
@@ -209,13 +208,13 @@ void CycleEngine::decide(std::uint8_t counter, const EncoderCycle& data, std::ui
   field_doubt_episode_ = field_doubt_ != nullptr;
   field_doubt_ = nullptr;
   if (handle_present && handle_.enabling == canp::Enabling::kEnabled && handle_.estop_healthy) {
-    bits = static_cast<std::uint8_t>(bits | kBitHandle);
+    bits = static_cast<std::uint8_t>(bits | canp::kVerdictHandle);
   }
   canp::LinkVerdict v;
   v.counter = counter;
   v.bits = bits;
   v.state = static_cast<std::uint8_t>(voter_.state());
-  v.wants_torque = bits == kBitsAll;
+  v.wants_torque = bits == canp::kVerdictAllSafe;
   v.signature = core_->signature();
   const hal::CanStatus sent = link_->send(canp::encode_link_verdict(id_ == ChannelId::kA, v));
   if (sent != hal::CanStatus::kOk) {
@@ -254,14 +253,14 @@ const CycleEngine::PeerVerdict* CycleEngine::peer_for(std::uint8_t counter) cons
 }
 
 void CycleEngine::on_link_frame(const hal::RxFrame& rx) {
-  canp::LinkVerdict v;
-  const canp::LinkFault f = canp::decode_link_verdict(id_ == ChannelId::kB, rx.frame, v);
+  const auto decoded = canp::decode_link_verdict(id_ == ChannelId::kB, rx.frame);
   // A rejected link frame is a doubt about the peer's verdicts: the pending
   // vote counts the peer as missing (a latched trip).
-  if (f != canp::LinkFault::kNone) {
+  if (!decoded) {
     link_doubt(rx.rx_time_us, "link_frame", rx.frame.id);
     return;
   }
+  const canp::LinkVerdict& v = decoded.value();
   if (peer_for(v.counter) != nullptr) {
     link_doubt(rx.rx_time_us, "link_counter_repeated", rx.frame.id);
     return;
@@ -277,7 +276,7 @@ void CycleEngine::report_trip(const VoteOutput& out, std::uint64_t now_us) {
   const ChannelVerdict& v = pending_result_.verdict;
   const ChannelLimits& lim = core_->limits();
   const VoteCause c = voter_.latched_cause();
-  const bool own = (pending_bits_ & kBitsAll) != kBitsAll;
+  const bool own = (pending_bits_ & canp::kVerdictAllSafe) != canp::kVerdictAllSafe;
   double value = kNoValue;
   double bound = kNoValue;
   std::uint32_t number = 0U;

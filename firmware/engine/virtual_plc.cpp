@@ -5,6 +5,7 @@
 #include "firmware/engine/virtual_plc.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <iterator>
 
 namespace plc {
@@ -12,10 +13,24 @@ namespace {
 
 constexpr std::size_t kMaxStepsPerRun = 1000000U;
 
+hal::Unexpected<StartRefusal> refused_by(const char* part) {
+  return hal::Unexpected{StartRefusal{false, ChannelRefusal{}, part}};
+}
+
 }  // namespace
 
-bool VirtualPlc::init(const CellConfig& cell, const CellConfig& cell_b, EventSink* events_a,
-                      EventSink* events_b, std::uint32_t latency_us, std::uint64_t start_us) {
+void describe(const StartRefusal& refusal, std::array<char, kRefusalTextCapacity>& out) {
+  if (refusal.by_channel) {
+    describe(refusal.channel, out);
+  } else {
+    (void)std::snprintf(out.data(), out.size(), "%s", refusal.part);
+  }
+}
+
+hal::Expected<void, StartRefusal> VirtualPlc::init(const CellConfig& cell, const CellConfig& cell_b,
+                                                   EventSink* events_a, EventSink* events_b,
+                                                   std::uint32_t latency_us,
+                                                   std::uint64_t start_us) {
   field_.set_latency_us(latency_us);
   link_.set_latency_us(latency_us);
   field_.clock().advance_to(start_us);
@@ -28,14 +43,29 @@ bool VirtualPlc::init(const CellConfig& cell, const CellConfig& cell_b, EventSin
   sct_us_ = cell.cycle.sct_us;
   const hal::CanFilter sto[] = {{canp::kStoCobId, 0x7FFU},
                                 {canp::inverted_cob_id(canp::kStoCobId), 0x7FFU}};
-  return a_field_ != nullptr && b_field_ != nullptr && drive_port_ != nullptr &&
-         a_link_ != nullptr && b_link_ != nullptr &&
-         drive_port_->set_filters(sto, 2U) == hal::CanStatus::kOk &&
-         drive_rx_.configure(canp::SrdoConfig{canp::kStoCobId, canp::kStoDlc, cell.cycle.srvt_us,
-                                              cell.cycle.sct_us},
-                             start_us) &&
-         a_.init(cell, ChannelId::kA, core_a_, *a_field_, *a_link_, events_a, start_us) &&
-         b_.init(cell_b, ChannelId::kB, core_b_, *b_field_, *b_link_, events_b, start_us);
+  if (a_field_ == nullptr || b_field_ == nullptr || drive_port_ == nullptr || a_link_ == nullptr ||
+      b_link_ == nullptr || drive_port_->set_filters(sto, 2U) != hal::CanStatus::kOk) {
+    return refused_by("the virtual buses refused a port or the drives' filters");
+  }
+  if (!drive_rx_.configure(
+          canp::SrdoConfig{canp::kStoCobId, canp::kStoDlc, cell.cycle.srvt_us, cell.cycle.sct_us},
+          start_us)) {
+    return refused_by("the drives' STO receiver refused cycle.srvt_ms or cycle.sct_ms");
+  }
+  // Each channel first on its own, for its reason; the engines take them again.
+  if (const hal::Expected<void, ChannelRefusal> a = core_a_.init(cell); !a) {
+    return hal::Unexpected{StartRefusal{true, a.error(), ""}};
+  }
+  if (const hal::Expected<void, ChannelRefusal> b = core_b_.init(cell_b); !b) {
+    return hal::Unexpected{StartRefusal{true, b.error(), ""}};
+  }
+  if (!a_.init(cell, ChannelId::kA, core_a_, *a_field_, *a_link_, events_a, start_us)) {
+    return refused_by("channel A's engine refused the cell (SRDO receivers or CAN filters)");
+  }
+  if (!b_.init(cell_b, ChannelId::kB, core_b_, *b_field_, *b_link_, events_b, start_us)) {
+    return refused_by("channel B's engine refused the cell (SRDO receivers or CAN filters)");
+  }
+  return {};
 }
 
 bool VirtualPlc::inject(const hal::CanFrame& frame, std::uint64_t at_us) {

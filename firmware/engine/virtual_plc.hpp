@@ -10,11 +10,13 @@
  */
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include "can_protocol/srdo_receiver.hpp"
 #include "firmware/adapt/channel_cores.hpp"
 #include "firmware/engine/cycle_engine.hpp"
+#include "hal/expected.hpp"
 #include "hal/virtual_bus.hpp"
 
 namespace plc {
@@ -23,26 +25,42 @@ namespace plc {
 struct DriveView {
   bool torque_permitted{false};  ///< a valid pair with 0xA5, not older than SCT
   std::uint8_t command{canp::kSafeTorqueOff};
-  std::uint8_t state{3U};
+  std::uint8_t state{canp::state_byte(PlcState::kStartup)};  ///< the pair's state byte
   std::uint8_t counter{0U};
   std::uint64_t pair_time_us{0U};
 };
+
+/// Why the virtual PLC did not start.
+struct StartRefusal {
+  bool by_channel{false};    ///< a channel refused the cell: see channel
+  ChannelRefusal channel{};  ///< when by_channel
+  const char* part{""};      ///< otherwise the part that refused, and what it refused
+};
+
+/// One sentence: the channel's refusal, or the part that refused.
+void describe(const StartRefusal& refusal, std::array<char, kRefusalTextCapacity>& out);
 
 /// The dual-channel PLC in virtual time.
 class VirtualPlc {
  public:
   /**
    * @param link_latency_us time a frame takes on either virtual bus
-   * @return false when a channel refuses the cell
+   * @return why the PLC did not start: a channel refused the cell, or a part
+   * of the virtual set-up did
    */
-  [[nodiscard]] bool init(const CellConfig& cell, EventSink* events_a, EventSink* events_b,
-                          std::uint32_t latency_us, std::uint64_t start_us) {
+  [[nodiscard]] hal::Expected<void, StartRefusal> init(const CellConfig& cell, EventSink* events_a,
+                                                       EventSink* events_b,
+                                                       std::uint32_t latency_us,
+                                                       std::uint64_t start_us) {
     return init(cell, cell, events_a, events_b, latency_us, start_us);
   }
 
   /// As init(), with channel B started on another cell (a configuration fault).
-  [[nodiscard]] bool init(const CellConfig& cell_a, const CellConfig& cell_b, EventSink* events_a,
-                          EventSink* events_b, std::uint32_t latency_us, std::uint64_t start_us);
+  [[nodiscard]] hal::Expected<void, StartRefusal> init(const CellConfig& cell_a,
+                                                       const CellConfig& cell_b,
+                                                       EventSink* events_a, EventSink* events_b,
+                                                       std::uint32_t latency_us,
+                                                       std::uint64_t start_us);
 
   /// A frame from outside onto the field bus, delivered at @p at_us.
   [[nodiscard]] bool inject(const hal::CanFrame& frame, std::uint64_t at_us);

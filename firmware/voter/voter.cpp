@@ -9,22 +9,22 @@ namespace {
 
 /// The first failing check of a verdict, in the order of the paper.
 VoteCause first_failure(std::uint8_t bits) {
-  if ((bits & kBitInputs) == 0U) {
+  if ((bits & canp::kVerdictInputs) == 0U) {
     return VoteCause::kInputs;
   }
-  if ((bits & kBitTcp) == 0U) {
+  if ((bits & canp::kVerdictTcp) == 0U) {
     return VoteCause::kTcpSpeed;
   }
-  if ((bits & kBitJointVel) == 0U) {
+  if ((bits & canp::kVerdictJointVel) == 0U) {
     return VoteCause::kJointVel;
   }
-  if ((bits & kBitJointAcc) == 0U) {
+  if ((bits & canp::kVerdictJointAcc) == 0U) {
     return VoteCause::kJointAcc;
   }
-  if ((bits & kBitRelDist) == 0U) {
+  if ((bits & canp::kVerdictRelDist) == 0U) {
     return VoteCause::kRelDist;
   }
-  if ((bits & kBitRelVel) == 0U) {
+  if ((bits & canp::kVerdictRelVel) == 0U) {
     return VoteCause::kRelVel;
   }
   return VoteCause::kNone;
@@ -50,7 +50,9 @@ bool is_motion_check(VoteCause c) {
          c == VoteCause::kRelDist || c == VoteCause::kRelVel;
 }
 
-constexpr std::uint8_t kCheckBits = static_cast<std::uint8_t>(kBitsAll & ~kBitHandle);
+/// The bits compared between the channels for a discrepancy: all but the handle's.
+constexpr auto kCheckBits =
+    static_cast<std::uint8_t>(canp::kVerdictAllSafe & ~canp::kVerdictHandle);
 
 }  // namespace
 

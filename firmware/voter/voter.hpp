@@ -28,15 +28,16 @@
 
 #include <cstdint>
 
+#include "can_protocol/icd.hpp"
 #include "can_protocol/link.hpp"
 
 namespace plc {
 
-/// ICD STO byte 1.
-enum class PlcState : std::uint8_t { kRun = 0U, kTripped = 1U, kFault = 2U, kStartup = 3U };
+/// The PLC state is the bus's (ICD STO byte 1): one definition, in can_protocol.
+using PlcState = canp::PlcState;
 
-/// Enabling device position (ICD handle byte 0).
-enum class EnablingPosition : std::uint8_t { kReleased = 0U, kEnabled = 1U, kPanic = 2U };
+/// The enabling device position is the bus's (ICD handle byte 0).
+using EnablingPosition = canp::Enabling;
 
 /// Why the voter latched (or why torque is withheld in this cycle).
 enum class VoteCause : std::uint8_t {
@@ -60,21 +61,11 @@ enum class VoteCause : std::uint8_t {
 /// Stable name of a cause for event logs ("tcp_speed", "peer_missing", ...).
 [[nodiscard]] const char* vote_cause_name(VoteCause cause);
 
-/// Verdict bits: the link's layout (can_protocol/link.hpp), 1 = ok.
-inline constexpr std::uint8_t kBitTcp = canp::kVerdictTcp;
-inline constexpr std::uint8_t kBitJointVel = canp::kVerdictJointVel;
-inline constexpr std::uint8_t kBitJointAcc = canp::kVerdictJointAcc;
-inline constexpr std::uint8_t kBitRelDist = canp::kVerdictRelDist;
-inline constexpr std::uint8_t kBitRelVel = canp::kVerdictRelVel;
-inline constexpr std::uint8_t kBitInputs = canp::kVerdictInputs;
-inline constexpr std::uint8_t kBitHandle = canp::kVerdictHandle;
-inline constexpr std::uint8_t kBitsAll = canp::kVerdictAllSafe;
-
 /// Everything the voter weighs for one cycle.
 struct VoteInput {
   std::uint64_t time_us{0U};
-  std::uint8_t own_bits{0U};
-  bool peer_present{false};  ///< the peer's verdict for this cycle arrived in time
+  std::uint8_t own_bits{0U};  ///< canp::VerdictBit set = ok
+  bool peer_present{false};   ///< the peer's verdict for this cycle arrived in time
   std::uint8_t peer_bits{0U};
   bool signatures_equal{false};
   bool handle_present{false};  ///< an accepted handle sample not older than SCT

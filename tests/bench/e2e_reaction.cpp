@@ -272,7 +272,8 @@ Pair pair_of(const Cycle& c, std::int64_t srvt_ns) {
       return p;
     }
   }
-  if (canp::icd_crc(canp::kStoCobId, c.a.data.data(), 3U) != c.a.data[3] || c.a.data[1] > 3U) {
+  if (canp::icd_crc(canp::kStoCobId, c.a.data.data(), 3U) != c.a.data[3] ||
+      c.a.data[1] > canp::state_byte(canp::PlcState::kStartup)) {
     return p;
   }
   if (std::llabs(c.a.t_ns - c.b.t_ns) > srvt_ns) {
@@ -771,10 +772,11 @@ int Bench::run() {
         while (scan_ < n && settled(scan_, n)) {
           const Pair p = pair_of(at(scan_), srvt_ns);
           srvt_apart_ += p.srvt_apart ? 1 : 0;
-          if (p.valid && p.state == 2U) {
+          if (p.valid && p.state == canp::state_byte(canp::PlcState::kFault)) {
             fault_ = true;
           }
-          consecutive_ = (p.valid && p.command == canp::kTorquePermitted && p.state == 0U)
+          consecutive_ = (p.valid && p.command == canp::kTorquePermitted &&
+                          p.state == canp::state_byte(canp::PlcState::kRun))
                              ? consecutive_ + 1
                              : 0;
           ++scan_;
@@ -803,7 +805,7 @@ int Bench::run() {
           const Cycle& cy = at(scan_);
           const Pair p = pair_of(cy, srvt_ns);
           srvt_apart_ += p.srvt_apart ? 1 : 0;
-          if (p.valid && p.state == 2U) {
+          if (p.valid && p.state == canp::state_byte(canp::PlcState::kFault)) {
             fault_ = true;
           }
           if (scan_ < violating_) {
@@ -837,10 +839,10 @@ int Bench::run() {
               if (t.late_cycles != 0) {
                 ++late_;
               }
-              if (p.state != 1U) {
+              if (p.state != canp::state_byte(canp::PlcState::kTripped)) {
                 ++not_tripped_state_;
               }
-              if (p.command != 0x00U) {
+              if (p.command != canp::kSafeTorqueOff) {
                 ++off_not_zero_;
               }
               trips_.push_back(t);
@@ -905,12 +907,14 @@ namespace {
 /// false (with a message on stderr) when it would not trip on the joint
 /// acceleration alone.
 bool check_violation(const Options& opt, const plc::CellConfig& cell, Violation& v) {
-  plc::ChannelLimits limits{};
-  if (!plc::channel_a_limits(cell, limits)) {
-    std::fprintf(stderr, "e2e_reaction: channel A refuses the parameters of %s\n",
-                 opt.config.c_str());
+  const auto derived = plc::channel_a_limits(cell);
+  if (!derived) {
+    std::array<char, plc::kRefusalTextCapacity> why{};
+    plc::describe(derived.error(), why);
+    std::fprintf(stderr, "e2e_reaction: %s refused: %s\n", opt.config.c_str(), why.data());
     return false;
   }
+  const plc::ChannelLimits& limits = derived.value();
   const auto k = static_cast<std::size_t>(opt.joint - 1);
   const double period_s = static_cast<double>(cell.cycle.period_us) * 1e-6;
   const long mrad_s = std::lround(opt.velocity_deg_s * kPi / 180.0 * 1000.0);
@@ -954,13 +958,13 @@ bool check_violation(const Options& opt, const plc::CellConfig& cell, Violation&
 
 int run_main(int argc, char** argv) {
   const Options opt = parse(argc, argv);
-  static plc::CellConfig cell{};
-  plc::LoadError error{};
-  if (!plc::load_cell_file(opt.config.c_str(), cell, error)) {
+  const auto loaded = plc::load_cell_file(opt.config.c_str());
+  if (!loaded) {
     std::fprintf(stderr, "e2e_reaction: %s refused: %s\n", opt.config.c_str(),
-                 error.message.data());
+                 loaded.error().message.data());
     return 2;
   }
+  const plc::CellConfig& cell = loaded.value();
   Violation violation;
   if (!check_violation(opt, cell, violation)) {
     return 2;

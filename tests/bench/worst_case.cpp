@@ -262,8 +262,8 @@ int main() {
   print("B, pool (all regimes)", measure(b, ns, pooled));
 
   print_disagreements(cell, a, b);
-  std::printf("state sizes: CoreA %zu B (cha::Channel %zu), CoreB %zu B (chb::ChannelB %zu)\n",
-              sizeof(plc::CoreA), sizeof(cha::Channel), sizeof(plc::CoreB), sizeof(chb::ChannelB));
+  std::printf("state sizes: CoreA %zu B (cha::ChannelA %zu), CoreB %zu B (chb::ChannelB %zu)\n",
+              sizeof(plc::CoreA), sizeof(cha::ChannelA), sizeof(plc::CoreB), sizeof(chb::ChannelB));
   std::printf("this harness: VmRSS %ld KiB, VmLck %ld KiB\n", vm_kib("VmRSS:"), vm_kib("VmLck:"));
   return 0;
 }

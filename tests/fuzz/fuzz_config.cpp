@@ -6,9 +6,9 @@
  * The loader must accept or refuse, never crash, hang or leak (toml++ parses
  * with exceptions off). On top of that:
  *  - an accepted cell obeys every range of docs/CONFIG.md, checked here again
- *    on the converted (SI) values, and leaves the error untouched;
- *  - a refused file leaves the cell untouched (not one byte) and gives a
- *    NUL-terminated message that starts with the source name;
+ *    on the converted (SI) values;
+ *  - a refused file gives a NUL-terminated message that starts with the
+ *    source name and names the key and the line the error names (if any);
  *  - the verdict, the message and the cell do not depend on anything but the
  *    text: loading the same bytes again gives the same result.
  */
@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <numbers>
 #include <type_traits>
@@ -144,7 +145,7 @@ bool same_cell(const plc::CellConfig& a, const plc::CellConfig& b) {
          a.op.monitored_mask == b.op.monitored_mask;
 }
 
-/// One load with sentinels in both outputs, so that "filled only on ..." is seen.
+/// One load: the verdict and what came with it.
 struct Outcome {
   bool accepted{false};
   plc::CellConfig cell{};
@@ -152,32 +153,29 @@ struct Outcome {
 };
 
 Outcome load(const std::uint8_t* data, std::size_t size) {
-  Outcome out;
-  // A byte pattern no loader would write; CellConfig is trivially copyable,
-  // so filling its bytes is well defined (the cast says so to -Wclass-memaccess).
-  static_assert(std::is_trivially_copyable_v<plc::CellConfig>);
-  std::memset(static_cast<void*>(&out.cell), 0xA5, sizeof out.cell);
-  const std::array<unsigned char, sizeof(plc::CellConfig)> before = [&out] {
-    std::array<unsigned char, sizeof(plc::CellConfig)> bytes{};
-    std::memcpy(bytes.data(), &out.cell, bytes.size());
-    return bytes;
-  }();
-  static constexpr char kUntouched[] = "untouched";
-  std::memcpy(out.error.message.data(), kUntouched, sizeof kUntouched);
-
   // reinterpret_cast: the loader takes text as char, libFuzzer gives bytes.
   const char* text = reinterpret_cast<const char*>(data);
-  out.accepted = plc::load_cell_text(text, size, kSource, out.cell, out.error);
-
+  const hal::Expected<plc::CellConfig, plc::LoadError> r = plc::load_cell_text(text, size, kSource);
+  Outcome out;
+  out.accepted = r.has_value();
   if (out.accepted) {
-    FUZZ_CHECK(std::strcmp(out.error.message.data(), kUntouched) == 0);
+    out.cell = r.value();
     check_accepted(out.cell);
-  } else {
-    FUZZ_CHECK(std::memcmp(before.data(), &out.cell, before.size()) == 0);
-    const std::array<char, plc::kLoadMessageCapacity>& m = out.error.message;
-    FUZZ_CHECK(std::memchr(m.data(), '\0', m.size()) != nullptr);
-    FUZZ_CHECK(std::strncmp(m.data(), kSource, std::strlen(kSource)) == 0);
-    FUZZ_CHECK(std::strlen(m.data()) > std::strlen(kSource) + 2U);
+    return out;
+  }
+  out.error = r.error();
+  const std::array<char, plc::kLoadMessageCapacity>& m = out.error.message;
+  FUZZ_CHECK(std::memchr(m.data(), '\0', m.size()) != nullptr);
+  FUZZ_CHECK(std::memchr(out.error.key.data(), '\0', out.error.key.size()) != nullptr);
+  FUZZ_CHECK(std::strncmp(m.data(), kSource, std::strlen(kSource)) == 0);
+  FUZZ_CHECK(std::strlen(m.data()) > std::strlen(kSource) + 2U);
+  if (out.error.key[0] != '\0') {
+    FUZZ_CHECK(std::strstr(m.data(), out.error.key.data()) != nullptr);
+  }
+  if (out.error.line > 0U) {
+    std::array<char, 32> at{};
+    (void)std::snprintf(at.data(), at.size(), ":%u: ", static_cast<unsigned>(out.error.line));
+    FUZZ_CHECK(std::strstr(m.data(), at.data()) != nullptr);
   }
   return out;
 }

@@ -12,6 +12,7 @@
  */
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 
 #include "can_protocol/link.hpp"
 #include "hal/can_frame.hpp"
@@ -21,8 +22,9 @@ namespace {
 
 using canp::LinkFault;
 
-/// The decoder's verdict as the ICD's "internal link" section defines it.
-LinkFault expected_fault(bool from_a, const hal::CanFrame& f) {
+/// The decoder's verdict as the ICD's "internal link" section defines it
+/// (nothing: the frame is accepted).
+std::optional<LinkFault> expected_fault(bool from_a, const hal::CanFrame& f) {
   if (f.id != (from_a ? 0x181U : 0x182U)) {
     return LinkFault::kWrongId;
   }
@@ -38,19 +40,19 @@ LinkFault expected_fault(bool from_a, const hal::CanFrame& f) {
   if ((f.data[1] & 0x80U) != 0U || (f.data[2] & 0xF8U) != 0U) {
     return LinkFault::kBadContent;
   }
-  return LinkFault::kNone;
+  return std::nullopt;
 }
 
 /// Decoding a frame: the fault the ICD predicts; on success, the frame again.
 void check_decode(bool from_a, const hal::CanFrame& f) {
-  canp::LinkVerdict v;
-  v.counter = 0x5AU;  // sentinel: a refused frame must leave the output alone
-  const LinkFault fault = canp::decode_link_verdict(from_a, f, v);
-  FUZZ_CHECK(fault == expected_fault(from_a, f));
-  if (fault != LinkFault::kNone) {
-    FUZZ_CHECK(v.counter == 0x5AU);
+  const auto decoded = canp::decode_link_verdict(from_a, f);
+  const std::optional<LinkFault> expected = expected_fault(from_a, f);
+  FUZZ_CHECK(decoded.has_value() == !expected.has_value());
+  if (!decoded) {
+    FUZZ_CHECK(decoded.error() == *expected);
     return;
   }
+  const canp::LinkVerdict& v = decoded.value();
   FUZZ_CHECK(v.counter == f.data[0] && v.bits == f.data[1]);
   FUZZ_CHECK(v.state == (f.data[2] & 0x03U) && v.wants_torque == ((f.data[2] & 0x04U) != 0U));
   const std::uint32_t sig = static_cast<std::uint32_t>(f.data[3]) |
@@ -60,8 +62,8 @@ void check_decode(bool from_a, const hal::CanFrame& f) {
   FUZZ_CHECK(v.signature == sig);
   FUZZ_CHECK(hal::same_frame(canp::encode_link_verdict(from_a, v), f));
   // The COB-ID is inside the CRC: the other channel never accepts it.
-  canp::LinkVerdict other;
-  FUZZ_CHECK(canp::decode_link_verdict(!from_a, f, other) == LinkFault::kWrongId);
+  const auto other = canp::decode_link_verdict(!from_a, f);
+  FUZZ_CHECK(!other.has_value() && other.error() == LinkFault::kWrongId);
 }
 
 /// Encoding any verdict gives a frame that decodes to it, undefined bits dropped.
@@ -69,8 +71,9 @@ void check_encode(bool from_a, const canp::LinkVerdict& v) {
   const hal::CanFrame f = canp::encode_link_verdict(from_a, v);
   FUZZ_CHECK(f.id == (from_a ? canp::kLinkVerdictA : canp::kLinkVerdictB));
   FUZZ_CHECK(f.len == canp::kLinkDlc && f.flags == 0U);
-  canp::LinkVerdict back;
-  FUZZ_CHECK(canp::decode_link_verdict(from_a, f, back) == LinkFault::kNone);
+  const auto decoded = canp::decode_link_verdict(from_a, f);
+  FUZZ_CHECK(decoded.has_value());
+  const canp::LinkVerdict& back = decoded.value();
   FUZZ_CHECK(back.counter == v.counter && back.signature == v.signature);
   FUZZ_CHECK(back.bits == (v.bits & canp::kVerdictAllSafe));
   FUZZ_CHECK(back.state == (v.state & 0x03U) && back.wants_torque == v.wants_torque);

@@ -129,13 +129,13 @@ void check_reencodes(std::size_t index, const canp::PairEvent& e, const hal::Can
     FUZZ_CHECK(s.counter == e.counter);
     FUZZ_CHECK(canp::encode_encoder(index + 1U, s, again));
   } else if (index == canp::kHandleSrdoIndex) {
-    canp::HandleSample s;
-    FUZZ_CHECK(canp::decode_handle(e.payload.data(), s));
-    FUZZ_CHECK(s.counter == e.counter);
-    canp::encode_handle(s, again);
+    const auto s = canp::decode_handle(e.payload.data());
+    FUZZ_CHECK(s.has_value());
+    FUZZ_CHECK(s.value().counter == e.counter);
+    canp::encode_handle(s.value(), again);
   } else {
     const canp::StoSample s = canp::decode_sto(e.payload.data());
-    FUZZ_CHECK(s.state <= static_cast<std::uint8_t>(canp::PlcState::kStartup));
+    FUZZ_CHECK(s.state <= canp::state_byte(canp::PlcState::kStartup));
     FUZZ_CHECK(s.counter == e.counter);
     canp::encode_sto(s, again);
   }
@@ -319,12 +319,12 @@ void check_decoders(const hal::CanFrame& f) {
   FUZZ_CHECK(std::equal(p, p + 7, again.normal.data.data()));
   FUZZ_CHECK(again.normal.data[7] == fuzz::reference_crc(0x103U, p, 7U));
 
-  canp::HandleSample handle;
-  const bool handle_ok = canp::decode_handle(p, handle);
+  const auto handle = canp::decode_handle(p);
+  const bool handle_ok = handle.has_value();
   FUZZ_CHECK(handle_ok == content_ok(canp::kHandleSrdoIndex, p));
   FUZZ_CHECK(handle_ok == canp::content_valid(canp::kHandleCobId, p));
   if (handle_ok) {
-    canp::encode_handle(handle, again);
+    canp::encode_handle(handle.value(), again);
     FUZZ_CHECK(std::equal(p, p + 3, again.normal.data.data()));
   }
   const canp::StoSample sto = canp::decode_sto(p);

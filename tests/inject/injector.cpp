@@ -139,12 +139,13 @@ canp::FramePair forge_stale(const hal::CanFrame& genuine) {
       return pair;
     }
   }
-  canp::HandleSample h;
-  if (id == canp::kHandleCobId && genuine.len == canp::kHandleDlc &&
-      canp::decode_handle(genuine.data.data(), h)) {
-    h.counter = stale;
-    canp::encode_handle(h, pair);
-    return pair;
+  if (id == canp::kHandleCobId && genuine.len == canp::kHandleDlc) {
+    if (const auto decoded = canp::decode_handle(genuine.data.data())) {
+      canp::HandleSample h = decoded.value();
+      h.counter = stale;
+      canp::encode_handle(h, pair);
+      return pair;
+    }
   }
   if (id == canp::kStoCobId && genuine.len == canp::kStoDlc) {
     canp::StoSample s = canp::decode_sto(genuine.data.data());

@@ -12,11 +12,12 @@ const plc::CellConfig& shipped() {
   static plc::CellConfig cell{};
   static bool loaded = false;
   if (!loaded) {
-    plc::LoadError error{};
-    if (!plc::load_cell_file(kShippedCell, cell, error)) {
-      std::fprintf(stderr, "fixture: %s\n", error.message.data());
+    const auto file = plc::load_cell_file(kShippedCell);
+    if (!file) {
+      std::fprintf(stderr, "fixture: %s\n", file.error().message.data());
       std::abort();
     }
+    cell = file.value();
     loaded = true;
   }
   return cell;

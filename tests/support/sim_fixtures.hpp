@@ -57,14 +57,13 @@ inline sim::Scenario scenario(const std::string& name) {
 
 /// The cell a scenario names (the shipped one when it names none).
 inline plc::CellConfig cell_of(const sim::Scenario& s) {
-  plc::CellConfig cell{};
-  plc::LoadError error{};
   const std::string path = s.cell.empty() ? std::string{testcells::kShippedCell} : s.cell;
-  if (!plc::load_cell_file(path.c_str(), cell, error)) {
-    print_error("%s\n", error.message.data());
+  const auto file = plc::load_cell_file(path.c_str());
+  if (!file) {
+    print_error("%s\n", file.error().message.data());
     fail();
   }
-  return cell;
+  return file.value();
 }
 
 /// Run a scenario in virtual time, with the per-cycle rows kept.

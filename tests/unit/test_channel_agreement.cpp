@@ -42,9 +42,7 @@ const plc::DualCheck& dual() {
 }
 
 double threshold_distance() {
-  plc::ChannelLimits l{};
-  (void)plc::channel_a_limits(testcells::shipped(), l);
-  return l.min_distance_m;
+  return plc::channel_a_limits(testcells::shipped()).value().min_distance_m;
 }
 
 /// Compare the channels on one state; count and judge any disagreement.
@@ -144,8 +142,7 @@ void the_channels_agree_next_to_every_threshold(void** /*state*/) {
       }
       // Joint acceleration: one joint at its bound.
       v = s;
-      plc::ChannelLimits l{};
-      (void)plc::channel_a_limits(testcells::shipped(), l);
+      const plc::ChannelLimits l = plc::channel_a_limits(testcells::shipped()).value();
       const std::size_t k = static_cast<std::size_t>(n) % plc::kJointCount;
       v.qdd_rad_s2[k] = l.qddot_ub_rad_s2[k] * (1.0 + off);
       compare(v, t);

@@ -89,9 +89,9 @@ void both_channels_report_the_tcp_speed(void** /*state*/) {
 // -- joint velocities and accelerations ---------------------------------------
 
 plc::ChannelLimits limits_a() {
-  plc::ChannelLimits l{};
-  assert_true(plc::channel_a_limits(testcells::shipped(), l));
-  return l;
+  const auto l = plc::channel_a_limits(testcells::shipped());
+  assert_true(l.has_value());
+  return l.value();
 }
 
 void a_joint_velocity_just_below_its_bound_passes_for_every_joint(void** /*state*/) {

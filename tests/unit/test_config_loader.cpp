@@ -1,7 +1,8 @@
 /**
  * @file test_config_loader.cpp
- * @brief The cell loader accepts the shipped cell and refuses every bad file,
- * naming the key (docs/CONFIG.md).
+ * @brief The cell loader accepts the shipped cell and refuses every bad file
+ * with its reason: the kind of fault, the key, the value and the limit it
+ * broke (docs/CONFIG.md).
  */
 #include <cstdio>
 #include <cstring>
@@ -12,29 +13,42 @@
 
 namespace {
 
+using plc::LoadFault;
 using testcells::deg;
 
-void expect_refused(const char* file, const char* key) {
-  plc::CellConfig cell{};
-  plc::LoadError error{};
-  const bool accepted = plc::load_cell_file(file, cell, error);
-  if (accepted) {
-    print_error("%s was accepted\n", file);
-  }
-  assert_false(accepted);
-  // The message is "<file>:<line>: <key>: <reason>": the key stands between ": " and ": ".
-  char needle[128];
-  (void)std::snprintf(needle, sizeof needle, ": %s: ", key);
-  if (std::strstr(error.message.data(), needle) == nullptr) {
-    print_error("message \"%s\" does not name %s\n", error.message.data(), key);
+/// The cell in @p file, which must be accepted.
+plc::CellConfig accepted(const char* file) {
+  const auto r = plc::load_cell_file(file);
+  if (!r) {
+    print_error("%s refused: %s\n", file, r.error().message.data());
     fail();
   }
+  return r.value();
+}
+
+/// @p file must be refused as @p fault on @p key, the message ending in
+/// "<key>: <reason>".
+void expect_refused(const char* file, LoadFault fault, const char* key, const char* reason) {
+  const auto r = plc::load_cell_file(file);
+  if (r) {
+    print_error("%s was accepted\n", file);
+    fail();
+  }
+  const plc::LoadError& e = r.error();
+  char tail[plc::kLoadMessageCapacity];
+  (void)std::snprintf(tail, sizeof tail, ": %s: %s", key, reason);
+  const std::size_t have = std::strlen(e.message.data());
+  const std::size_t want = std::strlen(tail);
+  if (have < want || std::strcmp(e.message.data() + (have - want), tail) != 0) {
+    print_error("message \"%s\" does not end in \"%s\"\n", e.message.data(), tail);
+    fail();
+  }
+  assert_string_equal(e.key.data(), key);
+  assert_int_equal(static_cast<int>(e.fault), static_cast<int>(fault));
 }
 
 void the_shipped_cell_is_accepted(void** /*state*/) {
-  plc::CellConfig cell{};
-  plc::LoadError error{};
-  assert_true(plc::load_cell_file(testcells::kShippedCell, cell, error));
+  assert_true(plc::load_cell_file(testcells::kShippedCell).has_value());
 }
 
 void the_shipped_cell_carries_the_papers_limits_in_si_units(void** /*state*/) {
@@ -83,90 +97,119 @@ void given_optional_limits_are_flagged_as_given(void** /*state*/) {
 }
 
 void absent_optional_limits_are_left_for_the_channels_to_derive(void** /*state*/) {
-  plc::CellConfig cell{};
-  plc::LoadError error{};
-  assert_true(plc::load_cell_file("tests/configs/good/ga_ol_defaults.toml", cell, error));
+  const plc::CellConfig cell = accepted("tests/configs/good/ga_ol_defaults.toml");
   assert_false(cell.limits.min_distance_given);
   assert_false(cell.limits.max_rel_velocity_given);
 }
 
 void a_missing_file_is_refused_naming_the_path(void** /*state*/) {
-  plc::CellConfig cell{};
-  plc::LoadError error{};
-  assert_false(plc::load_cell_file("tests/configs/no_such_file.toml", cell, error));
-  assert_non_null(std::strstr(error.message.data(), "tests/configs/no_such_file.toml"));
+  const auto r = plc::load_cell_file("tests/configs/no_such_file.toml");
+  assert_false(r.has_value());
+  assert_int_equal(static_cast<int>(r.error().fault), static_cast<int>(LoadFault::kCannotOpen));
+  assert_string_equal(r.error().message.data(),
+                      "tests/configs/no_such_file.toml: cannot open the cell file");
 }
 
 void a_file_that_is_not_toml_is_refused_with_the_parser_line(void** /*state*/) {
-  plc::CellConfig cell{};
-  plc::LoadError error{};
-  assert_false(plc::load_cell_file("tests/configs/bad/not_toml.toml", cell, error));
-  assert_non_null(std::strstr(error.message.data(), "not valid TOML"));
-  assert_non_null(std::strstr(error.message.data(), "not_toml.toml:46:"));
+  const auto r = plc::load_cell_file("tests/configs/bad/not_toml.toml");
+  assert_false(r.has_value());
+  assert_int_equal(static_cast<int>(r.error().fault), static_cast<int>(LoadFault::kNotToml));
+  assert_int_equal(r.error().line, 46U);
+  assert_string_equal(r.error().key.data(), "");
+  assert_non_null(std::strstr(r.error().message.data(), "not_toml.toml:46: not valid TOML: "));
 }
 
 void a_byte_that_is_not_ascii_is_refused_with_its_line(void** /*state*/) {
-  plc::CellConfig cell{};
-  plc::LoadError error{};
   static const char kText[] = "# caf\xC3\xA9\n[cycle]\n";
-  assert_false(plc::load_cell_text(kText, sizeof kText - 1U, "cell.toml", cell, error));
-  assert_non_null(std::strstr(error.message.data(), "cell.toml:1: not ASCII (byte 0xC3)"));
+  const auto r = plc::load_cell_text(kText, sizeof kText - 1U, "cell.toml");
+  assert_false(r.has_value());
+  assert_int_equal(static_cast<int>(r.error().fault), static_cast<int>(LoadFault::kNotAscii));
+  assert_int_equal(r.error().line, 1U);
+  assert_non_null(std::strstr(r.error().message.data(), "cell.toml:1: not ASCII (byte 0xC3)"));
 }
 
 void a_truncated_table_header_is_refused_not_aborted_on(void** /*state*/) {
-  plc::CellConfig cell{};
-  plc::LoadError error{};
   // "[," made toml++ 3.3 assert (found by tests/fuzz): it must be a refusal.
-  assert_false(plc::load_cell_text("[,", 2U, "cell.toml", cell, error));
-  assert_non_null(std::strstr(error.message.data(), "not valid TOML"));
-}
-
-void a_refused_file_leaves_the_output_untouched(void** /*state*/) {
-  plc::CellConfig cell{};
-  cell.cycle.period_us = 1234U;
-  plc::LoadError error{};
-  assert_false(plc::load_cell_file("tests/configs/bad/period_too_long.toml", cell, error));
-  assert_int_equal(cell.cycle.period_us, 1234U);
+  const auto r = plc::load_cell_text("[,", 2U, "cell.toml");
+  assert_false(r.has_value());
+  assert_int_equal(static_cast<int>(r.error().fault), static_cast<int>(LoadFault::kNotToml));
+  assert_non_null(std::strstr(r.error().message.data(), "not valid TOML"));
 }
 
 void the_message_gives_the_line_of_the_offending_value(void** /*state*/) {
-  plc::CellConfig cell{};
-  plc::LoadError error{};
-  assert_false(plc::load_cell_file("tests/configs/bad/nan_stop_time.toml", cell, error));
-  assert_non_null(std::strstr(error.message.data(), "nan_stop_time.toml:48: limits.stop_time_s: "));
+  const auto r = plc::load_cell_file("tests/configs/bad/nan_stop_time.toml");
+  assert_false(r.has_value());
+  assert_int_equal(r.error().line, 48U);
+  assert_non_null(
+      std::strstr(r.error().message.data(), "nan_stop_time.toml:48: limits.stop_time_s: "));
 }
 
-#define REFUSED(test_name, file, key)                       \
-  void test_name(void** /*state*/) {                        \
-    expect_refused("tests/configs/bad/" file ".toml", key); \
+void a_missing_key_has_no_line_to_give(void** /*state*/) {
+  const auto r = plc::load_cell_file("tests/configs/bad/missing_sct.toml");
+  assert_false(r.has_value());
+  assert_int_equal(r.error().line, 0U);
+  assert_string_equal(r.error().message.data(),
+                      "tests/configs/bad/missing_sct.toml: cycle.sct_ms: missing required key");
+}
+
+#define REFUSED(test_name, file, fault, key, reason)                                  \
+  void test_name(void** /*state*/) {                                                  \
+    expect_refused("tests/configs/bad/" file ".toml", LoadFault::fault, key, reason); \
   }
 
-REFUSED(an_unknown_table_is_refused, "unknown_table", "extras")
-REFUSED(a_misspelt_key_is_refused, "unknown_key_in_cycle", "cycle.period_msec")
-REFUSED(a_missing_required_key_is_refused, "missing_sct", "cycle.sct_ms")
-REFUSED(a_missing_required_table_is_refused, "missing_limits_table", "limits")
-REFUSED(a_string_where_a_number_belongs_is_refused, "string_for_number", "limits.tcp_speed_max_m_s")
-REFUSED(a_value_where_a_table_belongs_is_refused, "table_for_robot", "robot")
-REFUSED(a_short_array_is_refused, "short_qdot_array", "robot.qdot_max_deg_s")
-REFUSED(a_dh_table_of_five_rows_is_refused, "five_dh_rows", "robot.dh")
-REFUSED(an_unknown_key_in_a_dh_row_is_refused, "misspelt_dh_key", "robot.dh[2].alfa_deg")
-REFUSED(a_nan_is_refused, "nan_stop_time", "limits.stop_time_s")
-REFUSED(an_infinity_inside_an_array_is_refused, "inf_joint_limit", "robot.q_max_deg[3]")
-REFUSED(a_cycle_period_above_20_ms_is_refused, "period_too_long", "cycle.period_ms")
-REFUSED(a_fractional_period_is_refused, "fractional_period", "cycle.period_ms")
-REFUSED(an_srvt_longer_than_the_cycle_is_refused, "srvt_beyond_period", "cycle.srvt_ms")
-REFUSED(a_negative_capsule_radius_is_refused, "negative_radius", "robot.capsule_radius_m[1]")
-REFUSED(a_zero_joint_speed_limit_is_refused, "zero_joint_speed", "robot.qdot_max_deg_s[0]")
-REFUSED(an_empty_joint_range_is_refused, "empty_joint_range", "robot.q_max_deg[0]")
-REFUSED(a_reference_pose_outside_the_range_is_refused, "reference_outside_range",
-        "robot.q_ref_deg[2]")
-REFUSED(an_unknown_offset_frame_is_refused, "unknown_offset_frame", "operator.offset_frame")
-REFUSED(a_monitored_capsule_above_7_is_refused, "capsule_eight", "operator.monitored_capsules[3]")
-REFUSED(a_monitored_capsule_0_is_refused, "capsule_zero", "operator.monitored_capsules[0]")
-REFUSED(a_capsule_listed_twice_is_refused, "capsule_twice", "operator.monitored_capsules[2]")
-REFUSED(an_operator_of_no_height_is_refused, "zero_operator_height", "operator.height_m")
-REFUSED(an_interface_name_over_15_characters_is_refused, "long_interface_name", "bus.field")
-REFUSED(a_boolean_inside_a_number_array_is_refused, "boolean_for_number", "robot.tool_m[2]")
+REFUSED(an_unknown_table_is_refused_with_the_tables_allowed, "unknown_table", kUnknownKey, "extras",
+        "unknown key (allowed here: cycle, bus, robot, limits, operator)")
+REFUSED(a_misspelt_key_is_refused_with_the_keys_allowed, "unknown_key_in_cycle", kUnknownKey,
+        "cycle.period_msec",
+        "unknown key (allowed here: period_ms, sct_ms, srvt_ms, discrepancy_ms)")
+REFUSED(a_missing_required_key_is_refused, "missing_sct", kMissingKey, "cycle.sct_ms",
+        "missing required key")
+REFUSED(a_missing_required_table_is_refused, "missing_limits_table", kMissingTable, "limits",
+        "missing required table")
+REFUSED(a_string_where_a_number_belongs_is_refused_quoting_it, "string_for_number", kWrongType,
+        "limits.tcp_speed_max_m_s", "wrong type: expected a number, got the string \"1.30\"")
+REFUSED(a_value_where_a_table_belongs_is_refused_naming_it, "table_for_robot", kWrongType, "robot",
+        "wrong type: expected a table, got the integer 5")
+REFUSED(a_short_array_is_refused_with_both_lengths, "short_qdot_array", kWrongLength,
+        "robot.qdot_max_deg_s", "wrong array length: 5 values, expected 6")
+REFUSED(a_dh_table_of_five_rows_is_refused_with_both_lengths, "five_dh_rows", kWrongLength,
+        "robot.dh", "wrong array length: 5 values, expected 6")
+REFUSED(an_unknown_key_in_a_dh_row_is_refused_with_the_keys_allowed, "misspelt_dh_key", kUnknownKey,
+        "robot.dh[2].alfa_deg", "unknown key (allowed here: a_m, alpha_deg, d_m, theta_offset_deg)")
+REFUSED(a_nan_is_refused_as_not_finite, "nan_stop_time", kNotFinite, "limits.stop_time_s",
+        "not a finite number: nan")
+REFUSED(an_infinity_inside_an_array_is_refused_as_not_finite, "inf_joint_limit", kNotFinite,
+        "robot.q_max_deg[3]", "not a finite number: inf")
+REFUSED(a_cycle_period_above_20_ms_is_refused_with_value_and_range, "period_too_long", kOutOfRange,
+        "cycle.period_ms", "25 is out of range [2, 20]")
+REFUSED(a_fractional_period_is_refused_quoting_it, "fractional_period", kWrongType,
+        "cycle.period_ms", "wrong type: expected a whole number of ms, got the float 4.5")
+REFUSED(an_srvt_longer_than_the_cycle_is_refused_naming_the_period, "srvt_beyond_period",
+        kOutOfRange, "cycle.srvt_ms", "5 is out of range [1, 4]: at most cycle.period_ms = 4")
+REFUSED(a_negative_capsule_radius_is_refused_with_value_and_range, "negative_radius", kOutOfRange,
+        "robot.capsule_radius_m[1]", "-0.2 is out of range [0, 2]")
+REFUSED(a_zero_joint_speed_limit_is_refused_against_an_open_range, "zero_joint_speed", kOutOfRange,
+        "robot.qdot_max_deg_s[0]", "0 is out of range (0, 3600]")
+REFUSED(an_empty_joint_range_is_refused_with_both_ends, "empty_joint_range", kInconsistent,
+        "robot.q_max_deg[0]", "-170 must be greater than q_min_deg of the same joint (-170)")
+REFUSED(a_reference_pose_outside_the_range_is_refused_with_the_range, "reference_outside_range",
+        kInconsistent, "robot.q_ref_deg[2]",
+        "95 is outside q_min_deg..q_max_deg of the same joint (-80..80)")
+REFUSED(an_unknown_offset_frame_is_refused_quoting_it, "unknown_offset_frame", kBadValue,
+        "operator.offset_frame", "unknown frame \"tool\": expected \"flange\" or \"world\"")
+REFUSED(a_monitored_capsule_above_7_is_refused_naming_it, "capsule_eight", kOutOfRange,
+        "operator.monitored_capsules[3]", "capsule 8 is outside 1..7")
+REFUSED(a_monitored_capsule_0_is_refused_naming_it, "capsule_zero", kOutOfRange,
+        "operator.monitored_capsules[0]", "capsule 0 is outside 1..7")
+REFUSED(a_capsule_listed_twice_is_refused_naming_it, "capsule_twice", kBadValue,
+        "operator.monitored_capsules[2]", "capsule 2 listed twice")
+REFUSED(an_operator_of_no_height_is_refused_against_an_open_range, "zero_operator_height",
+        kOutOfRange, "operator.height_m", "0 is out of range (0, 3]")
+REFUSED(an_interface_name_over_15_characters_is_refused_with_its_length, "long_interface_name",
+        kBadValue, "bus.field",
+        "\"vcan0123456789abc\" has 17 characters: an interface name must have 1 to 15")
+REFUSED(a_boolean_inside_a_number_array_is_refused_naming_it, "boolean_for_number", kWrongType,
+        "robot.tool_m[2]", "wrong type: expected a number, got the boolean true")
 
 }  // namespace
 
@@ -184,33 +227,33 @@ int main() {
       cmocka_unit_test(a_file_that_is_not_toml_is_refused_with_the_parser_line),
       cmocka_unit_test(a_byte_that_is_not_ascii_is_refused_with_its_line),
       cmocka_unit_test(a_truncated_table_header_is_refused_not_aborted_on),
-      cmocka_unit_test(a_refused_file_leaves_the_output_untouched),
       cmocka_unit_test(the_message_gives_the_line_of_the_offending_value),
-      cmocka_unit_test(an_unknown_table_is_refused),
-      cmocka_unit_test(a_misspelt_key_is_refused),
+      cmocka_unit_test(a_missing_key_has_no_line_to_give),
+      cmocka_unit_test(an_unknown_table_is_refused_with_the_tables_allowed),
+      cmocka_unit_test(a_misspelt_key_is_refused_with_the_keys_allowed),
       cmocka_unit_test(a_missing_required_key_is_refused),
       cmocka_unit_test(a_missing_required_table_is_refused),
-      cmocka_unit_test(a_string_where_a_number_belongs_is_refused),
-      cmocka_unit_test(a_value_where_a_table_belongs_is_refused),
-      cmocka_unit_test(a_short_array_is_refused),
-      cmocka_unit_test(a_dh_table_of_five_rows_is_refused),
-      cmocka_unit_test(an_unknown_key_in_a_dh_row_is_refused),
-      cmocka_unit_test(a_nan_is_refused),
-      cmocka_unit_test(an_infinity_inside_an_array_is_refused),
-      cmocka_unit_test(a_cycle_period_above_20_ms_is_refused),
-      cmocka_unit_test(a_fractional_period_is_refused),
-      cmocka_unit_test(an_srvt_longer_than_the_cycle_is_refused),
-      cmocka_unit_test(a_negative_capsule_radius_is_refused),
-      cmocka_unit_test(a_zero_joint_speed_limit_is_refused),
-      cmocka_unit_test(an_empty_joint_range_is_refused),
-      cmocka_unit_test(a_reference_pose_outside_the_range_is_refused),
-      cmocka_unit_test(an_unknown_offset_frame_is_refused),
-      cmocka_unit_test(a_monitored_capsule_above_7_is_refused),
-      cmocka_unit_test(a_monitored_capsule_0_is_refused),
-      cmocka_unit_test(a_capsule_listed_twice_is_refused),
-      cmocka_unit_test(an_operator_of_no_height_is_refused),
-      cmocka_unit_test(an_interface_name_over_15_characters_is_refused),
-      cmocka_unit_test(a_boolean_inside_a_number_array_is_refused),
+      cmocka_unit_test(a_string_where_a_number_belongs_is_refused_quoting_it),
+      cmocka_unit_test(a_value_where_a_table_belongs_is_refused_naming_it),
+      cmocka_unit_test(a_short_array_is_refused_with_both_lengths),
+      cmocka_unit_test(a_dh_table_of_five_rows_is_refused_with_both_lengths),
+      cmocka_unit_test(an_unknown_key_in_a_dh_row_is_refused_with_the_keys_allowed),
+      cmocka_unit_test(a_nan_is_refused_as_not_finite),
+      cmocka_unit_test(an_infinity_inside_an_array_is_refused_as_not_finite),
+      cmocka_unit_test(a_cycle_period_above_20_ms_is_refused_with_value_and_range),
+      cmocka_unit_test(a_fractional_period_is_refused_quoting_it),
+      cmocka_unit_test(an_srvt_longer_than_the_cycle_is_refused_naming_the_period),
+      cmocka_unit_test(a_negative_capsule_radius_is_refused_with_value_and_range),
+      cmocka_unit_test(a_zero_joint_speed_limit_is_refused_against_an_open_range),
+      cmocka_unit_test(an_empty_joint_range_is_refused_with_both_ends),
+      cmocka_unit_test(a_reference_pose_outside_the_range_is_refused_with_the_range),
+      cmocka_unit_test(an_unknown_offset_frame_is_refused_quoting_it),
+      cmocka_unit_test(a_monitored_capsule_above_7_is_refused_naming_it),
+      cmocka_unit_test(a_monitored_capsule_0_is_refused_naming_it),
+      cmocka_unit_test(a_capsule_listed_twice_is_refused_naming_it),
+      cmocka_unit_test(an_operator_of_no_height_is_refused_against_an_open_range),
+      cmocka_unit_test(an_interface_name_over_15_characters_is_refused_with_its_length),
+      cmocka_unit_test(a_boolean_inside_a_number_array_is_refused_naming_it),
   };
   return cmocka_run_group_tests_name("config loader", tests, nullptr, nullptr);
 }

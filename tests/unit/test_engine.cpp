@@ -6,6 +6,8 @@
  * configuration fault, missing inputs, and any rejected frame or bus error
  * (a doubt) tripping even when the genuine data arrived.
  */
+#include <array>
+#include <initializer_list>
 #include <memory>
 #include <string>
 #include <vector>
@@ -18,6 +20,12 @@
 namespace {
 
 using testrig::Handle;
+
+/// The STO pair's state bytes (ICD SRDO 1, byte 1) the drive sees.
+constexpr std::uint8_t kRun = canp::state_byte(canp::PlcState::kRun);
+constexpr std::uint8_t kTripped = canp::state_byte(canp::PlcState::kTripped);
+constexpr std::uint8_t kFault = canp::state_byte(canp::PlcState::kFault);
+constexpr std::uint8_t kStartup = canp::state_byte(canp::PlcState::kStartup);
 
 constexpr std::uint32_t kT = 4000U;
 constexpr double kSafe_rad_s = 0.5;  // joint 1: TCP at 0.69 m/s
@@ -58,7 +66,8 @@ struct Rig {
 
   explicit Rig(std::uint32_t latency_us = 100U, const plc::CellConfig* cell_b = nullptr) {
     const plc::CellConfig& cell = testcells::shipped();
-    assert_true(plc->init(cell, cell_b != nullptr ? *cell_b : cell, &ev_a, &ev_b, latency_us, t));
+    assert_true(plc->init(cell, cell_b != nullptr ? *cell_b : cell, &ev_a, &ev_b, latency_us, t)
+                    .has_value());
   }
   /// @p n cycles; returns the drive's view after the last one.
   plc::DriveView run(int n, const Handle& h, double w) {
@@ -82,7 +91,7 @@ void the_plc_starts_in_start_up_with_torque_off(void** /*state*/) {
   Rig r;
   const plc::DriveView d = r.run(10, Handle{}, kSafe_rad_s);
   assert_false(d.torque_permitted);
-  assert_int_equal(d.state, 3U);
+  assert_int_equal(d.state, kStartup);
   assert_int_equal(d.command, canp::kSafeTorqueOff);
 }
 
@@ -91,7 +100,7 @@ void a_reset_with_every_check_passing_permits_torque(void** /*state*/) {
   (void)r.run(4, Handle{}, kSafe_rad_s);
   const plc::DriveView d = r.run(1, Handle{canp::Enabling::kEnabled, true, true}, kSafe_rad_s);
   assert_true(d.torque_permitted);
-  assert_int_equal(d.state, 0U);
+  assert_int_equal(d.state, kRun);
   assert_int_equal(d.command, canp::kTorquePermitted);
   assert_int_equal(d.counter, r.producer.last_counter());
 }
@@ -99,14 +108,14 @@ void a_reset_with_every_check_passing_permits_torque(void** /*state*/) {
 void a_reset_held_from_power_up_is_no_rising_edge(void** /*state*/) {
   Rig r;
   const plc::DriveView d = r.run(8, Handle{canp::Enabling::kEnabled, true, true}, kSafe_rad_s);
-  assert_int_equal(d.state, 3U);
+  assert_int_equal(d.state, kStartup);
 }
 
 void a_reset_during_warm_up_is_refused(void** /*state*/) {
   Rig r;
   // The first cycle has no derivatives yet: the checks do not all pass.
   const plc::DriveView d = r.run(1, Handle{canp::Enabling::kEnabled, true, true}, kSafe_rad_s);
-  assert_int_equal(d.state, 3U);
+  assert_int_equal(d.state, kStartup);
 }
 
 void over_speed_trips_on_the_cycle_of_the_first_violating_frames(void** /*state*/) {
@@ -115,7 +124,7 @@ void over_speed_trips_on_the_cycle_of_the_first_violating_frames(void** /*state*
   const plc::DriveView d = r.run(1, Handle{}, kFast_rad_s);
   assert_false(d.torque_permitted);
   assert_int_equal(d.command, canp::kSafeTorqueOff);
-  assert_int_equal(d.state, 1U);
+  assert_int_equal(d.state, kTripped);
   assert_int_equal(d.counter, r.producer.last_counter());
   assert_true(r.ev_a.has("trip:tcp_speed"));
   assert_true(r.ev_b.has("trip:tcp_speed"));
@@ -127,10 +136,10 @@ void a_trip_is_latched_until_the_next_reset(void** /*state*/) {
   (void)r.run(1, Handle{}, kFast_rad_s);
   (void)r.run(1, Handle{}, 0.0);  // stopped: every check passes again (acc aside)
   const plc::DriveView still = r.run(5, Handle{}, 0.0);
-  assert_int_equal(still.state, 1U);
+  assert_int_equal(still.state, kTripped);
   assert_false(still.torque_permitted);
   const plc::DriveView reset = r.run(1, Handle{canp::Enabling::kEnabled, true, true}, 0.0);
-  assert_int_equal(reset.state, 0U);
+  assert_int_equal(reset.state, kRun);
   assert_true(reset.torque_permitted);
 }
 
@@ -139,7 +148,7 @@ void releasing_the_enabling_device_withholds_torque_without_latching(void** /*st
   r.start_running();
   const plc::DriveView off = r.run(2, Handle{canp::Enabling::kReleased, true, false}, kSafe_rad_s);
   assert_false(off.torque_permitted);
-  assert_int_equal(off.state, 0U);
+  assert_int_equal(off.state, kRun);
   const plc::DriveView on = r.run(1, Handle{}, kSafe_rad_s);
   assert_true(on.torque_permitted);
 }
@@ -153,22 +162,22 @@ void after_a_panic_torque_needs_the_device_to_pass_through_released(void** /*sta
   (void)r.run(1, Handle{canp::Enabling::kReleased, true, false}, kSafe_rad_s);
   const plc::DriveView again = r.run(1, Handle{}, kSafe_rad_s);
   assert_true(again.torque_permitted);
-  assert_int_equal(again.state, 0U);
+  assert_int_equal(again.state, kRun);
 }
 
 void an_emergency_stop_latches_like_a_trip(void** /*state*/) {
   Rig r;
   r.start_running();
   const plc::DriveView stop = r.run(1, Handle{canp::Enabling::kEnabled, false, false}, kSafe_rad_s);
-  assert_int_equal(stop.state, 1U);
+  assert_int_equal(stop.state, kTripped);
   assert_true(r.ev_a.has("trip:estop"));
   // A reset while the e-stop is still pressed does not count.
   const plc::DriveView pressed =
       r.run(1, Handle{canp::Enabling::kEnabled, false, true}, kSafe_rad_s);
-  assert_int_equal(pressed.state, 1U);
+  assert_int_equal(pressed.state, kTripped);
   (void)r.run(1, Handle{}, kSafe_rad_s);
   const plc::DriveView reset = r.run(1, Handle{canp::Enabling::kEnabled, true, true}, kSafe_rad_s);
-  assert_int_equal(reset.state, 0U);
+  assert_int_equal(reset.state, kRun);
 }
 
 void a_silenced_channel_takes_torque_off_at_the_drive_within_sct(void** /*state*/) {
@@ -196,7 +205,7 @@ void a_silenced_channel_takes_torque_off_at_the_drive_within_sct(void** /*state*
 void a_peer_verdict_exactly_at_the_deadline_counts(void** /*state*/) {
   Rig r{kT / 4U * 3U};  // the link takes exactly the peer deadline (3T/4)
   r.start_running();
-  assert_int_equal(r.plc->drive().state, 0U);
+  assert_int_equal(r.plc->drive().state, kRun);
 }
 
 void a_peer_verdict_1_us_after_the_deadline_is_missing(void** /*state*/) {
@@ -212,10 +221,10 @@ void channels_on_different_configurations_latch_a_fault(void** /*state*/) {
   other.limits.tcp_speed_max_m_s = 1.25;
   Rig r{100U, &other};
   const plc::DriveView d = r.run(6, Handle{}, kSafe_rad_s);
-  assert_int_equal(d.state, 2U);
+  assert_int_equal(d.state, kFault);
   assert_true(r.ev_a.has("fault:signature"));
   const plc::DriveView reset = r.run(2, Handle{canp::Enabling::kEnabled, true, true}, kSafe_rad_s);
-  assert_int_equal(reset.state, 2U);  // only a restart clears a fault
+  assert_int_equal(reset.state, kFault);  // only a restart clears a fault
 }
 
 void a_missing_axis_trips_on_inputs_and_the_sto_keeps_flowing(void** /*state*/) {
@@ -225,7 +234,7 @@ void a_missing_axis_trips_on_inputs_and_the_sto_keeps_flowing(void** /*state*/) 
   r.producer.drop_axis(3U);
   const plc::DriveView d = r.run(10, Handle{}, kSafe_rad_s);
   assert_false(d.torque_permitted);
-  assert_int_equal(d.state, 1U);
+  assert_int_equal(d.state, kTripped);
   assert_true(r.ev_a.has("trip:inputs"));
   // The watchdog decides every 1.5 T without inputs: at least 6 halves in 10 cycles.
   assert_true(r.plc->engine(plc::ChannelId::kA).cycles_voted() - voted >= 6U);
@@ -254,7 +263,7 @@ void a_producer_starting_with_any_counter_is_taken_up_at_once(void** /*state*/) 
   behind.cycle(*r.plc, r.t, Handle{canp::Enabling::kEnabled, true, true}, kSafe_rad_s);
   r.t += kT;
   r.plc->run_until(r.t);
-  assert_int_equal(r.plc->drive().state, 0U);
+  assert_int_equal(r.plc->drive().state, kRun);
   assert_int_equal(r.plc->drive().counter, behind.last_counter());
 }
 
@@ -282,7 +291,7 @@ void a_repeated_encoder_pair_trips_though_the_genuine_pair_arrived(void** /*stat
   (void)r.run(1, Handle{}, kSafe_rad_s);
   const plc::DriveView d = r.run(1, Handle{}, kSafe_rad_s);
   assert_false(d.torque_permitted);
-  assert_int_equal(d.state, 1U);
+  assert_int_equal(d.state, kTripped);
   assert_true(r.ev_a.has("doubt:counter_repeated"));
   assert_true(r.ev_b.has("doubt:counter_repeated"));
 }
@@ -299,7 +308,7 @@ void a_forged_pair_with_a_valid_crc_and_a_stale_counter_trips(void** /*state*/) 
   (void)r.run(1, Handle{}, kSafe_rad_s);
   const plc::DriveView d = r.run(1, Handle{}, kSafe_rad_s);
   assert_false(d.torque_permitted);
-  assert_int_equal(d.state, 1U);
+  assert_int_equal(d.state, kTripped);
   assert_true(r.ev_a.has("doubt:counter_skipped"));
 }
 
@@ -392,6 +401,41 @@ void without_any_rejection_a_long_run_keeps_torque(void** /*state*/) {
   assert_false(r.ev_a.has("doubt:counter_repeated"));
 }
 
+void a_channel_core_refusing_a_cell_names_what_it_refused(void** /*state*/) {
+  plc::CellConfig cell = testcells::shipped();
+  cell.robot.qddot_max_rad_s2[1] = -1.0;
+  plc::CoreA a;
+  plc::CoreB b;
+  const hal::Expected<void, plc::ChannelRefusal> ra = a.init(cell);
+  const hal::Expected<void, plc::ChannelRefusal> rb = b.init(cell);
+  assert_false(ra.has_value());
+  assert_false(rb.has_value());
+  assert_int_equal(ra.error().channel, 'A');
+  assert_int_equal(rb.error().channel, 'B');
+  for (const plc::ChannelRefusal& e : {ra.error(), rb.error()}) {
+    assert_int_equal(static_cast<int>(e.what),
+                     static_cast<int>(plc::Refused::kJointAccelerationBound));
+    assert_int_equal(e.joint, 2U);
+    assert_near(e.value, -1.0, 0.0);
+  }
+  assert_true(a.init(testcells::shipped()).has_value());
+}
+
+void the_virtual_plc_refusing_a_cell_says_which_channel_and_why(void** /*state*/) {
+  plc::CellConfig cell_b = testcells::shipped();
+  cell_b.limits.tcp_speed_max_m_s = 0.0;
+  auto plc = std::make_unique<plc::VirtualPlc>();
+  const hal::Expected<void, plc::StartRefusal> up =
+      plc->init(testcells::shipped(), cell_b, nullptr, nullptr, 100U, 1000000U);
+  assert_false(up.has_value());
+  assert_true(up.error().by_channel);
+  std::array<char, plc::kRefusalTextCapacity> text{};
+  plc::describe(up.error(), text);
+  assert_string_equal(text.data(),
+                      "channel B refuses limits.tcp_speed_max_m_s = 0: it must be positive and "
+                      "finite");
+}
+
 }  // namespace
 
 int main() {
@@ -422,6 +466,8 @@ int main() {
       cmocka_unit_test(a_bus_off_report_takes_torque_off_at_the_drive_within_sct),
       cmocka_unit_test(a_repeated_link_verdict_trips_as_a_missing_peer),
       cmocka_unit_test(without_any_rejection_a_long_run_keeps_torque),
+      cmocka_unit_test(a_channel_core_refusing_a_cell_names_what_it_refused),
+      cmocka_unit_test(the_virtual_plc_refusing_a_cell_says_which_channel_and_why),
   };
   return cmocka_run_group_tests_name("cycle engines and voter in virtual time", tests, nullptr,
                                      nullptr);

@@ -92,8 +92,9 @@ void handle_samples_round_trip(void** /*state*/) {
       const canp::HandleSample in{e, (bits & 1) != 0, (bits & 2) != 0, 200U};
       canp::FramePair pair;
       canp::encode_handle(in, pair);
-      canp::HandleSample out;
-      assert_true(canp::decode_handle(pair.normal.data.data(), out));
+      const auto decoded = canp::decode_handle(pair.normal.data.data());
+      assert_true(decoded.has_value());
+      const canp::HandleSample& out = decoded.value();
       assert_int_equal(static_cast<int>(out.enabling), static_cast<int>(in.enabling));
       assert_int_equal(out.estop_healthy, in.estop_healthy);
       assert_int_equal(out.reset_pressed, in.reset_pressed);
@@ -102,26 +103,39 @@ void handle_samples_round_trip(void** /*state*/) {
   }
 }
 
-void an_enabling_byte_other_than_0_1_2_is_invalid(void** /*state*/) {
+void an_enabling_byte_other_than_0_1_2_is_invalid_as_undefined_enabling(void** /*state*/) {
   for (int v = 3; v < 256; ++v) {
     const std::uint8_t p[] = {static_cast<std::uint8_t>(v), 0x01U, 0U, 0U};
-    canp::HandleSample out;
-    assert_false(canp::decode_handle(p, out));
+    const auto decoded = canp::decode_handle(p);
+    assert_false(decoded.has_value());
+    assert_int_equal(static_cast<int>(decoded.error()),
+                     static_cast<int>(canp::HandleFault::kUndefinedEnabling));
     assert_false(canp::content_valid(canp::kHandleCobId, p));
   }
 }
 
-void a_reserved_handle_bit_set_is_invalid(void** /*state*/) {
+void a_reserved_handle_bit_set_is_invalid_as_a_reserved_bit(void** /*state*/) {
   for (unsigned bit = 2U; bit < 8U; ++bit) {
     const std::uint8_t p[] = {0x01U, static_cast<std::uint8_t>(0x01U | (1U << bit)), 0U, 0U};
-    canp::HandleSample out;
-    assert_false(canp::decode_handle(p, out));
+    const auto decoded = canp::decode_handle(p);
+    assert_false(decoded.has_value());
+    assert_int_equal(static_cast<int>(decoded.error()),
+                     static_cast<int>(canp::HandleFault::kReservedBitSet));
   }
+}
+
+void the_plc_states_are_the_icds_state_bytes(void** /*state*/) {
+  // can_protocol/ICD.md, SRDO 1, byte 1.
+  assert_int_equal(canp::state_byte(canp::PlcState::kRun), 0U);
+  assert_int_equal(canp::state_byte(canp::PlcState::kTripped), 1U);
+  assert_int_equal(canp::state_byte(canp::PlcState::kFault), 2U);
+  assert_int_equal(canp::state_byte(canp::PlcState::kStartup), 3U);
 }
 
 void the_sto_frame_has_its_icd_layout(void** /*state*/) {
   canp::FramePair pair;
-  canp::encode_sto(canp::StoSample{canp::kTorquePermitted, 0U, 42U}, pair);
+  canp::encode_sto(
+      canp::StoSample{canp::kTorquePermitted, canp::state_byte(canp::PlcState::kRun), 42U}, pair);
   assert_int_equal(pair.normal.id, 0x101U);
   assert_int_equal(pair.inverted.id, 0x102U);
   assert_int_equal(pair.normal.len, 4U);
@@ -133,10 +147,12 @@ void the_sto_frame_has_its_icd_layout(void** /*state*/) {
 
 void sto_samples_round_trip(void** /*state*/) {
   canp::FramePair pair;
-  canp::encode_sto(canp::StoSample{0x00U, 1U, 255U}, pair);
+  canp::encode_sto(
+      canp::StoSample{canp::kSafeTorqueOff, canp::state_byte(canp::PlcState::kTripped), 255U},
+      pair);
   const canp::StoSample s = canp::decode_sto(pair.normal.data.data());
   assert_int_equal(s.command, 0x00U);
-  assert_int_equal(s.state, 1U);
+  assert_int_equal(s.state, canp::state_byte(canp::PlcState::kTripped));
   assert_int_equal(s.counter, 255U);
 }
 
@@ -179,8 +195,9 @@ int main() {
       cmocka_unit_test(encoder_samples_round_trip_at_the_extremes_of_their_ranges),
       cmocka_unit_test(the_handle_frame_has_its_icd_layout),
       cmocka_unit_test(handle_samples_round_trip),
-      cmocka_unit_test(an_enabling_byte_other_than_0_1_2_is_invalid),
-      cmocka_unit_test(a_reserved_handle_bit_set_is_invalid),
+      cmocka_unit_test(an_enabling_byte_other_than_0_1_2_is_invalid_as_undefined_enabling),
+      cmocka_unit_test(a_reserved_handle_bit_set_is_invalid_as_a_reserved_bit),
+      cmocka_unit_test(the_plc_states_are_the_icds_state_bytes),
       cmocka_unit_test(the_sto_frame_has_its_icd_layout),
       cmocka_unit_test(sto_samples_round_trip),
       cmocka_unit_test(an_sto_state_above_3_is_invalid_content),

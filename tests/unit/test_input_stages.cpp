@@ -218,7 +218,7 @@ void the_positions_arrive_in_radians(void** /*state*/) {
 }
 
 void a_channel_is_safe_only_once_its_inputs_are_trusted(void** /*state*/) {
-  cha::Channel a;
+  cha::ChannelA a;
   chb::ChannelB b;
   assert_true(a.init(plc::to_channel_a(testcells::shipped())));
   assert_true(b.configure(plc::to_channel_b(testcells::shipped())));
@@ -239,7 +239,7 @@ void a_channel_is_safe_only_once_its_inputs_are_trusted(void** /*state*/) {
 void a_channel_with_refused_parameters_is_never_safe(void** /*state*/) {
   plc::CellConfig cell = testcells::shipped();
   cell.limits.stop_time_s = 0.0;
-  cha::Channel a;
+  cha::ChannelA a;
   chb::ChannelB b;
   assert_false(a.init(plc::to_channel_a(cell)));
   assert_false(b.configure(plc::to_channel_b(cell)));
@@ -250,7 +250,7 @@ void a_channel_with_refused_parameters_is_never_safe(void** /*state*/) {
 }
 
 void a_reset_makes_both_channels_warm_up_again(void** /*state*/) {
-  cha::Channel a;
+  cha::ChannelA a;
   chb::ChannelB b;
   assert_true(a.init(plc::to_channel_a(testcells::shipped())));
   assert_true(b.configure(plc::to_channel_b(testcells::shipped())));

@@ -12,9 +12,11 @@
  *   J6 = (1,0,0) x (0.37, 0, 0)               = 0                   zero column
  * So joints 1-3 are bounded by the TCP speed, joint 4 by qdot_max (1.3/0.1 =
  * 13 rad/s > 300 deg/s), joint 6 by qdot_max (zero column); eq. (2) then
- * saturates at qddot_max for joints 4, 5 and 6.
+ * saturates at qddot_max for joints 4, 5 and 6. A cell either channel
+ * refuses comes back with what it refused: the setting or the joint's bound.
  */
 #include <array>
+#include <cmath>
 
 #include "channel_a/limits.hpp"
 #include "channel_b/bounds.hpp"
@@ -26,15 +28,33 @@ namespace {
 
 using testcells::deg;
 constexpr double kTol = 1e-12;
+
+/// The limits a channel derived; the test fails, with the reason, if it refused.
+plc::ChannelLimits accepted(const hal::Expected<plc::ChannelLimits, plc::ChannelRefusal>& r) {
+  if (!r) {
+    std::array<char, plc::kRefusalTextCapacity> text{};
+    plc::describe(r.error(), text);
+    print_error("%s\n", text.data());
+    fail();
+  }
+  return r.value();
+}
+
+/// Channel @p channel refused, naming @p what (and @p joint, 0 for none).
+void expect_refused(const hal::Expected<plc::ChannelLimits, plc::ChannelRefusal>& r, char channel,
+                    plc::Refused what, unsigned joint) {
+  assert_false(r.has_value());
+  assert_int_equal(r.error().channel, channel);
+  assert_int_equal(static_cast<int>(r.error().what), static_cast<int>(what));
+  assert_int_equal(r.error().joint, joint);
+}
 constexpr double kSpeed = 1.30;
 constexpr double kStop = 0.35;
 
 void expect_channels(const plc::CellConfig& cell, std::size_t joint, double qdot_ub,
                      double qddot_ub) {
-  plc::ChannelLimits a{};
-  plc::ChannelLimits b{};
-  assert_true(plc::channel_a_limits(cell, a));
-  assert_true(plc::channel_b_limits(cell, b));
+  const plc::ChannelLimits a = accepted(plc::channel_a_limits(cell));
+  const plc::ChannelLimits b = accepted(plc::channel_b_limits(cell));
   assert_near(a.qdot_ub_rad_s[joint], qdot_ub, kTol);
   assert_near(b.qdot_ub_rad_s[joint], qdot_ub, kTol);
   assert_near(a.qddot_ub_rad_s2[joint], qddot_ub, kTol);
@@ -90,10 +110,8 @@ void the_default_min_distance_is_stop_time_times_tcp_speed(void** /*state*/) {
   plc::CellConfig cell = testcells::shipped();
   cell.limits.min_distance_given = false;
   cell.limits.max_rel_velocity_given = false;
-  plc::ChannelLimits a{};
-  plc::ChannelLimits b{};
-  assert_true(plc::channel_a_limits(cell, a));
-  assert_true(plc::channel_b_limits(cell, b));
+  const plc::ChannelLimits a = accepted(plc::channel_a_limits(cell));
+  const plc::ChannelLimits b = accepted(plc::channel_b_limits(cell));
   assert_near(a.min_distance_m, 0.455, 1e-15);
   assert_near(b.min_distance_m, 0.455, 1e-15);
   assert_near(a.max_rel_velocity_m_s, 1.30, 0.0);
@@ -104,10 +122,8 @@ void given_thresholds_override_the_defaults(void** /*state*/) {
   plc::CellConfig cell = testcells::shipped();
   cell.limits.min_distance_m = 0.6;
   cell.limits.max_rel_velocity_m_s = 0.9;
-  plc::ChannelLimits a{};
-  plc::ChannelLimits b{};
-  assert_true(plc::channel_a_limits(cell, a));
-  assert_true(plc::channel_b_limits(cell, b));
+  const plc::ChannelLimits a = accepted(plc::channel_a_limits(cell));
+  const plc::ChannelLimits b = accepted(plc::channel_b_limits(cell));
   assert_near(a.min_distance_m, 0.6, 0.0);
   assert_near(b.min_distance_m, 0.6, 0.0);
   assert_near(a.max_rel_velocity_m_s, 0.9, 0.0);
@@ -115,10 +131,8 @@ void given_thresholds_override_the_defaults(void** /*state*/) {
 }
 
 void the_reference_tcp_is_reported_by_both_channels(void** /*state*/) {
-  plc::ChannelLimits a{};
-  plc::ChannelLimits b{};
-  assert_true(plc::channel_a_limits(testcells::shipped(), a));
-  assert_true(plc::channel_b_limits(testcells::shipped(), b));
+  const plc::ChannelLimits a = accepted(plc::channel_a_limits(testcells::shipped()));
+  const plc::ChannelLimits b = accepted(plc::channel_b_limits(testcells::shipped()));
   const std::array<double, 3> tcp{1.37, 0.1, 1.57};
   for (std::size_t c = 0U; c < 3U; ++c) {
     assert_near(a.tcp_ref_m[c], tcp[c], kTol);
@@ -126,20 +140,50 @@ void the_reference_tcp_is_reported_by_both_channels(void** /*state*/) {
   }
 }
 
-void a_zero_stopping_time_is_refused_by_both_channels(void** /*state*/) {
+void a_zero_stopping_time_is_refused_by_both_channels_naming_it(void** /*state*/) {
   plc::CellConfig cell = testcells::shipped();
   cell.limits.stop_time_s = 0.0;
-  plc::ChannelLimits out{};
-  assert_false(plc::channel_a_limits(cell, out));
-  assert_false(plc::channel_b_limits(cell, out));
+  expect_refused(plc::channel_a_limits(cell), 'A', plc::Refused::kStopTime, 0U);
+  expect_refused(plc::channel_b_limits(cell), 'B', plc::Refused::kStopTime, 0U);
+  assert_near(plc::channel_a_limits(cell).error().value, 0.0, 0.0);
 }
 
-void a_non_finite_joint_maximum_is_refused_by_both_channels(void** /*state*/) {
+void a_non_finite_joint_maximum_is_refused_by_both_channels_naming_the_joint(void** /*state*/) {
   plc::CellConfig cell = testcells::shipped();
   cell.robot.qdot_max_rad_s[5] = std::nan("");
-  plc::ChannelLimits out{};
-  assert_false(plc::channel_a_limits(cell, out));
-  assert_false(plc::channel_b_limits(cell, out));
+  expect_refused(plc::channel_a_limits(cell), 'A', plc::Refused::kJointVelocityBound, 6U);
+  expect_refused(plc::channel_b_limits(cell), 'B', plc::Refused::kJointVelocityBound, 6U);
+  assert_true(std::isnan(plc::channel_b_limits(cell).error().value));
+}
+
+void a_zero_tcp_speed_limit_is_refused_by_both_channels_naming_it(void** /*state*/) {
+  plc::CellConfig cell = testcells::shipped();
+  cell.limits.tcp_speed_max_m_s = 0.0;
+  expect_refused(plc::channel_a_limits(cell), 'A', plc::Refused::kTcpSpeed, 0U);
+  expect_refused(plc::channel_b_limits(cell), 'B', plc::Refused::kTcpSpeed, 0U);
+}
+
+void a_zero_joint_acceleration_maximum_is_refused_naming_the_joint(void** /*state*/) {
+  plc::CellConfig cell = testcells::shipped();
+  cell.robot.qddot_max_rad_s2[2] = 0.0;
+  expect_refused(plc::channel_a_limits(cell), 'A', plc::Refused::kJointAccelerationBound, 3U);
+  expect_refused(plc::channel_b_limits(cell), 'B', plc::Refused::kJointAccelerationBound, 3U);
+}
+
+void a_refusal_reads_as_one_sentence_with_key_value_and_rule(void** /*state*/) {
+  plc::CellConfig cell = testcells::shipped();
+  cell.limits.stop_time_s = 0.0;
+  std::array<char, plc::kRefusalTextCapacity> text{};
+  plc::describe(plc::channel_a_limits(cell).error(), text);
+  assert_string_equal(text.data(),
+                      "channel A refuses limits.stop_time_s = 0: it must be positive and finite");
+  cell = testcells::shipped();
+  cell.robot.qdot_max_rad_s[5] = std::nan("");
+  plc::describe(plc::channel_b_limits(cell).error(), text);
+  assert_string_equal(text.data(),
+                      "channel B refuses joint 6's velocity bound qdot_ub = nan rad/s (eq. 1 of "
+                      "robot.qdot_max_deg_s[5] and limits.tcp_speed_max_m_s): it must be positive "
+                      "and finite");
 }
 
 }  // namespace
@@ -157,8 +201,11 @@ int main() {
       cmocka_unit_test(the_default_min_distance_is_stop_time_times_tcp_speed),
       cmocka_unit_test(given_thresholds_override_the_defaults),
       cmocka_unit_test(the_reference_tcp_is_reported_by_both_channels),
-      cmocka_unit_test(a_zero_stopping_time_is_refused_by_both_channels),
-      cmocka_unit_test(a_non_finite_joint_maximum_is_refused_by_both_channels),
+      cmocka_unit_test(a_zero_stopping_time_is_refused_by_both_channels_naming_it),
+      cmocka_unit_test(a_non_finite_joint_maximum_is_refused_by_both_channels_naming_the_joint),
+      cmocka_unit_test(a_zero_tcp_speed_limit_is_refused_by_both_channels_naming_it),
+      cmocka_unit_test(a_zero_joint_acceleration_maximum_is_refused_naming_the_joint),
+      cmocka_unit_test(a_refusal_reads_as_one_sentence_with_key_value_and_rule),
   };
   return cmocka_run_group_tests_name("derived limits", tests, nullptr, nullptr);
 }

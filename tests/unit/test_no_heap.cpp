@@ -66,7 +66,7 @@ void the_counter_sees_an_allocation(void** /*state*/) {
 void ten_thousand_cycles_of_both_channels_allocate_nothing(void** /*state*/) {
   skip_under_asan();
   // Start-up, where allocation is allowed: parameters, limits, stages.
-  static cha::Channel channel_a;
+  static cha::ChannelA channel_a;
   static chb::ChannelB channel_b;
   assert_true(channel_a.init(plc::to_channel_a(testcells::shipped())));
   assert_true(channel_b.configure(plc::to_channel_b(testcells::shipped())));

@@ -31,13 +31,12 @@ std::uint32_t sig_b(const plc::CellConfig& cell) {
 }
 
 plc::CellConfig load(const char* path) {
-  plc::CellConfig cell{};
-  plc::LoadError error{};
-  if (!plc::load_cell_file(path, cell, error)) {
-    print_error("%s\n", error.message.data());
+  const auto cell = plc::load_cell_file(path);
+  if (!cell) {
+    print_error("%s\n", cell.error().message.data());
     fail();
   }
-  return cell;
+  return cell.value();
 }
 
 void both_crc32_implementations_give_the_standard_check_value(void** /*state*/) {

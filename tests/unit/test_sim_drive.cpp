@@ -16,7 +16,10 @@ constexpr std::uint32_t kSrvt_us = 2000U;
 constexpr std::uint32_t kSct_us = 10000U;
 constexpr std::uint64_t kT0 = 1000000U;
 
-canp::FramePair sto(std::uint8_t command, std::uint8_t counter, std::uint8_t state = 0U) {
+constexpr std::uint8_t kRun = canp::state_byte(canp::PlcState::kRun);
+constexpr std::uint8_t kTripped = canp::state_byte(canp::PlcState::kTripped);
+
+canp::FramePair sto(std::uint8_t command, std::uint8_t counter, std::uint8_t state = kRun) {
   canp::FramePair p;
   canp::encode_sto(canp::StoSample{command, state, counter}, p);
   return p;
@@ -46,7 +49,7 @@ void a_valid_pair_with_a5_permits_torque(void** /*state*/) {
   sim::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 7U), kT0 + 1000U);
   assert_true(d.torque_permitted());
-  assert_int_equal(d.last_pair().sample.state, 0U);
+  assert_int_equal(d.last_pair().sample.state, kRun);
   assert_int_equal(d.last_pair().sample.counter, 7U);
   const sim::TorqueChanges c = d.take_changes();
   assert_true(c.went_on);
@@ -65,9 +68,9 @@ void a_pair_with_00_takes_torque_off(void** /*state*/) {
   sim::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
   (void)d.take_changes();
-  feed(d, sto(canp::kSafeTorqueOff, 2U, 1U), kT0 + 5000U);
+  feed(d, sto(canp::kSafeTorqueOff, 2U, kTripped), kT0 + 5000U);
   assert_false(d.torque_permitted());
-  assert_int_equal(d.last_pair().sample.state, 1U);
+  assert_int_equal(d.last_pair().sample.state, kTripped);
   const sim::TorqueChanges c = d.take_changes();
   assert_true(c.went_off);
   assert_int_equal(c.first_off_us, kT0 + 5050U);

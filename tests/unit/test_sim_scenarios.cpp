@@ -23,6 +23,11 @@ namespace {
 using simtest::run;
 using simtest::scenario;
 
+/// The STO pair's state bytes (ICD SRDO 1, byte 1).
+constexpr std::uint8_t kRun = canp::state_byte(canp::PlcState::kRun);
+constexpr std::uint8_t kTripped = canp::state_byte(canp::PlcState::kTripped);
+constexpr std::uint8_t kStartup = canp::state_byte(canp::PlcState::kStartup);
+
 constexpr double kStopTime_s = 0.35;
 
 /// Rows index of a cycle.
@@ -67,7 +72,7 @@ void nominal_strokes_at_1_2_m_s_never_trip(void** /*state*/) {
   assert_true(r.observed.peak_tcp_speed_m_s > 1.15 && r.observed.peak_tcp_speed_m_s < 1.30);
   assert_true(r.observed.min_distance_m > 0.455);
   assert_true(r.rows.back().torque);
-  assert_int_equal(r.rows.back().sto_state, 0U);
+  assert_int_equal(r.rows.back().sto_state, kRun);
 }
 
 void a_tcp_over_speed_trips_on_the_first_cycle_above_1_3_m_s(void** /*state*/) {
@@ -130,7 +135,7 @@ void releasing_the_enabling_device_takes_torque_off_without_a_trip(void** /*stat
   // torque back with the device in the middle, no reset, and the teaching went on
   assert_true(r.rows.back().torque);
   for (const sim::CycleRow& x : r.rows) {
-    assert_true(x.sto_state == 0U || x.sto_state == 3U);
+    assert_true(x.sto_state == kRun || x.sto_state == kStartup);
   }
 }
 
@@ -146,7 +151,7 @@ void after_a_panic_torque_returns_only_through_released(void** /*state*/) {
   }
   assert_true(longest_off * 4U >= 400U);
   assert_true(r.rows.back().torque);
-  assert_int_equal(r.rows.back().sto_state, 0U);
+  assert_int_equal(r.rows.back().sto_state, kRun);
 }
 
 void released_at_speed_the_braking_does_not_latch_a_trip(void** /*state*/) {
@@ -162,7 +167,7 @@ void released_at_speed_the_braking_does_not_latch_a_trip(void** /*state*/) {
 void an_emergency_stop_trips_and_stays_tripped(void** /*state*/) {
   const sim::RunResult r = run(scenario("estop"));
   expect_trip(r, "estop");
-  assert_int_equal(r.rows.back().sto_state, 1U);
+  assert_int_equal(r.rows.back().sto_state, kTripped);
   assert_false(r.rows.back().torque);
 }
 
@@ -171,7 +176,7 @@ void after_a_trip_a_reset_lets_the_teaching_go_on(void** /*state*/) {
   expect_trip(r, "tcp_speed");
   assert_true(r.observed.resumed);
   assert_false(r.observed.second_trip);
-  assert_int_equal(r.rows.back().sto_state, 0U);
+  assert_int_equal(r.rows.back().sto_state, kRun);
   // it moved again after the reset
   double moved = 0.0;
   for (std::size_t i = r.observed.trip_cycle + 200U; i < r.rows.size(); ++i) {

@@ -18,9 +18,9 @@ constexpr std::uint32_t kDiscrepancy = 20000U;
 VoteInput good(std::uint64_t t) {
   VoteInput in;
   in.time_us = t;
-  in.own_bits = plc::kBitsAll;
+  in.own_bits = canp::kVerdictAllSafe;
   in.peer_present = true;
-  in.peer_bits = plc::kBitsAll;
+  in.peer_bits = canp::kVerdictAllSafe;
   in.signatures_equal = true;
   in.handle_present = true;
   in.enabling = EnablingPosition::kEnabled;
@@ -61,20 +61,22 @@ void each_missing_condition_alone_withholds_torque(void** /*state*/) {
     VoteCause cause;
   };
   const Row rows[] = {
-      {"own tcp", [](VoteInput& i) { i.own_bits &= static_cast<std::uint8_t>(~plc::kBitTcp); },
+      {"own tcp", [](VoteInput& i) { i.own_bits &= static_cast<std::uint8_t>(~canp::kVerdictTcp); },
        VoteCause::kTcpSpeed},
       {"peer jvel",
-       [](VoteInput& i) { i.peer_bits &= static_cast<std::uint8_t>(~plc::kBitJointVel); },
+       [](VoteInput& i) { i.peer_bits &= static_cast<std::uint8_t>(~canp::kVerdictJointVel); },
        VoteCause::kJointVel},
       {"own jacc",
-       [](VoteInput& i) { i.own_bits &= static_cast<std::uint8_t>(~plc::kBitJointAcc); },
+       [](VoteInput& i) { i.own_bits &= static_cast<std::uint8_t>(~canp::kVerdictJointAcc); },
        VoteCause::kJointAcc},
-      {"own dist", [](VoteInput& i) { i.own_bits &= static_cast<std::uint8_t>(~plc::kBitRelDist); },
+      {"own dist",
+       [](VoteInput& i) { i.own_bits &= static_cast<std::uint8_t>(~canp::kVerdictRelDist); },
        VoteCause::kRelDist},
-      {"peer vel", [](VoteInput& i) { i.peer_bits &= static_cast<std::uint8_t>(~plc::kBitRelVel); },
+      {"peer vel",
+       [](VoteInput& i) { i.peer_bits &= static_cast<std::uint8_t>(~canp::kVerdictRelVel); },
        VoteCause::kRelVel},
       {"own inputs",
-       [](VoteInput& i) { i.own_bits &= static_cast<std::uint8_t>(~plc::kBitInputs); },
+       [](VoteInput& i) { i.own_bits &= static_cast<std::uint8_t>(~canp::kVerdictInputs); },
        VoteCause::kInputs},
       {"peer missing", [](VoteInput& i) { i.peer_present = false; }, VoteCause::kPeerMissing},
       {"handle missing", [](VoteInput& i) { i.handle_present = false; }, VoteCause::kHandleMissing},
@@ -100,7 +102,7 @@ void each_missing_condition_alone_withholds_torque(void** /*state*/) {
 void a_failed_check_latches_a_trip(void** /*state*/) {
   plc::Voter v = running();
   VoteInput bad = good(8000U);
-  bad.own_bits = static_cast<std::uint8_t>(plc::kBitsAll & ~plc::kBitTcp);
+  bad.own_bits = static_cast<std::uint8_t>(canp::kVerdictAllSafe & ~canp::kVerdictTcp);
   const plc::VoteOutput trip = v.step(bad);
   assert_true(trip.tripped_now);
   assert_int_equal(static_cast<int>(trip.state), static_cast<int>(PlcState::kTripped));
@@ -126,7 +128,7 @@ void a_reset_while_a_check_fails_is_refused(void** /*state*/) {
   (void)v.step(good(0U));
   r.time_us = 4000U;
   r.reset_pressed = true;
-  r.peer_bits = static_cast<std::uint8_t>(plc::kBitsAll & ~plc::kBitRelDist);
+  r.peer_bits = static_cast<std::uint8_t>(canp::kVerdictAllSafe & ~canp::kVerdictRelDist);
   assert_int_equal(static_cast<int>(v.step(r).state), static_cast<int>(PlcState::kStartup));
 }
 
@@ -134,7 +136,7 @@ void a_reset_button_held_down_is_one_edge_only(void** /*state*/) {
   plc::Voter v = running();  // reset still pressed from the start
   VoteInput bad = good(8000U);
   bad.reset_pressed = true;
-  bad.own_bits = static_cast<std::uint8_t>(plc::kBitsAll & ~plc::kBitTcp);
+  bad.own_bits = static_cast<std::uint8_t>(canp::kVerdictAllSafe & ~canp::kVerdictTcp);
   (void)v.step(bad);
   VoteInput held = good(12000U);
   held.reset_pressed = true;
@@ -144,7 +146,7 @@ void a_reset_button_held_down_is_one_edge_only(void** /*state*/) {
 void a_disagreement_exactly_as_long_as_the_discrepancy_time_is_no_fault(void** /*state*/) {
   plc::Voter v = running();
   VoteInput d = good(10000U);
-  d.peer_bits = static_cast<std::uint8_t>(plc::kBitsAll & ~plc::kBitRelDist);
+  d.peer_bits = static_cast<std::uint8_t>(canp::kVerdictAllSafe & ~canp::kVerdictRelDist);
   (void)v.step(d);  // starts the timer (and trips: a check failed in the peer)
   d.time_us = 10000U + kDiscrepancy;
   assert_int_equal(static_cast<int>(v.step(d).state), static_cast<int>(PlcState::kTripped));
@@ -153,7 +155,7 @@ void a_disagreement_exactly_as_long_as_the_discrepancy_time_is_no_fault(void** /
 void a_disagreement_1_us_longer_than_the_discrepancy_time_is_a_fault(void** /*state*/) {
   plc::Voter v = running();
   VoteInput d = good(10000U);
-  d.peer_bits = static_cast<std::uint8_t>(plc::kBitsAll & ~plc::kBitRelDist);
+  d.peer_bits = static_cast<std::uint8_t>(canp::kVerdictAllSafe & ~canp::kVerdictRelDist);
   (void)v.step(d);
   d.time_us = 10000U + kDiscrepancy + 1U;
   const plc::VoteOutput out = v.step(d);
@@ -164,7 +166,7 @@ void a_disagreement_1_us_longer_than_the_discrepancy_time_is_a_fault(void** /*st
 void agreement_again_restarts_the_discrepancy_timer(void** /*state*/) {
   plc::Voter v = running();
   VoteInput d = good(10000U);
-  d.peer_bits = static_cast<std::uint8_t>(plc::kBitsAll & ~plc::kBitRelDist);
+  d.peer_bits = static_cast<std::uint8_t>(canp::kVerdictAllSafe & ~canp::kVerdictRelDist);
   (void)v.step(d);
   (void)v.step(good(15000U));  // agree
   d.time_us = 20000U;
@@ -176,7 +178,7 @@ void agreement_again_restarts_the_discrepancy_timer(void** /*state*/) {
 void the_handle_bit_is_not_compared_between_channels(void** /*state*/) {
   plc::Voter v = running();
   VoteInput d = good(10000U);
-  d.peer_bits = static_cast<std::uint8_t>(plc::kBitsAll & ~plc::kBitHandle);
+  d.peer_bits = static_cast<std::uint8_t>(canp::kVerdictAllSafe & ~canp::kVerdictHandle);
   (void)v.step(d);
   d.time_us = 10000U + kDiscrepancy + 1U;
   assert_int_equal(static_cast<int>(v.step(d).state), static_cast<int>(PlcState::kRun));
@@ -215,7 +217,7 @@ void a_failing_motion_check_while_the_enabling_device_is_released_does_not_latch
   plc::Voter v = running();
   VoteInput braking = good(8000U);
   braking.enabling = EnablingPosition::kReleased;
-  braking.own_bits = static_cast<std::uint8_t>(plc::kBitsAll & ~plc::kBitJointAcc);
+  braking.own_bits = static_cast<std::uint8_t>(canp::kVerdictAllSafe & ~canp::kVerdictJointAcc);
   const plc::VoteOutput out = v.step(braking);
   assert_false(out.torque_permitted);
   assert_false(out.tripped_now);
@@ -227,7 +229,7 @@ void an_input_fault_while_the_enabling_device_is_released_still_latches(void** /
   plc::Voter v = running();
   VoteInput in = good(8000U);
   in.enabling = EnablingPosition::kReleased;
-  in.peer_bits = static_cast<std::uint8_t>(plc::kBitsAll & ~plc::kBitInputs);
+  in.peer_bits = static_cast<std::uint8_t>(canp::kVerdictAllSafe & ~canp::kVerdictInputs);
   assert_int_equal(static_cast<int>(v.step(in).state), static_cast<int>(PlcState::kTripped));
 }
 
@@ -235,7 +237,7 @@ void back_in_the_middle_a_failing_motion_check_trips(void** /*state*/) {
   plc::Voter v = running();
   VoteInput in = good(8000U);
   in.enabling = EnablingPosition::kReleased;
-  in.own_bits = static_cast<std::uint8_t>(plc::kBitsAll & ~plc::kBitTcp);
+  in.own_bits = static_cast<std::uint8_t>(canp::kVerdictAllSafe & ~canp::kVerdictTcp);
   (void)v.step(in);
   in.time_us = 12000U;
   in.enabling = EnablingPosition::kEnabled;
