@@ -26,7 +26,7 @@ class ChannelA {
  public:
   /// @return false when the parameters are refused (every cycle is then unsafe)
   [[nodiscard]] bool init(const Params& params);
-  /// Forget the input history (start-up, or after a reset of the PLC).
+  /// Forget the input history: the next cycles warm up again, as after init().
   void reset() { stage_.reset(); }
   /// Evaluate one cycle. Never allocates.
   [[nodiscard]] CycleResult cycle(const CycleInput& input);

@@ -25,7 +25,7 @@ class ChannelB {
  public:
   /// @return false when the configuration is refused (every cycle is then unsafe)
   [[nodiscard]] bool configure(const Config& config);
-  /// Forget the intake's memory (start-up, or after a reset of the PLC).
+  /// Forget the intake's memory: the next cycle warms up again, as after configure().
   void restart() { intake_.restart(); }
   /// Judge one cycle. Never allocates.
   [[nodiscard]] Outcome cycle(const Readings& readings);

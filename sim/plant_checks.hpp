@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "can_protocol/link.hpp"
 #include "firmware/config/cell_config.hpp"
 #include "sim/plant_geometry.hpp"
 #include "sim/plant_kinematics.hpp"
@@ -29,7 +30,16 @@ enum class Check : std::uint8_t {
   kMinDistance,
   kApproachVelocity,
 };
-inline constexpr std::size_t kCheckCount = 5U;
+inline constexpr std::size_t kCheckCount = static_cast<std::size_t>(Check::kApproachVelocity) + 1U;
+
+// The simulator keeps its own list of the checks (it computes them itself),
+// bound here to the bus's verdict bits (can_protocol/link.hpp), one by one:
+// check k is bit k.
+static_assert((1U << static_cast<unsigned>(Check::kTcpSpeed)) == canp::kVerdictTcp);
+static_assert((1U << static_cast<unsigned>(Check::kJointVelocity)) == canp::kVerdictJointVel);
+static_assert((1U << static_cast<unsigned>(Check::kJointAcceleration)) == canp::kVerdictJointAcc);
+static_assert((1U << static_cast<unsigned>(Check::kMinDistance)) == canp::kVerdictRelDist);
+static_assert((1U << static_cast<unsigned>(Check::kApproachVelocity)) == canp::kVerdictRelVel);
 
 /// The name the PLC's event log uses ("tcp_speed", "joint_velocity", ...).
 [[nodiscard]] const char* check_name(Check c);

@@ -46,7 +46,9 @@ class ChannelCore {
   /// Take the cell; derive limits and signature. @return why the channel
   /// refused the cell, if it did (it then judges every cycle unsafe)
   [[nodiscard]] virtual hal::Expected<void, ChannelRefusal> init(const CellConfig& cell) = 0;
-  /// Forget the input history.
+  /// Forget the input history, as at start-up. The cycle engine never calls
+  /// it (a reset of the PLC keeps the channels' history: the inputs stay
+  /// continuous); the benchmarks do, to time each state from a known history.
   virtual void reset() = 0;
   /// Evaluate one cycle (never allocates).
   [[nodiscard]] virtual CoreResult cycle(const EncoderCycle& in) = 0;

@@ -72,8 +72,12 @@ class Rows final : public plc::CycleListener {
     plc::CycleRecord r{};
   };
   static void bits(const Pending& p, char (&out)[8]) {
-    for (unsigned i = 0U; i < 7U; ++i) {
-      out[i] = !p.valid ? '-' : (((p.r.own_bits >> i) & 1U) != 0U ? '1' : '0');
+    // The columns of the CSV's bits, in the order of the file comment.
+    constexpr std::uint8_t kColumns[7] = {
+        canp::kVerdictTcp,    canp::kVerdictJointVel, canp::kVerdictJointAcc, canp::kVerdictRelDist,
+        canp::kVerdictRelVel, canp::kVerdictInputs,   canp::kVerdictHandle};
+    for (std::size_t i = 0U; i < 7U; ++i) {
+      out[i] = !p.valid ? '-' : ((p.r.own_bits & kColumns[i]) != 0U ? '1' : '0');
     }
     out[7] = '\0';
   }

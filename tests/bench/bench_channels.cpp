@@ -283,7 +283,9 @@ void BM_decode_14_frames(benchmark::State& st) {
         out.velocity_mrad_s[ev.index] = e.velocity_mrad_s;
         out.counter = e.counter;
       } else if (ev.index == canp::kHandleSrdoIndex) {
-        (void)canp::decode_handle(ev.event.payload.data(), handle);
+        if (const auto h = canp::decode_handle(ev.event.payload.data())) {
+          handle = h.value();
+        }
       }
     }
     out.complete = true;

@@ -60,8 +60,11 @@ void compare(const plc::JointStateSi& s, Tally& t) {
                              std::fabs(a.worst_joint_acc_ratio - 1.0) / kRatioBand,
                              std::fabs(a.min_distance_m - threshold_distance()) / kDistanceBand_m,
                              std::fabs(a.max_approach_m_s - 1.30) / kSpeedBand_m_s};
+  // In the order of margins[].
+  const std::uint8_t checks[5] = {canp::kVerdictTcp, canp::kVerdictJointVel, canp::kVerdictJointAcc,
+                                  canp::kVerdictRelDist, canp::kVerdictRelVel};
   for (std::size_t i = 0U; i < 5U; ++i) {
-    if ((differ & (1U << i)) == 0U) {
+    if ((differ & checks[i]) == 0U) {
       continue;
     }
     ++t.per_check[i];
