@@ -72,14 +72,18 @@ class [[nodiscard]] Expected {
 
   // Implicit on purpose, as std::expected: `return value;` and
   // `return make_error(e);` are the two ways a function answers.
+  // cppcheck-suppress noExplicitConstructor
   // NOLINTNEXTLINE(google-explicit-constructor)
   Expected(const T& value) : value_(value), has_value_{true} {}
+  // cppcheck-suppress noExplicitConstructor
   // NOLINTNEXTLINE(google-explicit-constructor)
   Expected(T&& value) : value_(std::move(value)), has_value_{true} {}
   template <typename G>
+  // cppcheck-suppress noExplicitConstructor
   // NOLINTNEXTLINE(google-explicit-constructor)
   Expected(const Unexpected<G>& e) : error_(e.error()), has_value_{false} {}
   template <typename G>
+  // cppcheck-suppress noExplicitConstructor
   // NOLINTNEXTLINE(google-explicit-constructor)
   Expected(Unexpected<G>&& e) : error_(std::move(e.error())), has_value_{false} {}
 
@@ -173,9 +177,11 @@ class [[nodiscard]] Expected<void, E> {
   /// Success.
   Expected() : none_{}, has_value_{true} {}
   template <typename G>
+  // cppcheck-suppress noExplicitConstructor
   // NOLINTNEXTLINE(google-explicit-constructor)
   Expected(const Unexpected<G>& e) : error_(e.error()), has_value_{false} {}
   template <typename G>
+  // cppcheck-suppress noExplicitConstructor
   // NOLINTNEXTLINE(google-explicit-constructor)
   Expected(Unexpected<G>&& e) : error_(std::move(e.error())), has_value_{false} {}
 

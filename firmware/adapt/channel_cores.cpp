@@ -57,11 +57,11 @@ hal::Expected<void, ChannelRefusal> CoreA::init(const CellConfig& cell) {
   // The channel takes the parameters even when it refuses them: it then
   // judges every cycle unsafe.
   const bool taken = channel_.init(to_channel_a(cell));
-  const hal::Expected<ChannelLimits, ChannelRefusal> limits = channel_a_limits(cell);
-  if (!limits) {
-    return hal::make_error(limits.error());
+  const hal::Expected<ChannelLimits, ChannelRefusal> derived = channel_a_limits(cell);
+  if (!derived) {
+    return hal::make_error(derived.error());
   }
-  limits_ = limits.value();
+  limits_ = derived.value();
   if (!taken) {
     return hal::make_error(checks_refused('A'));
   }
@@ -86,11 +86,11 @@ CoreResult CoreA::cycle(const EncoderCycle& in) {
 
 hal::Expected<void, ChannelRefusal> CoreB::init(const CellConfig& cell) {
   const bool taken = channel_.configure(to_channel_b(cell));
-  const hal::Expected<ChannelLimits, ChannelRefusal> limits = channel_b_limits(cell);
-  if (!limits) {
-    return hal::make_error(limits.error());
+  const hal::Expected<ChannelLimits, ChannelRefusal> derived = channel_b_limits(cell);
+  if (!derived) {
+    return hal::make_error(derived.error());
   }
-  limits_ = limits.value();
+  limits_ = derived.value();
   if (!taken) {
     return hal::make_error(checks_refused('B'));
   }

@@ -17,7 +17,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <initializer_list>
 #include <numbers>
 
 #include "firmware/adapt/channel_adapters.hpp"
@@ -96,6 +95,17 @@ void print_value(double v) {
   }
 }
 
+/// Say why a channel refused the cell, if it did. @return whether it did
+bool refused(const hal::Expected<plc::ChannelLimits, plc::ChannelRefusal>& limits) {
+  if (limits) {
+    return false;
+  }
+  std::array<char, plc::kRefusalTextCapacity> why{};
+  plc::describe(limits.error(), why);
+  (void)std::fprintf(stderr, "plc-check: cell refused: %s\n", why.data());
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -122,13 +132,8 @@ int main(int argc, char** argv) {
   const plc::CellConfig& cell = loaded.value();
   // Each channel's limits first, for the reason of a refusal: the checks
   // refuse exactly what the limits refuse.
-  for (const auto& limits : {plc::channel_a_limits(cell), plc::channel_b_limits(cell)}) {
-    if (!limits) {
-      std::array<char, plc::kRefusalTextCapacity> why{};
-      plc::describe(limits.error(), why);
-      (void)std::fprintf(stderr, "plc-check: cell refused: %s\n", why.data());
-      return 2;
-    }
+  if (refused(plc::channel_a_limits(cell)) || refused(plc::channel_b_limits(cell))) {
+    return 2;
   }
   static plc::DualCheck checks;
   if (!checks.init(cell)) {

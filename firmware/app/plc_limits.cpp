@@ -11,7 +11,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <initializer_list>
 #include <numbers>
 
 #include "firmware/adapt/channel_adapters.hpp"
@@ -61,6 +60,17 @@ int usage() {
   return 2;
 }
 
+/// Say why a channel refused the cell, if it did. @return whether it did
+bool refused(const hal::Expected<plc::ChannelLimits, plc::ChannelRefusal>& limits) {
+  if (limits) {
+    return false;
+  }
+  std::array<char, plc::kRefusalTextCapacity> why{};
+  plc::describe(limits.error(), why);
+  (void)std::fprintf(stderr, "plc-limits: cell refused: %s\n", why.data());
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -78,13 +88,8 @@ int main(int argc, char** argv) {
       plc::channel_a_limits(cell);
   const hal::Expected<plc::ChannelLimits, plc::ChannelRefusal> b_limits =
       plc::channel_b_limits(cell);
-  for (const auto* limits : {&a_limits, &b_limits}) {
-    if (!*limits) {
-      std::array<char, plc::kRefusalTextCapacity> why{};
-      plc::describe(limits->error(), why);
-      (void)std::fprintf(stderr, "plc-limits: cell refused: %s\n", why.data());
-      return 2;
-    }
+  if (refused(a_limits) || refused(b_limits)) {
+    return 2;
   }
   const plc::ChannelLimits& a = a_limits.value();
   const plc::ChannelLimits& b = b_limits.value();

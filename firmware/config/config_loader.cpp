@@ -82,15 +82,15 @@ void number_text(double v, NumberText& out) {
 /// A string as a message quotes it: at most kQuotedStringMax characters,
 /// anything unprintable as '?'.
 void quoted(std::string_view s, QuotedText& out) {
+  const std::string_view head = s.substr(0U, static_cast<std::size_t>(kQuotedStringMax));
   std::array<char, kQuotedStringMax + 1> shown{};
-  const std::size_t n = s.size() < static_cast<std::size_t>(kQuotedStringMax)
-                            ? s.size()
-                            : static_cast<std::size_t>(kQuotedStringMax);
-  for (std::size_t i = 0U; i < n; ++i) {
-    const char c = s[i];
-    shown[i] = (c >= ' ' && c <= '~') ? c : '?';
+  std::size_t used = 0U;
+  for (const char c : head) {
+    shown[used] = (c >= ' ' && c <= '~') ? c : '?';
+    ++used;
   }
-  (void)std::snprintf(out.data(), out.size(), "\"%s%s\"", shown.data(), n < s.size() ? "..." : "");
+  const bool cut = head.size() != s.size();
+  (void)std::snprintf(out.data(), out.size(), "\"%s%s\"", shown.data(), cut ? "..." : "");
 }
 
 /// What a node holds, for a message: "the integer 25", "the string \"fast\"", "a table".
