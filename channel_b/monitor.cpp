@@ -93,7 +93,7 @@ void check_approach(const Chain& chain, const std::array<Vec3, kEndPoints>& velo
 
 bool Monitor::configure(const Config& config) {
   config_ = config;
-  configured_ = derive_bounds(config_, bounds_);
+  configured_ = derive_bounds(config_, bounds_).accepted();
   return configured_;
 }
 

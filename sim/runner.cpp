@@ -292,8 +292,7 @@ RunResult Simulation::run() {
     t_prev_us = t_us;
   }
   out_.observed.cycles = cycle_;
-  out_.observed.final_state =
-      drive_.last_pair().valid ? drive_.last_pair().sample.state : std::uint8_t{3U};
+  out_.observed.final_state = drive_.last_pair().valid ? drive_.last_pair().sample.state : kStartup;
   if (log_open_) {
     log_ok_ = log_.close() && log_ok_;
     if (!log_ok_ && out_.ran) {

@@ -32,6 +32,12 @@
 
 namespace sim::detail {
 
+/// The STO pair's state bytes (ICD SRDO 1, byte 1) the simulator reads.
+constexpr std::uint8_t kRun = canp::state_byte(canp::PlcState::kRun);
+constexpr std::uint8_t kTripped = canp::state_byte(canp::PlcState::kTripped);
+constexpr std::uint8_t kFault = canp::state_byte(canp::PlcState::kFault);
+constexpr std::uint8_t kStartup = canp::state_byte(canp::PlcState::kStartup);
+
 inline constexpr std::uint32_t kRing = 256U;  ///< cycles remembered (the counter's period)
 
 // Candidates for a trip's cause, in the voter's order (firmware/voter/voter.cpp).
@@ -145,7 +151,7 @@ class Simulation {
   std::array<bool, kRing> counter_sent_{};
   std::array<CycleInfo, kRing> ring_{};
   std::uint32_t accepted_seen_{0U};
-  std::uint8_t prev_state_{3U};
+  std::uint8_t prev_state_{kStartup};
   std::uint8_t prev_command_{canp::kSafeTorqueOff};
   std::uint32_t segment_start_cycle_{0U};
   bool event_pending_stop_{false};  ///< waiting for standstill after the first trip / torque off

@@ -13,6 +13,7 @@
 #include <poll.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -194,12 +195,12 @@ int main(int argc, char** argv) {
   if (parsed != plc::cli::kProceed) {
     return parsed;
   }
-  static plc::CellConfig cell{};
-  plc::LoadError error{};
-  if (!plc::load_cell_file(opt.config, cell, error)) {
-    (void)std::fprintf(stderr, "plc: configuration refused: %s\n", error.message.data());
+  const hal::Expected<plc::CellConfig, plc::LoadError> loaded = plc::load_cell_file(opt.config);
+  if (!loaded) {
+    (void)std::fprintf(stderr, "plc: configuration refused: %s\n", loaded.error().message.data());
     return 2;
   }
+  const plc::CellConfig& cell = loaded.value();
   static hal::SocketCanPort field;
   static hal::SocketCanPort link;
   if (!open_ports(opt, cell, field, link)) {
@@ -230,10 +231,13 @@ int main(int argc, char** argv) {
 #endif
   static plc::CycleEngine engine;
   const hal::MonotonicClock clock;
-  if (!engine.init(cell, opt.channel == 'a' ? plc::ChannelId::kA : plc::ChannelId::kB, core, field,
-                   link, clock.now_us())) {
-    (void)std::fprintf(stderr, "plc: channel %c refused the cell (limits or receivers)\n",
-                       opt.channel);
+  if (const hal::Expected<void, plc::StartRefusal> up =
+          engine.init(cell, opt.channel == 'a' ? plc::ChannelId::kA : plc::ChannelId::kB, core,
+                      field, link, clock.now_us());
+      !up) {
+    std::array<char, plc::kRefusalTextCapacity> why{};
+    plc::describe(up.error(), why);
+    (void)std::fprintf(stderr, "plc: channel %c refused the cell: %s\n", opt.channel, why.data());
     return 2;
   }
   struct sigaction sa {};

@@ -11,6 +11,7 @@
  * Exit 0; 2 for a refused cell, bad usage, a bad header or a bad row (named
  * by its number, counted from 1 after the header).
  */
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +19,7 @@
 #include <cstring>
 #include <numbers>
 
+#include "firmware/adapt/channel_adapters.hpp"
 #include "firmware/app/cli.hpp"
 #include "firmware/config/config_loader.hpp"
 #include "firmware/tools/dual_check.hpp"
@@ -156,6 +158,17 @@ void print_value(double v) {
   }
 }
 
+/// Say why a channel refused the cell, if it did. @return whether it did
+bool refused(const hal::Expected<plc::ChannelLimits, plc::ChannelRefusal>& limits) {
+  if (limits) {
+    return false;
+  }
+  std::array<char, plc::kRefusalTextCapacity> why{};
+  plc::describe(limits.error(), why);
+  (void)std::fprintf(stderr, "plc-check: cell refused: %s\n", why.data());
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -166,15 +179,21 @@ int main(int argc, char** argv) {
   }
   const char* config = opt.config;
   const char* states = opt.states;
-  static plc::CellConfig cell{};
-  plc::LoadError error{};
-  if (!plc::load_cell_file(config, cell, error)) {
-    (void)std::fprintf(stderr, "plc-check: configuration refused: %s\n", error.message.data());
+  const hal::Expected<plc::CellConfig, plc::LoadError> loaded = plc::load_cell_file(config);
+  if (!loaded) {
+    (void)std::fprintf(stderr, "plc-check: configuration refused: %s\n",
+                       loaded.error().message.data());
+    return 2;
+  }
+  const plc::CellConfig& cell = loaded.value();
+  // Each channel's limits first, for the reason of a refusal: the checks
+  // refuse exactly what the limits refuse.
+  if (refused(plc::channel_a_limits(cell)) || refused(plc::channel_b_limits(cell))) {
     return 2;
   }
   static plc::DualCheck checks;
   if (!checks.init(cell)) {
-    (void)std::fprintf(stderr, "plc-check: a channel refused the cell's parameters\n");
+    (void)std::fprintf(stderr, "plc-check: a channel's checks refused the cell's parameters\n");
     return 2;
   }
   std::FILE* in = std::fopen(states, "r");

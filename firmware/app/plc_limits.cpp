@@ -7,6 +7,7 @@
  * is refused, the command line is wrong or the report could not be written.
  */
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -96,6 +97,17 @@ int parse(int argc, char** argv, const char*& config) {
   return status;
 }
 
+/// Say why a channel refused the cell, if it did. @return whether it did
+bool refused(const hal::Expected<plc::ChannelLimits, plc::ChannelRefusal>& limits) {
+  if (limits) {
+    return false;
+  }
+  std::array<char, plc::kRefusalTextCapacity> why{};
+  plc::describe(limits.error(), why);
+  (void)std::fprintf(stderr, "plc-limits: cell refused: %s\n", why.data());
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -104,23 +116,22 @@ int main(int argc, char** argv) {
   if (parsed != plc::cli::kProceed) {
     return parsed;
   }
-  static plc::CellConfig cell{};
-  plc::LoadError error{};
-  if (!plc::load_cell_file(config, cell, error)) {
-    (void)std::fprintf(stderr, "plc-limits: configuration refused: %s\n", error.message.data());
+  const hal::Expected<plc::CellConfig, plc::LoadError> loaded = plc::load_cell_file(config);
+  if (!loaded) {
+    (void)std::fprintf(stderr, "plc-limits: configuration refused: %s\n",
+                       loaded.error().message.data());
     return 2;
   }
-  plc::ChannelLimits a{};
-  plc::ChannelLimits b{};
-  const bool a_ok = plc::channel_a_limits(cell, a);
-  const bool b_ok = plc::channel_b_limits(cell, b);
-  if (!a_ok || !b_ok) {
-    (void)std::fprintf(
-        stderr,
-        "plc-limits: channel %s refused the parameters (non-finite or non-positive bound)\n",
-        a_ok ? "B" : "A");
+  const plc::CellConfig& cell = loaded.value();
+  const hal::Expected<plc::ChannelLimits, plc::ChannelRefusal> a_limits =
+      plc::channel_a_limits(cell);
+  const hal::Expected<plc::ChannelLimits, plc::ChannelRefusal> b_limits =
+      plc::channel_b_limits(cell);
+  if (refused(a_limits) || refused(b_limits)) {
     return 2;
   }
+  const plc::ChannelLimits& a = a_limits.value();
+  const plc::ChannelLimits& b = b_limits.value();
   (void)std::printf("# Derived limits of %s (eq. 1, eq. 2, CONFIG.md defaults)\n", config);
   (void)std::printf("signature = \"0x%08X\"\n", a.signature);
   print_channel("channel_a", a);

@@ -13,6 +13,7 @@
  * (both channels' when they differ, as "a/b"). Exit 0; 2 for a refused cell,
  * bad usage or an unreadable log (line number named).
  */
+#include <array>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -73,8 +74,12 @@ class Rows final : public plc::CycleListener {
     plc::CycleRecord r{};
   };
   static void bits(const Pending& p, char (&out)[8]) {
-    for (unsigned i = 0U; i < 7U; ++i) {
-      out[i] = !p.valid ? '-' : (((p.r.own_bits >> i) & 1U) != 0U ? '1' : '0');
+    // The columns of the CSV's bits, in the order of the file comment.
+    constexpr std::uint8_t kColumns[7] = {
+        canp::kVerdictTcp,    canp::kVerdictJointVel, canp::kVerdictJointAcc, canp::kVerdictRelDist,
+        canp::kVerdictRelVel, canp::kVerdictInputs,   canp::kVerdictHandle};
+    for (std::size_t i = 0U; i < 7U; ++i) {
+      out[i] = !p.valid ? '-' : ((p.r.own_bits & kColumns[i]) != 0U ? '1' : '0');
     }
     out[7] = '\0';
   }
@@ -184,8 +189,12 @@ int replay(const plc::CellConfig& cell, const char* iface, canp::LogReader& read
     t_us = rec.seconds * 1000000U + rec.nanoseconds / 1000U;
     if (!started) {
       // Virtual time starts one period before the first frame, as if powered up then.
-      if (!plc_pair->init(cell, nullptr, nullptr, kLinkLatency_us, t_us - cell.cycle.period_us)) {
-        (void)std::fprintf(stderr, "plc-replay: a channel refused the cell\n");
+      const hal::Expected<void, plc::StartRefusal> up =
+          plc_pair->init(cell, nullptr, nullptr, kLinkLatency_us, t_us - cell.cycle.period_us);
+      if (!up) {
+        std::array<char, plc::kRefusalTextCapacity> why{};
+        plc::describe(up.error(), why);
+        (void)std::fprintf(stderr, "plc-replay: cell refused: %s\n", why.data());
         return 2;
       }
       plc_pair->engine(plc::ChannelId::kA).set_listener(&rows);
@@ -218,12 +227,13 @@ int main(int argc, char** argv) {
   if (parsed != plc::cli::kProceed) {
     return parsed;
   }
-  static plc::CellConfig cell{};
-  plc::LoadError error{};
-  if (!plc::load_cell_file(opt.config, cell, error)) {
-    (void)std::fprintf(stderr, "plc-replay: configuration refused: %s\n", error.message.data());
+  const hal::Expected<plc::CellConfig, plc::LoadError> loaded = plc::load_cell_file(opt.config);
+  if (!loaded) {
+    (void)std::fprintf(stderr, "plc-replay: configuration refused: %s\n",
+                       loaded.error().message.data());
     return 2;
   }
+  const plc::CellConfig& cell = loaded.value();
   const char* iface = opt.field != nullptr ? opt.field : cell.bus.field.data();
   canp::LogReader reader;
   if (!reader.open(opt.log_path)) {

@@ -6,6 +6,7 @@
  */
 #include "firmware/engine/cycle_engine.hpp"
 
+#include <cstdio>
 #include <limits>
 
 namespace plc {
@@ -46,8 +47,17 @@ hal::CanStatus send_sto_half(hal::CanPort& field, ChannelId id, const canp::StoS
   return field.send(id == ChannelId::kA ? pair.normal : pair.inverted);
 }
 
-bool CycleEngine::init(const CellConfig& cell, ChannelId id, ChannelCore& core, hal::CanPort& field,
-                       hal::CanPort& link, std::uint64_t now_us) {
+void describe(const StartRefusal& refusal, std::array<char, kRefusalTextCapacity>& out) {
+  if (refusal.by_channel) {
+    describe(refusal.channel, out);
+  } else {
+    (void)std::snprintf(out.data(), out.size(), "%s", refusal.part);
+  }
+}
+
+hal::Expected<void, StartRefusal> CycleEngine::init(const CellConfig& cell, ChannelId id,
+                                                    ChannelCore& core, hal::CanPort& field,
+                                                    hal::CanPort& link, std::uint64_t now_us) {
   id_ = id;
   core_ = &core;
   field_ = &field;
@@ -55,21 +65,25 @@ bool CycleEngine::init(const CellConfig& cell, ChannelId id, ChannelCore& core, 
   voter_ = Voter{cell.cycle.discrepancy_us};
   router_ = canp::SrdoRouter{};
   peer_.init(id, link);
-  if (!core.init(cell) ||
-      !canp::add_plc_inputs(router_, cell.cycle.srvt_us, cell.cycle.sct_us, now_us)) {
-    return false;
+  if (const hal::Expected<void, ChannelRefusal> taken = core.init(cell); !taken) {
+    return hal::Unexpected{StartRefusal{true, taken.error(), ""}};
+  }
+  if (!canp::add_plc_inputs(router_, cell.cycle.srvt_us, cell.cycle.sct_us, now_us)) {
+    return hal::Unexpected{StartRefusal{
+        false, ChannelRefusal{}, "the SRDO receivers refused cycle.srvt_ms or cycle.sct_ms"}};
   }
   const hal::CanFilter peer = peer_.peer_filter();
   if (field.set_filters(kInputFilters, 4U) != hal::CanStatus::kOk ||
       link.set_filters(&peer, 1U) != hal::CanStatus::kOk) {
-    return false;
+    return hal::Unexpected{
+        StartRefusal{false, ChannelRefusal{}, "a CAN port refused the input filters"}};
   }
   field_lost_seen_ = field.health().rx_overflows;
   link_lost_seen_ = link.health().rx_overflows;
   watchdog_us_ = watchdog_due_us(now_us, cell.cycle.period_us);
   emit(now_us, EventKind::kStart, id == ChannelId::kA ? "channel_a" : "channel_b", kNoValue,
        kNoValue, state_name(voter_.state()), core.signature());
-  return true;
+  return {};
 }
 
 void CycleEngine::emit(std::uint64_t t_us, EventKind kind, const char* check, double value,
@@ -149,9 +163,8 @@ bool CycleEngine::on_field_frame_routed(const hal::RxFrame& rx) {
   }
   outage_seen_[ev.index] = false;
   if (ev.index == canp::kHandleSrdoIndex) {
-    canp::HandleSample h;
-    if (canp::decode_handle(ev.event.payload.data(), h)) {
-      assembly_.take_handle(h);
+    if (const auto h = canp::decode_handle(ev.event.payload.data())) {
+      assembly_.take_handle(h.value());
     }
     return expired;
   }
@@ -176,7 +189,7 @@ std::uint8_t CycleEngine::verdict_bits(const EncoderCycle& data, CoreResult& r, 
   std::uint8_t bits = static_cast<std::uint8_t>(r.verdict.bits & kAllChecks);
   const char* doubt = field_doubt_.cause();
   if (r.inputs_ok && data.complete && encoders_fresh && doubt == nullptr) {
-    bits = static_cast<std::uint8_t>(bits | kBitInputs);
+    bits = static_cast<std::uint8_t>(bits | canp::kVerdictInputs);
   } else if (r.inputs_ok) {
     // The channel's own input stage passed: name what failed around it.
     r.input_fault = !data.complete     ? "incomplete_cycle"
@@ -186,7 +199,7 @@ std::uint8_t CycleEngine::verdict_bits(const EncoderCycle& data, CoreResult& r, 
   }
   const canp::HandleSample& h = assembly_.handle();
   if (handle_present && h.enabling == canp::Enabling::kEnabled && h.estop_healthy) {
-    bits = static_cast<std::uint8_t>(bits | kBitHandle);
+    bits = static_cast<std::uint8_t>(bits | canp::kVerdictHandle);
   }
   return bits;
 }
@@ -200,8 +213,8 @@ void CycleEngine::decide(std::uint8_t counter, const EncoderCycle& data, std::ui
   canp::LinkVerdict v;
   v.counter = counter;
   v.bits = bits;
-  v.state = static_cast<std::uint8_t>(voter_.state());
-  v.wants_torque = bits == kBitsAll;
+  v.state = canp::state_byte(voter_.state());
+  v.wants_torque = bits == canp::kVerdictAllSafe;
   v.signature = core_->signature();
   const hal::CanStatus sent = peer_.send(v);
 
@@ -250,7 +263,7 @@ void CycleEngine::report_trip(const VoteOutput& out, std::uint64_t now_us) {
   const ChannelVerdict& v = pending_.result.verdict;
   const ChannelLimits& lim = core_->limits();
   const VoteCause c = voter_.latched_cause();
-  const bool own = (pending_.bits & kBitsAll) != kBitsAll;
+  const bool own = (pending_.bits & canp::kVerdictAllSafe) != canp::kVerdictAllSafe;
   double value = kNoValue;
   double bound = kNoValue;
   std::uint32_t number = 0U;
@@ -306,14 +319,14 @@ void CycleEngine::vote(std::uint64_t now_us) {
   in.peer_bits = peer != nullptr ? peer->bits : std::uint8_t{0U};
   in.signatures_equal = peer != nullptr && peer->signature == core_->signature();
   in.handle_present = handle_present(now_us);
-  in.enabling = static_cast<EnablingPosition>(h.enabling);
+  in.enabling = h.enabling;
   in.estop_healthy = h.estop_healthy;
   in.reset_pressed = h.reset_pressed;
   const PlcState before = voter_.state();
   const VoteOutput out = voter_.step(in);
   canp::StoSample sto;
   sto.command = out.torque_permitted ? canp::kTorquePermitted : canp::kSafeTorqueOff;
-  sto.state = static_cast<std::uint8_t>(out.state);
+  sto.state = canp::state_byte(out.state);
   sto.counter = pending_.counter;
   const hal::CanStatus sent = send_sto_half(*field_, id_, sto);
 
@@ -385,7 +398,7 @@ std::uint64_t CycleEngine::next_deadline_us() const {
 void CycleEngine::send_safe_stop(std::uint64_t now_us) {
   canp::StoSample sto;
   sto.command = canp::kSafeTorqueOff;
-  sto.state = static_cast<std::uint8_t>(voter_.state());
+  sto.state = canp::state_byte(voter_.state());
   sto.counter = next_counter_;
   const hal::CanStatus sent = send_sto_half(*field_, id_, sto);
   emit(now_us, EventKind::kStop, sent == hal::CanStatus::kOk ? "sto_sent" : "sto_send_failed",

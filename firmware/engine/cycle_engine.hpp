@@ -55,6 +55,7 @@
 #include "firmware/engine/peer_link.hpp"
 #include "firmware/voter/voter.hpp"
 #include "hal/can_port.hpp"
+#include "hal/expected.hpp"
 
 namespace plc {
 
@@ -90,6 +91,16 @@ class CycleListener {
 /// cycle logs a handful; rejections are rate-limited to 100 per second.
 inline constexpr std::size_t kEventRingCapacity = 64U;
 
+/// Why an engine (or the virtual PLC) did not start.
+struct StartRefusal {
+  bool by_channel{false};    ///< the channel refused the cell: see channel
+  ChannelRefusal channel{};  ///< when by_channel
+  const char* part{""};      ///< otherwise the part that refused, and what it refused
+};
+
+/// One sentence: the channel's refusal, or the part that refused.
+void describe(const StartRefusal& refusal, std::array<char, kRefusalTextCapacity>& out);
+
 /// One channel's cycle engine.
 class CycleEngine {
  public:
@@ -97,10 +108,12 @@ class CycleEngine {
 
   /**
    * @brief Set up for @p cell as channel @p id on the given ports.
-   * @return false when the channel refuses the cell or a receiver is refused
+   * @return why not: the channel refused the cell (and what of it), or the
+   * SRDO receivers or a port's filters were refused
    */
-  [[nodiscard]] bool init(const CellConfig& cell, ChannelId id, ChannelCore& core,
-                          hal::CanPort& field, hal::CanPort& link, std::uint64_t now_us);
+  [[nodiscard]] hal::Expected<void, StartRefusal> init(const CellConfig& cell, ChannelId id,
+                                                       ChannelCore& core, hal::CanPort& field,
+                                                       hal::CanPort& link, std::uint64_t now_us);
 
   /// Receive context: a frame received on the field bus.
   void on_field_frame(const hal::RxFrame& rx);

@@ -9,9 +9,12 @@
 namespace plc {
 
 PeerLink::Received PeerLink::on_frame(const hal::CanFrame& frame, canp::LinkVerdict& v) {
-  if (canp::decode_link_verdict(id_ == ChannelId::kB, frame, v) != canp::LinkFault::kNone) {
+  const hal::Expected<canp::LinkVerdict, canp::LinkFault> decoded =
+      canp::decode_link_verdict(id_ == ChannelId::kB, frame);
+  if (!decoded) {
     return Received::kRefused;
   }
+  v = decoded.value();
   if (find(v.counter) != nullptr) {
     return Received::kRepeated;
   }

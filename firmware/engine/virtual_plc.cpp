@@ -5,6 +5,7 @@
 #include "firmware/engine/virtual_plc.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <iterator>
 
 namespace plc {
@@ -25,10 +26,16 @@ void deliver(hal::VirtualPort& port, bool alive, Handle handle) {
   }
 }
 
+hal::Unexpected<StartRefusal> refused_by(const char* part) {
+  return hal::Unexpected{StartRefusal{false, ChannelRefusal{}, part}};
+}
+
 }  // namespace
 
-bool VirtualPlc::init(const CellConfig& cell, const CellConfig& cell_b, EventSink* events_a,
-                      EventSink* events_b, std::uint32_t latency_us, std::uint64_t start_us) {
+hal::Expected<void, StartRefusal> VirtualPlc::init(const CellConfig& cell, const CellConfig& cell_b,
+                                                   EventSink* events_a, EventSink* events_b,
+                                                   std::uint32_t latency_us,
+                                                   std::uint64_t start_us) {
   field_.set_latency_us(latency_us);
   link_.set_latency_us(latency_us);
   field_.clock().advance_to(start_us);
@@ -43,14 +50,21 @@ bool VirtualPlc::init(const CellConfig& cell, const CellConfig& cell_b, EventSin
   events_b_ = events_b;
   const hal::CanFilter sto[] = {{canp::kStoCobId, 0x7FFU},
                                 {canp::inverted_cob_id(canp::kStoCobId), 0x7FFU}};
-  return a_field_ != nullptr && b_field_ != nullptr && drive_port_ != nullptr &&
-         a_link_ != nullptr && b_link_ != nullptr &&
-         drive_port_->set_filters(sto, 2U) == hal::CanStatus::kOk &&
-         drive_rx_.configure(canp::SrdoConfig{canp::kStoCobId, canp::kStoDlc, cell.cycle.srvt_us,
-                                              cell.cycle.sct_us},
-                             start_us) &&
-         a_.init(cell, ChannelId::kA, core_a_, *a_field_, *a_link_, start_us) &&
-         b_.init(cell_b, ChannelId::kB, core_b_, *b_field_, *b_link_, start_us);
+  if (a_field_ == nullptr || b_field_ == nullptr || drive_port_ == nullptr || a_link_ == nullptr ||
+      b_link_ == nullptr || drive_port_->set_filters(sto, 2U) != hal::CanStatus::kOk) {
+    return refused_by("the virtual buses refused a port or the drives' filters");
+  }
+  if (!drive_rx_.configure(
+          canp::SrdoConfig{canp::kStoCobId, canp::kStoDlc, cell.cycle.srvt_us, cell.cycle.sct_us},
+          start_us)) {
+    return refused_by("the drives' STO receiver refused cycle.srvt_ms or cycle.sct_ms");
+  }
+  if (hal::Expected<void, StartRefusal> a =
+          a_.init(cell, ChannelId::kA, core_a_, *a_field_, *a_link_, start_us);
+      !a) {
+    return a;
+  }
+  return b_.init(cell_b, ChannelId::kB, core_b_, *b_field_, *b_link_, start_us);
 }
 
 void VirtualPlc::drain_events() {

@@ -42,9 +42,7 @@ const plc::DualCheck& dual() {
 }
 
 double threshold_distance() {
-  plc::ChannelLimits l{};
-  (void)plc::channel_a_limits(testcells::shipped(), l);
-  return l.min_distance_m;
+  return plc::channel_a_limits(testcells::shipped()).value().min_distance_m;
 }
 
 /// Compare the channels on one state; count and judge any disagreement.
@@ -62,8 +60,11 @@ void compare(const plc::JointStateSi& s, Tally& t) {
                              std::fabs(a.worst_joint_acc_ratio - 1.0) / kRatioBand,
                              std::fabs(a.min_distance_m - threshold_distance()) / kDistanceBand_m,
                              std::fabs(a.max_approach_m_s - 1.30) / kSpeedBand_m_s};
+  // In the order of margins[].
+  const std::uint8_t checks[5] = {canp::kVerdictTcp, canp::kVerdictJointVel, canp::kVerdictJointAcc,
+                                  canp::kVerdictRelDist, canp::kVerdictRelVel};
   for (std::size_t i = 0U; i < 5U; ++i) {
-    if ((differ & (1U << i)) == 0U) {
+    if ((differ & checks[i]) == 0U) {
       continue;
     }
     ++t.per_check[i];
@@ -144,8 +145,7 @@ void the_channels_agree_next_to_every_threshold(void** /*state*/) {
       }
       // Joint acceleration: one joint at its bound.
       v = s;
-      plc::ChannelLimits l{};
-      (void)plc::channel_a_limits(testcells::shipped(), l);
+      const plc::ChannelLimits l = plc::channel_a_limits(testcells::shipped()).value();
       const std::size_t k = static_cast<std::size_t>(n) % plc::kJointCount;
       v.qdd_rad_s2[k] = l.qddot_ub_rad_s2[k] * (1.0 + off);
       compare(v, t);

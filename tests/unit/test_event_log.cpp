@@ -161,7 +161,8 @@ struct SoloA {
 
   SoloA() {
     g_journal.clear();
-    assert_true(engine->init(testcells::shipped(), plc::ChannelId::kA, core, field, link, t_us));
+    assert_true(engine->init(testcells::shipped(), plc::ChannelId::kA, core, field, link, t_us)
+                    .has_value());
   }
 
   void frame(const hal::CanFrame& f, std::uint64_t at_us) {
@@ -192,10 +193,10 @@ struct SoloA {
     frame(hp.normal, at);
     frame(hp.inverted, at + 10U);
     // The peer: channel A's own verdict, sent back as channel B's.
-    canp::LinkVerdict v;
-    assert_int_equal(static_cast<int>(canp::decode_link_verdict(true, link.last_sent, v)),
-                     static_cast<int>(canp::LinkFault::kNone));
-    engine->on_link_frame(hal::RxFrame{canp::encode_link_verdict(false, v), at + 50U, at + 50U});
+    const auto own = canp::decode_link_verdict(true, link.last_sent);
+    assert_true(own.has_value());
+    engine->on_link_frame(
+        hal::RxFrame{canp::encode_link_verdict(false, own.value()), at + 50U, at + 50U});
     engine->poll(at + 60U);
     (void)engine->drain_events(sink);
     t_us += kT;
@@ -277,7 +278,7 @@ StoTrace run_with(plc::EventSink* sink_a, plc::EventSink* sink_b, plc::VirtualPl
   static_assert(kForgedCycles > static_cast<int>(plc::kEventRingCapacity));
   StoTrace trace;
   std::uint64_t t = 1000000U;
-  assert_true(p.init(testcells::shipped(), sink_a, sink_b, 100U, t));
+  assert_true(p.init(testcells::shipped(), sink_a, sink_b, 100U, t).has_value());
   testrig::Producer producer{kT};
   for (int i = 0; i < kOverSpeedCycle + 10; ++i) {
     const bool reset = i == kResetCycle;
@@ -325,7 +326,7 @@ void events_a_stalled_sink_missed_are_counted_and_reported_when_it_resumes(void*
   Gate sink_b;
   sink_a.open = false;
   std::uint64_t t = 1000000U;
-  assert_true(p->init(testcells::shipped(), &sink_a, &sink_b, 100U, t));
+  assert_true(p->init(testcells::shipped(), &sink_a, &sink_b, 100U, t).has_value());
   testrig::Producer producer{kT};
   // Every cycle a forged frame: one rejection event per cycle, far more than the ring holds.
   const std::size_t cycles = plc::kEventRingCapacity + 40U;

@@ -78,7 +78,7 @@ void the_counter_sees_an_allocation(void** /*state*/) {
 void ten_thousand_cycles_of_both_channels_allocate_nothing(void** /*state*/) {
   skip_under_asan();
   // Start-up, where allocation is allowed: parameters, limits, stages.
-  static cha::Channel channel_a;
+  static cha::ChannelA channel_a;
   static chb::ChannelB channel_b;
   assert_true(channel_a.init(plc::to_channel_a(testcells::shipped())));
   assert_true(channel_b.configure(plc::to_channel_b(testcells::shipped())));
@@ -270,8 +270,8 @@ void the_voter_allocates_nothing_over_trips_faults_and_resets(void** /*state*/) 
   for (int n = 0; n < 200000; ++n) {
     plc::VoteInput in;
     in.time_us = static_cast<std::uint64_t>(n) * 4000U;
-    in.own_bits = plc::kBitsAll;
-    in.peer_bits = plc::kBitsAll;
+    in.own_bits = canp::kVerdictAllSafe;
+    in.peer_bits = canp::kVerdictAllSafe;
     in.peer_present = true;
     in.signatures_equal = true;
     in.handle_present = true;
@@ -281,9 +281,9 @@ void the_voter_allocates_nothing_over_trips_faults_and_resets(void** /*state*/) 
     // Mostly every condition holds; now and then one fails.
     const std::uint32_t r = draw(100U);
     if (r < 4U) {
-      in.own_bits = static_cast<std::uint8_t>(plc::kBitsAll & ~(1U << draw(7U)));
+      in.own_bits = static_cast<std::uint8_t>(canp::kVerdictAllSafe & ~(1U << draw(7U)));
     } else if (r < 6U) {
-      in.peer_bits = static_cast<std::uint8_t>(plc::kBitsAll & ~plc::kBitTcp);
+      in.peer_bits = static_cast<std::uint8_t>(canp::kVerdictAllSafe & ~canp::kVerdictTcp);
     } else if (r < 7U) {
       in.peer_present = false;
     } else if (r < 8U) {
@@ -300,7 +300,7 @@ void the_voter_allocates_nothing_over_trips_faults_and_resets(void** /*state*/) 
       in.signatures_equal = false;
     }
     if (n % 20000 >= 15000 && n % 20000 < 15010) {
-      in.peer_bits = static_cast<std::uint8_t>(plc::kBitsAll & ~plc::kBitRelDist);
+      in.peer_bits = static_cast<std::uint8_t>(canp::kVerdictAllSafe & ~canp::kVerdictRelDist);
     }
     const plc::PlcState was = voter.state();
     const plc::VoteOutput out = voter.step(in);
