@@ -31,6 +31,9 @@ enum VerdictBit : std::uint8_t {
   kVerdictInputs = 1U << 5U,  ///< the cycle's inputs were complete and plausible
   kVerdictHandle = 1U << 6U,  ///< handle sample present, enabling in the middle, e-stop healthy
 };
+/// The five checks' bits: what a channel's checks decide (the rest is the engine's).
+inline constexpr std::uint8_t kVerdictChecks =
+    kVerdictTcp | kVerdictJointVel | kVerdictJointAcc | kVerdictRelDist | kVerdictRelVel;
 inline constexpr std::uint8_t kVerdictAllSafe = kVerdictTcp | kVerdictJointVel | kVerdictJointAcc |
                                                 kVerdictRelDist | kVerdictRelVel | kVerdictInputs |
                                                 kVerdictHandle;

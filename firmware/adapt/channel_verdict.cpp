@@ -9,7 +9,7 @@
 namespace plc {
 namespace {
 
-std::uint8_t bit(bool ok, CheckBit b) {
+std::uint8_t bit(bool ok, canp::VerdictBit b) {
   return ok ? static_cast<std::uint8_t>(b) : std::uint8_t{0U};
 }
 
@@ -18,9 +18,9 @@ std::uint8_t bit(bool ok, CheckBit b) {
 ChannelVerdict from_channel_a(const cha::CheckResult& r) {
   ChannelVerdict v;
   v.bits = static_cast<std::uint8_t>(
-      bit(r.tcp_speed_ok, kTcpSpeedBit) | bit(r.joint_vel_ok, kJointVelBit) |
-      bit(r.joint_acc_ok, kJointAccBit) | bit(r.rel_dist_ok, kRelDistBit) |
-      bit(r.rel_vel_ok, kRelVelBit));
+      bit(r.tcp_speed_ok, canp::kVerdictTcp) | bit(r.joint_vel_ok, canp::kVerdictJointVel) |
+      bit(r.joint_acc_ok, canp::kVerdictJointAcc) | bit(r.rel_dist_ok, canp::kVerdictRelDist) |
+      bit(r.rel_vel_ok, canp::kVerdictRelVel));
   v.tcp_speed_m_s = r.tcp_speed_m_s;
   v.min_distance_m = r.min_distance_m;
   v.distance_capsule = r.min_distance_capsule;
@@ -36,8 +36,9 @@ ChannelVerdict from_channel_a(const cha::CheckResult& r) {
 ChannelVerdict from_channel_b(const chb::Verdict& b) {
   ChannelVerdict v;
   v.bits = static_cast<std::uint8_t>(
-      bit(b.tcp_ok, kTcpSpeedBit) | bit(b.rate_ok, kJointVelBit) | bit(b.accel_ok, kJointAccBit) |
-      bit(b.clearance_ok, kRelDistBit) | bit(b.approach_ok, kRelVelBit));
+      bit(b.tcp_ok, canp::kVerdictTcp) | bit(b.rate_ok, canp::kVerdictJointVel) |
+      bit(b.accel_ok, canp::kVerdictJointAcc) | bit(b.clearance_ok, canp::kVerdictRelDist) |
+      bit(b.approach_ok, canp::kVerdictRelVel));
   v.tcp_speed_m_s = static_cast<double>(b.tcp_speed_m_s);
   v.min_distance_m = std::numeric_limits<double>::quiet_NaN();
   v.distance_capsule = b.first_close_link;

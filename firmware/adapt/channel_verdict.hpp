@@ -13,21 +13,9 @@
 
 namespace plc {
 
-/// Bit positions of the checks in ChannelVerdict::bits: the link's layout
-/// (can_protocol/link.hpp), so that a verdict goes on the link as it is.
-enum CheckBit : std::uint8_t {
-  kTcpSpeedBit = canp::kVerdictTcp,
-  kJointVelBit = canp::kVerdictJointVel,
-  kJointAccBit = canp::kVerdictJointAcc,
-  kRelDistBit = canp::kVerdictRelDist,
-  kRelVelBit = canp::kVerdictRelVel,
-};
-inline constexpr std::uint8_t kAllChecks =
-    kTcpSpeedBit | kJointVelBit | kJointAccBit | kRelDistBit | kRelVelBit;
-
 /// One channel's verdict as the firmware compares and reports it.
 struct ChannelVerdict {
-  std::uint8_t bits{0U};  ///< CheckBit set = check ok
+  std::uint8_t bits{0U};  ///< canp::VerdictBit of the five checks, set = check ok
   double tcp_speed_m_s{0.0};
   double min_distance_m{0.0};         ///< NaN when the channel does not compute it
   std::uint8_t distance_capsule{0U};  ///< closest (A) or first too close (B), 1..7; 0 none

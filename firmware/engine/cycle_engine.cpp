@@ -186,7 +186,7 @@ std::uint8_t CycleEngine::verdict_bits(const EncoderCycle& data, CoreResult& r, 
   for (std::size_t i = 0U; i < canp::kAxisCount; ++i) {
     encoders_fresh = encoders_fresh && !router_.receiver(i).timed_out(now_us);
   }
-  std::uint8_t bits = static_cast<std::uint8_t>(r.verdict.bits & kAllChecks);
+  std::uint8_t bits = static_cast<std::uint8_t>(r.verdict.bits & canp::kVerdictChecks);
   const char* doubt = field_doubt_.cause();
   if (r.inputs_ok && data.complete && encoders_fresh && doubt == nullptr) {
     bits = static_cast<std::uint8_t>(bits | canp::kVerdictInputs);

@@ -31,7 +31,9 @@ void DualCheck::evaluate(const JointStateSi& s, ChannelVerdict& a, ChannelVerdic
 }
 
 void format_bits(std::uint8_t bits, std::array<char, 6>& out) {
-  const CheckBit order[] = {kTcpSpeedBit, kJointVelBit, kJointAccBit, kRelDistBit, kRelVelBit};
+  const canp::VerdictBit order[] = {canp::kVerdictTcp, canp::kVerdictJointVel,
+                                    canp::kVerdictJointAcc, canp::kVerdictRelDist,
+                                    canp::kVerdictRelVel};
   for (std::size_t i = 0U; i < 5U; ++i) {
     out[i] = (bits & order[i]) != 0U ? '1' : '0';
   }

@@ -485,7 +485,7 @@ void full_cycle(benchmark::State& st, const char* key) {
       ns.push_back(v);
     }
     sum += v;
-    safe += (r.inputs_ok && r.verdict.bits == plc::kAllChecks) ? 1U : 0U;
+    safe += (r.inputs_ok && r.verdict.bits == canp::kVerdictChecks) ? 1U : 0U;
     inputs_ok += r.inputs_ok ? 1U : 0U;
     ++i;
   }

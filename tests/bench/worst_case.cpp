@@ -98,7 +98,7 @@ Run measure(Core& core, std::vector<double>& ns, Next&& next) {
     const plc::CoreResult out = core.cycle(e);
     const std::int64_t t1 = now_ns();
     ns.push_back(static_cast<double>(t1 - t0));  // capacity reserved: no allocation
-    r.safe += (out.inputs_ok && out.verdict.bits == plc::kAllChecks) ? 1U : 0U;
+    r.safe += (out.inputs_ok && out.verdict.bits == canp::kVerdictChecks) ? 1U : 0U;
     r.inputs_ok += out.inputs_ok ? 1U : 0U;
   }
   alloccount::counting = false;
@@ -148,11 +148,11 @@ void print_disagreements(const plc::CellConfig& cell, plc::CoreA& a, plc::CoreB&
     std::size_t b_only_fails{0U};
     double worst_margin{0.0};  ///< largest |value / bound - 1| among them
   };
-  std::array<Kind, 5> kinds{{{"tcp_speed", plc::kTcpSpeedBit},
-                             {"joint_velocity", plc::kJointVelBit},
-                             {"joint_acceleration", plc::kJointAccBit},
-                             {"min_distance", plc::kRelDistBit},
-                             {"approach_velocity", plc::kRelVelBit}}};
+  std::array<Kind, 5> kinds{{{"tcp_speed", canp::kVerdictTcp},
+                             {"joint_velocity", canp::kVerdictJointVel},
+                             {"joint_acceleration", canp::kVerdictJointAcc},
+                             {"min_distance", canp::kVerdictRelDist},
+                             {"approach_velocity", canp::kVerdictRelVel}}};
   const plc::ChannelLimits& lim = a.limits();
   a.reset();
   b.reset();
@@ -178,7 +178,7 @@ void print_disagreements(const plc::CellConfig& cell, plc::CoreA& a, plc::CoreB&
     ++cycles_differing;
     longest_run = std::max(longest_run, ++run);
     const auto diff = static_cast<std::uint8_t>(ra.verdict.bits ^ rb.verdict.bits);
-    other_bits += (diff & static_cast<std::uint8_t>(~plc::kAllChecks)) != 0U ? 1U : 0U;
+    other_bits += (diff & static_cast<std::uint8_t>(~canp::kVerdictChecks)) != 0U ? 1U : 0U;
     for (Kind& k : kinds) {
       const bool a_ok = (ra.verdict.bits & k.bit) != 0U;
       const bool b_ok = (rb.verdict.bits & k.bit) != 0U;
@@ -188,16 +188,16 @@ void print_disagreements(const plc::CellConfig& cell, plc::CoreA& a, plc::CoreB&
       (a_ok ? k.b_only_fails : k.a_only_fails) += 1U;
       // Each channel's value over its bound; B has no distance value (NaN).
       const auto share = [&](const plc::ChannelVerdict& v) {
-        if (k.bit == plc::kTcpSpeedBit) {
+        if (k.bit == canp::kVerdictTcp) {
           return v.tcp_speed_m_s / cell.limits.tcp_speed_max_m_s;
         }
-        if (k.bit == plc::kJointVelBit) {
+        if (k.bit == canp::kVerdictJointVel) {
           return v.worst_joint_vel_ratio;
         }
-        if (k.bit == plc::kJointAccBit) {
+        if (k.bit == canp::kVerdictJointAcc) {
           return v.worst_joint_acc_ratio;
         }
-        if (k.bit == plc::kRelDistBit) {
+        if (k.bit == canp::kVerdictRelDist) {
           return v.min_distance_m / lim.min_distance_m;
         }
         return v.max_approach_m_s / lim.max_rel_velocity_m_s;

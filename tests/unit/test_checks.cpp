@@ -39,7 +39,7 @@ Both check(const plc::JointStateSi& s) {
   return check(testcells::shipped(), s);
 }
 
-void expect_bit(const Both& r, plc::CheckBit bit, bool ok) {
+void expect_bit(const Both& r, canp::VerdictBit bit, bool ok) {
   const bool a = (r.a.bits & bit) != 0U;
   const bool b = (r.b.bits & bit) != 0U;
   if (a != ok || b != ok) {
@@ -65,19 +65,19 @@ plc::CellConfig operator_at_x(double x_m) {
 // -- TCP speed --------------------------------------------------------------
 
 void the_papers_tcp_speed_of_1_29_m_s_passes(void** /*state*/) {
-  expect_bit(check(joint1_at(1.29)), plc::kTcpSpeedBit, true);
+  expect_bit(check(joint1_at(1.29)), canp::kVerdictTcp, true);
 }
 
 void the_papers_tcp_speed_of_1_31_m_s_trips(void** /*state*/) {
-  expect_bit(check(joint1_at(1.31)), plc::kTcpSpeedBit, false);
+  expect_bit(check(joint1_at(1.31)), canp::kVerdictTcp, false);
 }
 
 void a_tcp_speed_just_below_the_limit_passes(void** /*state*/) {
-  expect_bit(check(joint1_at(1.30 * (1.0 - 1e-9))), plc::kTcpSpeedBit, true);
+  expect_bit(check(joint1_at(1.30 * (1.0 - 1e-9))), canp::kVerdictTcp, true);
 }
 
 void a_tcp_speed_just_above_the_limit_trips(void** /*state*/) {
-  expect_bit(check(joint1_at(1.30 * (1.0 + 1e-9))), plc::kTcpSpeedBit, false);
+  expect_bit(check(joint1_at(1.30 * (1.0 + 1e-9))), canp::kVerdictTcp, false);
 }
 
 void both_channels_report_the_tcp_speed(void** /*state*/) {
@@ -99,7 +99,7 @@ void a_joint_velocity_just_below_its_bound_passes_for_every_joint(void** /*state
   for (std::size_t k = 0U; k < plc::kJointCount; ++k) {
     plc::JointStateSi s;
     s.qd_rad_s[k] = -l.qdot_ub_rad_s[k] * (1.0 - 1e-9);  // the sign does not matter
-    expect_bit(check(s), plc::kJointVelBit, true);
+    expect_bit(check(s), canp::kVerdictJointVel, true);
   }
 }
 
@@ -109,7 +109,7 @@ void a_joint_velocity_just_above_its_bound_trips_for_every_joint(void** /*state*
     plc::JointStateSi s;
     s.qd_rad_s[k] = l.qdot_ub_rad_s[k] * (1.0 + 1e-9);
     const Both r = check(s);
-    expect_bit(r, plc::kJointVelBit, false);
+    expect_bit(r, canp::kVerdictJointVel, false);
     assert_int_equal(r.a.worst_joint_vel_joint, k + 1U);
     assert_int_equal(r.b.worst_joint_vel_joint, k + 1U);
   }
@@ -124,7 +124,7 @@ void a_joint_velocity_equal_to_its_bound_passes(void** /*state*/) {
   plc::ChannelVerdict a;
   plc::ChannelVerdict b;
   dual.evaluate(s, a, b);
-  assert_true((a.bits & plc::kJointVelBit) != 0U);
+  assert_true((a.bits & canp::kVerdictJointVel) != 0U);
   assert_near(a.worst_joint_vel_ratio, 1.0, 0.0);
 }
 
@@ -133,7 +133,7 @@ void a_joint_acceleration_just_below_its_bound_passes_for_every_joint(void** /*s
   for (std::size_t k = 0U; k < plc::kJointCount; ++k) {
     plc::JointStateSi s;
     s.qdd_rad_s2[k] = l.qddot_ub_rad_s2[k] * (1.0 - 1e-9);
-    expect_bit(check(s), plc::kJointAccBit, true);
+    expect_bit(check(s), canp::kVerdictJointAcc, true);
   }
 }
 
@@ -143,7 +143,7 @@ void a_joint_acceleration_just_above_its_bound_trips_for_every_joint(void** /*st
     plc::JointStateSi s;
     s.qdd_rad_s2[k] = -l.qddot_ub_rad_s2[k] * (1.0 + 1e-9);
     const Both r = check(s);
-    expect_bit(r, plc::kJointAccBit, false);
+    expect_bit(r, canp::kVerdictJointAcc, false);
     assert_int_equal(r.a.worst_joint_acc_joint, k + 1U);
     assert_int_equal(r.b.worst_joint_acc_joint, k + 1U);
   }
@@ -153,7 +153,7 @@ void a_joint_acceleration_just_above_its_bound_trips_for_every_joint(void** /*st
 
 void the_papers_distance_of_0_454_m_trips(void** /*state*/) {
   const Both r = check(operator_at_x(0.2 + 0.25 + 0.2 + 0.454), plc::JointStateSi{});
-  expect_bit(r, plc::kRelDistBit, false);
+  expect_bit(r, canp::kVerdictRelDist, false);
   assert_near(r.a.min_distance_m, 0.454, 1e-12);
   assert_int_equal(r.a.distance_capsule, 1U);
   assert_int_equal(r.b.distance_capsule, 1U);
@@ -161,17 +161,17 @@ void the_papers_distance_of_0_454_m_trips(void** /*state*/) {
 
 void the_papers_distance_of_0_456_m_passes(void** /*state*/) {
   const Both r = check(operator_at_x(0.2 + 0.25 + 0.2 + 0.456), plc::JointStateSi{});
-  expect_bit(r, plc::kRelDistBit, true);
+  expect_bit(r, canp::kVerdictRelDist, true);
   assert_near(r.a.min_distance_m, 0.456, 1e-12);
 }
 
 void a_distance_1_um_below_the_threshold_trips(void** /*state*/) {
-  expect_bit(check(operator_at_x(0.65 + 0.455 - 1e-6), plc::JointStateSi{}), plc::kRelDistBit,
+  expect_bit(check(operator_at_x(0.65 + 0.455 - 1e-6), plc::JointStateSi{}), canp::kVerdictRelDist,
              false);
 }
 
 void a_distance_1_um_above_the_threshold_passes(void** /*state*/) {
-  expect_bit(check(operator_at_x(0.65 + 0.455 + 1e-6), plc::JointStateSi{}), plc::kRelDistBit,
+  expect_bit(check(operator_at_x(0.65 + 0.455 + 1e-6), plc::JointStateSi{}), canp::kVerdictRelDist,
              true);
 }
 
@@ -179,10 +179,10 @@ void an_unmonitored_capsule_does_not_count(void** /*state*/) {
   // In the shipped pose the forearm (capsule 4) is 0.11 m from the operator.
   plc::CellConfig c = testcells::shipped();
   const Both clear = check(c, plc::JointStateSi{});
-  expect_bit(clear, plc::kRelDistBit, true);
+  expect_bit(clear, canp::kVerdictRelDist, true);
   c.op.monitored_mask |= 1U << 3U;
   const Both close = check(c, plc::JointStateSi{});
-  expect_bit(close, plc::kRelDistBit, false);
+  expect_bit(close, canp::kVerdictRelDist, false);
   assert_int_equal(close.a.distance_capsule, 4U);
   assert_int_equal(close.b.distance_capsule, 4U);
 }
@@ -198,7 +198,7 @@ void ordinary_spraying_poses_pass_the_distance_check(void** /*state*/) {
       s.q_rad[k] = deg(p[k]);
     }
     const Both r = check(s);
-    expect_bit(r, plc::kRelDistBit, true);
+    expect_bit(r, canp::kVerdictRelDist, true);
     assert_true(r.a.min_distance_m > 0.6);
   }
 }
@@ -215,7 +215,7 @@ plc::JointStateSi elbow_towards_operator(double approach_m_s) {
 
 void the_papers_approach_velocity_of_1_29_m_s_passes(void** /*state*/) {
   const Both r = check(operator_at_x(1.5), elbow_towards_operator(1.29));
-  expect_bit(r, plc::kRelVelBit, true);
+  expect_bit(r, canp::kVerdictRelVel, true);
   assert_near(r.a.max_approach_m_s, 1.29, 1e-12);
   assert_near(r.b.max_approach_m_s, 1.29, 1e-12);
   assert_int_equal(r.a.approach_point, 3U);
@@ -223,17 +223,17 @@ void the_papers_approach_velocity_of_1_29_m_s_passes(void** /*state*/) {
 }
 
 void the_papers_approach_velocity_of_1_31_m_s_trips(void** /*state*/) {
-  expect_bit(check(operator_at_x(1.5), elbow_towards_operator(1.31)), plc::kRelVelBit, false);
+  expect_bit(check(operator_at_x(1.5), elbow_towards_operator(1.31)), canp::kVerdictRelVel, false);
 }
 
 void an_approach_just_above_the_limit_trips(void** /*state*/) {
   expect_bit(check(operator_at_x(1.5), elbow_towards_operator(1.30 * (1.0 + 1e-9))),
-             plc::kRelVelBit, false);
+             canp::kVerdictRelVel, false);
 }
 
 void moving_away_from_the_operator_is_no_approach(void** /*state*/) {
   const Both r = check(operator_at_x(1.5), elbow_towards_operator(-3.0));
-  expect_bit(r, plc::kRelVelBit, true);
+  expect_bit(r, canp::kVerdictRelVel, true);
   assert_true(r.a.max_approach_m_s <= 0.0);
 }
 
@@ -254,16 +254,16 @@ void a_nan_velocity_fails_the_checks_that_use_it(void** /*state*/) {
   plc::JointStateSi s;
   s.qd_rad_s[2] = std::numeric_limits<double>::quiet_NaN();
   const Both r = check(s);
-  expect_bit(r, plc::kTcpSpeedBit, false);
-  expect_bit(r, plc::kJointVelBit, false);
-  expect_bit(r, plc::kRelVelBit, false);
-  expect_bit(r, plc::kJointAccBit, true);
+  expect_bit(r, canp::kVerdictTcp, false);
+  expect_bit(r, canp::kVerdictJointVel, false);
+  expect_bit(r, canp::kVerdictRelVel, false);
+  expect_bit(r, canp::kVerdictJointAcc, true);
 }
 
 void an_infinite_acceleration_fails_the_acceleration_check(void** /*state*/) {
   plc::JointStateSi s;
   s.qdd_rad_s2[0] = std::numeric_limits<double>::infinity();
-  expect_bit(check(s), plc::kJointAccBit, false);
+  expect_bit(check(s), canp::kVerdictJointAcc, false);
 }
 
 void a_nan_position_fails_every_check_that_uses_the_pose(void** /*state*/) {
@@ -271,15 +271,15 @@ void a_nan_position_fails_every_check_that_uses_the_pose(void** /*state*/) {
   s.q_rad[1] = std::numeric_limits<double>::quiet_NaN();
   s.qd_rad_s[1] = 0.1;
   const Both r = check(s);
-  expect_bit(r, plc::kTcpSpeedBit, false);
-  expect_bit(r, plc::kRelDistBit, false);
-  expect_bit(r, plc::kRelVelBit, false);
+  expect_bit(r, canp::kVerdictTcp, false);
+  expect_bit(r, canp::kVerdictRelDist, false);
+  expect_bit(r, canp::kVerdictRelVel, false);
 }
 
 void a_resting_robot_in_the_reference_pose_passes_everything(void** /*state*/) {
   const Both r = check(plc::JointStateSi{});
-  assert_int_equal(r.a.bits, plc::kAllChecks);
-  assert_int_equal(r.b.bits, plc::kAllChecks);
+  assert_int_equal(r.a.bits, canp::kVerdictChecks);
+  assert_int_equal(r.b.bits, canp::kVerdictChecks);
 }
 
 }  // namespace
