@@ -187,6 +187,87 @@ void drain(hal::SocketCanPort& port, Handle handle) {
   }
 }
 
+/// The file of the event log named by --events. @return its descriptor,
+/// -1 when there is none (a log that takes and drops everything), or -2 with
+/// the reason printed
+int open_event_log(const Options& opt) {
+  if (opt.events == nullptr) {
+    return -1;
+  }
+  // Opened blocking (a FIFO waits for its reader at start-up); the log makes
+  // it non-blocking for the cyclic part.
+  const int fd = ::open(opt.events, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    (void)std::fprintf(stderr, "plc: %s: %s\n", opt.events, std::strerror(errno));
+    return -2;
+  }
+  return fd;
+}
+
+/// The channel's engine on the cell. @return false with the reason printed
+bool start_engine(const Options& opt, const plc::CellConfig& cell, plc::CycleEngine& engine,
+                  hal::SocketCanPort& field, hal::SocketCanPort& link, std::uint64_t now_us) {
+  static plc::CoreA core_a;
+  static plc::CoreB core_b;
+  plc::ChannelCore& real_core = opt.channel == 'a' ? static_cast<plc::ChannelCore&>(core_a)
+                                                   : static_cast<plc::ChannelCore&>(core_b);
+#ifdef PLC_FAULT_INJECTION
+  static plc::FaultyCore faulty{real_core, opt.fault};
+  plc::ChannelCore& core = faulty;
+#else
+  plc::ChannelCore& core = real_core;
+#endif
+  const hal::Expected<void, plc::StartRefusal> up =
+      engine.init(cell, opt.channel == 'a' ? plc::ChannelId::kA : plc::ChannelId::kB, core, field,
+                  link, now_us);
+  if (!up) {
+    std::array<char, plc::kRefusalTextCapacity> why{};
+    plc::describe(up.error(), why);
+    (void)std::fprintf(stderr, "plc: channel %c refused the cell: %s\n", opt.channel, why.data());
+    return false;
+  }
+  return true;
+}
+
+/**
+ * The cyclic part, until SIGINT or SIGTERM: wait for a frame or the
+ * engine's next deadline, hand the frames over (the engine sends its link
+ * verdict and STO half from there), let time pass, and only then the log.
+ * Nothing is allocated here.
+ */
+void run_cycles(plc::CycleEngine& engine, hal::SocketCanPort& field, hal::SocketCanPort& link,
+                plc::JsonEventLog& log, const hal::MonotonicClock& clock) {
+  pollfd fds[2] = {{field.native_handle(), POLLIN, 0}, {link.native_handle(), POLLIN, 0}};
+  while (g_stop == 0) {
+    const std::uint64_t now = clock.now_us();
+    const std::uint64_t due = engine.next_deadline_us();
+    // Wake at the engine's next deadline (frames wake it earlier), at the
+    // latest after 10 ms to notice signals.
+    const std::uint64_t wait_us = due > now ? (due - now > 10000U ? 10000U : due - now) : 0U;
+    const timespec timeout{0, static_cast<long>(wait_us * 1000U)};
+    const int ready = ::ppoll(fds, 2U, &timeout, nullptr);
+    if (ready < 0 && g_stop == 0) {
+      continue;  // EINTR by an unrelated signal
+    }
+    drain(field, [&engine](const hal::RxFrame& rx) { engine.on_field_frame(rx); });
+    drain(link, [&engine](const hal::RxFrame& rx) { engine.on_link_frame(rx); });
+    engine.poll(clock.now_us());
+    // The cycle's verdict and STO half are out: now the log, which never waits.
+    (void)engine.drain_events(log);
+  }
+}
+
+/// Safe torque off, then the rest of the log: at shutdown it may wait for
+/// its reader, at most about a second per round.
+void shut_down(plc::CycleEngine& engine, plc::JsonEventLog& log, std::uint64_t now_us) {
+  engine.send_safe_stop(now_us);
+  for (int round = 0; round < 100 && engine.events().size() > 0U; ++round) {
+    (void)engine.drain_events(log);
+    log.finish();
+  }
+  log.finish();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -206,38 +287,18 @@ int main(int argc, char** argv) {
   if (!open_ports(opt, cell, field, link)) {
     return 2;
   }
-  int events = -1;
-  if (opt.events != nullptr) {
-    events = ::open(opt.events, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (events < 0) {
-      (void)std::fprintf(stderr, "plc: %s: %s\n", opt.events, std::strerror(errno));
-      return 2;
-    }
+  const int events = open_event_log(opt);
+  if (events == -2) {
+    return 2;
   }
   static plc::JsonEventLog log{events, opt.channel};
   if (!log.make_non_blocking()) {
     (void)std::fprintf(stderr, "plc: event log %s: %s\n", opt.events, std::strerror(errno));
     return 2;
   }
-  static plc::CoreA core_a;
-  static plc::CoreB core_b;
-  plc::ChannelCore& real_core = opt.channel == 'a' ? static_cast<plc::ChannelCore&>(core_a)
-                                                   : static_cast<plc::ChannelCore&>(core_b);
-#ifdef PLC_FAULT_INJECTION
-  static plc::FaultyCore faulty{real_core, opt.fault};
-  plc::ChannelCore& core = faulty;
-#else
-  plc::ChannelCore& core = real_core;
-#endif
   static plc::CycleEngine engine;
   const hal::MonotonicClock clock;
-  if (const hal::Expected<void, plc::StartRefusal> up =
-          engine.init(cell, opt.channel == 'a' ? plc::ChannelId::kA : plc::ChannelId::kB, core,
-                      field, link, clock.now_us());
-      !up) {
-    std::array<char, plc::kRefusalTextCapacity> why{};
-    plc::describe(up.error(), why);
-    (void)std::fprintf(stderr, "plc: channel %c refused the cell: %s\n", opt.channel, why.data());
+  if (!start_engine(opt, cell, engine, field, link, clock.now_us())) {
     return 2;
   }
   struct sigaction sa {};
@@ -250,32 +311,8 @@ int main(int argc, char** argv) {
   }
   (void)plc::enter_realtime(80, "plc");  // warns by itself when not permitted
 
-  // Start-up done: from here on nothing is allocated.
-  pollfd fds[2] = {{field.native_handle(), POLLIN, 0}, {link.native_handle(), POLLIN, 0}};
-  while (g_stop == 0) {
-    const std::uint64_t now = clock.now_us();
-    const std::uint64_t due = engine.next_deadline_us();
-    // Wake at the engine's next deadline (frames wake it earlier), at the
-    // latest after 10 ms to notice signals.
-    const std::uint64_t wait_us = due > now ? (due - now > 10000U ? 10000U : due - now) : 0U;
-    const timespec timeout{0, static_cast<long>(wait_us * 1000U)};
-    const int ready = ::ppoll(fds, 2U, &timeout, nullptr);
-    if (ready < 0 && g_stop == 0) {
-      continue;  // EINTR by an unrelated signal
-    }
-    drain(field, [](const hal::RxFrame& rx) { engine.on_field_frame(rx); });
-    drain(link, [](const hal::RxFrame& rx) { engine.on_link_frame(rx); });
-    engine.poll(clock.now_us());
-    // The cycle's verdict and STO half are out: now the log, which never waits.
-    (void)engine.drain_events(log);
-  }
-  engine.send_safe_stop(clock.now_us());
-  // The last STO half is out; at shutdown the log may wait for its reader.
-  for (int round = 0; round < 100 && engine.events().size() > 0U; ++round) {
-    (void)engine.drain_events(log);
-    log.finish();
-  }
-  log.finish();
+  run_cycles(engine, field, link, log, clock);
+  shut_down(engine, log, clock.now_us());
   if (events >= 0) {
     (void)::close(events);
   }
