@@ -10,6 +10,7 @@
 #include <linux/can.h>
 #include <linux/can/error.h>
 #include <linux/can/raw.h>
+#include <linux/sock_diag.h>
 #include <net/if.h>
 #include <poll.h>
 #include <sys/ioctl.h>
@@ -269,6 +270,9 @@ CanStatus SocketCanPort::receive(RxFrame& out, std::uint32_t timeout_us) {
   if (rc.counted) {
     health_.rx_overflows = rc.dropped;  // the kernel's count, cumulative per socket
   }
+  if ((msg.msg_flags & MSG_CTRUNC) != 0) {
+    ++health_.rx_overflows;  // the count may have been cut off: take it as a loss
+  }
   const std::uint64_t stamp = rc.stamped ? rc.stamp_us : epoch_now_us();
   out.rx_epoch_us = stamp;
   const std::int64_t mono = static_cast<std::int64_t>(stamp) - real_minus_mono_us_;
@@ -300,6 +304,16 @@ CanStatus SocketCanPort::set_filters(const CanFilter* filters, std::size_t count
   if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, f.data(), bytes) != 0) {
     return from_errno(errno);
   }
+  // From here on the socket receives what its user asked for: the frames it
+  // lost before (nobody was reading yet) are the starting count, not a loss
+  // the next frame would reveal.
+  std::array<std::uint32_t, SK_MEMINFO_VARS> meminfo{};
+  socklen_t meminfo_bytes = sizeof meminfo;
+  if (::getsockopt(fd_, SOL_SOCKET, SO_MEMINFO, meminfo.data(), &meminfo_bytes) != 0 ||
+      meminfo_bytes <= SK_MEMINFO_DROPS * sizeof(std::uint32_t)) {
+    return from_errno(errno != 0 ? errno : EIO);
+  }
+  health_.rx_overflows = meminfo[SK_MEMINFO_DROPS];
   return CanStatus::kOk;
 }
 

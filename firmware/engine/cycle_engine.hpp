@@ -88,8 +88,9 @@ class CycleListener {
                                            const canp::StoSample& sto);
 
 /// Events a cycle engine holds until the front end drains them: a trip
-/// cycle logs a handful; rejections are rate-limited to 100 per second.
-inline constexpr std::size_t kEventRingCapacity = 64U;
+/// cycle logs a handful, rejections are rate-limited to 100 per second, so a
+/// second of rejections and a trip fit between two drains.
+inline constexpr std::size_t kEventRingCapacity = 128U;
 
 /// Why an engine (or the virtual PLC) did not start.
 struct StartRefusal {

@@ -111,10 +111,10 @@ class EventRing {
 
   void push(const EngineEvent& e) {
     if (size_ == N) {
-      head_ = (head_ + 1U) % N;  // the oldest goes
+      last_drop_time_us_ = records_[head_].time_us;  // the oldest goes
+      head_ = (head_ + 1U) % N;
       --size_;
       ++dropped_total_;
-      last_drop_time_us_ = e.time_us;
     }
     records_[(head_ + size_) % N] = e;
     ++size_;
@@ -128,7 +128,8 @@ class EventRing {
     std::size_t taken = 0U;
     if (dropped_total_ != dropped_reported_) {
       EngineEvent report;
-      report.time_us = last_drop_time_us_;
+      report.time_us = last_drop_time_us_;  // the newest lost: before every record kept
+      report.cycle = 0U;                    // a loss spans cycles: none is named
       report.kind = EventKind::kEventsDropped;
       report.check = "ring_full";
       report.value = std::numeric_limits<double>::quiet_NaN();

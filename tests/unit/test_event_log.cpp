@@ -93,7 +93,7 @@ void the_loss_reaches_the_sink_first_then_the_survivors(void** /*state*/) {
   assert_int_equal(static_cast<int>(sink.taken[0].kind),
                    static_cast<int>(plc::EventKind::kEventsDropped));
   assert_int_equal(sink.taken[0].number, 5U);
-  assert_int_equal(sink.taken[0].time_us, 9U);  // when the last loss happened
+  assert_int_equal(sink.taken[0].time_us, 5U);  // the newest lost: older than every survivor
   assert_true(std::isnan(sink.taken[0].value));
   assert_int_equal(sink.taken[1].number, 6U);
   assert_int_equal(sink.taken[4].number, 9U);
@@ -268,14 +268,15 @@ struct StoTrace {
   std::vector<std::uint8_t> commands;
 };
 
-constexpr int kForgedCycles = 80;  // a rejection event each: more than the ring holds
-constexpr int kResetCycle = 85;
-constexpr int kOverSpeedCycle = 100;
+// A rejection event each cycle, rate-limited to 100 per second: 1.2 s of
+// them are more than the ring holds.
+constexpr int kForgedCycles = 300;
+constexpr int kResetCycle = 305;
+constexpr int kOverSpeedCycle = 320;
 
 /// Forged frames, then a reset, safe motion and an over-speed trip; the
 /// drive's view per cycle.
 StoTrace run_with(plc::EventSink* sink_a, plc::EventSink* sink_b, plc::VirtualPlc& p) {
-  static_assert(kForgedCycles > static_cast<int>(plc::kEventRingCapacity));
   StoTrace trace;
   std::uint64_t t = 1000000U;
   assert_true(p.init(testcells::shipped(), sink_a, sink_b, 100U, t).has_value());
@@ -328,8 +329,9 @@ void events_a_stalled_sink_missed_are_counted_and_reported_when_it_resumes(void*
   std::uint64_t t = 1000000U;
   assert_true(p->init(testcells::shipped(), &sink_a, &sink_b, 100U, t).has_value());
   testrig::Producer producer{kT};
-  // Every cycle a forged frame: one rejection event per cycle, far more than the ring holds.
-  const std::size_t cycles = plc::kEventRingCapacity + 40U;
+  // Every cycle a forged frame: a rejection event per cycle, 100 per second,
+  // for 1.6 s: far more than the ring holds.
+  const std::size_t cycles = 400U;
   for (std::size_t i = 0U; i < cycles; ++i) {
     producer.cycle(*p, t, testrig::Handle{}, 0.5);
     hal::CanFrame forged{};

@@ -276,6 +276,32 @@ void frames_a_full_receive_queue_lost_are_counted_in_the_ports_health(void** /*s
   assert_int_equal(rxp.health().rx_overflows, sent - queued);
 }
 
+void frames_lost_before_the_filters_are_set_are_the_starting_count_not_a_new_loss(
+    void** /*state*/) {
+  hal::SocketCanPort tx;
+  hal::SocketCanPort rxp;
+  open_port(tx, "vcan0");
+  open_port(rxp, "vcan0");
+  const hal::CanFrame f = frame(0x120U, "0102030405060708");
+  std::uint32_t sent = 0U;
+  for (int i = 0; i < 20000; ++i) {
+    sent += tx.send(f) == hal::CanStatus::kOk ? 1U : 0U;
+  }
+  const hal::CanFilter all{0x000U, 0x000U};
+  assert_int_equal(static_cast<int>(rxp.set_filters(&all, 1U)), 0);
+  const std::uint32_t before = rxp.health().rx_overflows;
+  assert_true(before > 0U);  // the kernel's count, read with the filters
+  hal::RxFrame rx;
+  std::uint32_t queued = 0U;
+  while (queued < sent && rxp.receive(rx, 0U) == hal::CanStatus::kOk) {
+    ++queued;
+  }
+  assert_int_equal(static_cast<int>(tx.send(f)), static_cast<int>(hal::CanStatus::kOk));
+  (void)must_receive(rxp);
+  assert_int_equal(rxp.health().rx_overflows, before);
+  assert_int_equal(before, sent - queued);
+}
+
 void a_can_fd_frame_round_trips_on_an_fd_capable_vcan(void** /*state*/) {
   sh("ip link set vcan1 down && ip link set vcan1 mtu 72 && ip link set vcan1 up");
   hal::SocketCanPort tx;
@@ -318,6 +344,8 @@ int main() {
       cmocka_unit_test(receive_timestamps_fall_between_send_and_receive),
       cmocka_unit_test(an_id_filter_keeps_other_frames_out),
       cmocka_unit_test(frames_a_full_receive_queue_lost_are_counted_in_the_ports_health),
+      cmocka_unit_test(
+          frames_lost_before_the_filters_are_set_are_the_starting_count_not_a_new_loss),
       cmocka_unit_test(a_can_fd_frame_round_trips_on_an_fd_capable_vcan),
       cmocka_unit_test(an_fd_frame_on_a_classic_port_is_refused),
   };
