@@ -72,7 +72,7 @@ constexpr const char* kUsage =
     "  -h, --help       print this text and exit\n"
     "\n"
     "Exit status: 0 after SIGINT or SIGTERM; 1 when the event log could not be\n"
-    "written; 2 for a bad command line, a refused cell, an interface that cannot\n"
+    "written completely (a write error, or its reader stalled at shutdown); 2 for a bad command line, a refused cell, an interface that cannot\n"
     "be opened or a kernel without CAN.\n";
 
 enum : int {
@@ -257,15 +257,19 @@ void run_cycles(plc::CycleEngine& engine, hal::SocketCanPort& field, hal::Socket
   }
 }
 
-/// Safe torque off, then the rest of the log: at shutdown it may wait for
-/// its reader, at most about a second per round.
-void shut_down(plc::CycleEngine& engine, plc::JsonEventLog& log, std::uint64_t now_us) {
+/// Safe torque off, then the rest of the log: now it may wait for its
+/// reader, about a second in all. @return whether every event was written
+bool shut_down(plc::CycleEngine& engine, plc::JsonEventLog& log, std::uint64_t now_us) {
   engine.send_safe_stop(now_us);
-  for (int round = 0; round < 100 && engine.events().size() > 0U; ++round) {
+  for (int round = 0; round < 100; ++round) {
     (void)engine.drain_events(log);
-    log.finish();
+    if (log.finish() && engine.events().size() == 0U) {
+      return true;
+    }
   }
-  log.finish();
+  (void)std::fprintf(stderr, "plc: the event log's reader is stalled: %zu events not written\n",
+                     engine.events().size());
+  return false;
 }
 
 }  // namespace
@@ -304,7 +308,12 @@ int main(int argc, char** argv) {
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   (void)sigemptyset(&sa.sa_mask);
-  if (sigaction(SIGINT, &sa, nullptr) != 0 || sigaction(SIGTERM, &sa, nullptr) != 0) {
+  // A log reader that goes away is a failed write (EPIPE), never the end of the channel.
+  struct sigaction ignore {};
+  ignore.sa_handler = SIG_IGN;
+  (void)sigemptyset(&ignore.sa_mask);
+  if (sigaction(SIGINT, &sa, nullptr) != 0 || sigaction(SIGTERM, &sa, nullptr) != 0 ||
+      sigaction(SIGPIPE, &ignore, nullptr) != 0) {
     (void)std::fprintf(stderr, "plc: cannot install the signal handlers: %s\n",
                        std::strerror(errno));
     return 2;
@@ -312,9 +321,9 @@ int main(int argc, char** argv) {
   (void)plc::enter_realtime(80, "plc");  // warns by itself when not permitted
 
   run_cycles(engine, field, link, log, clock);
-  shut_down(engine, log, clock.now_us());
+  const bool complete = shut_down(engine, log, clock.now_us());
   if (events >= 0) {
     (void)::close(events);
   }
-  return log.good() ? 0 : 1;
+  return log.good() && complete ? 0 : 1;
 }

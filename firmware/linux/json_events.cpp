@@ -83,13 +83,14 @@ bool JsonEventLog::emit(const EngineEvent& e) {
   return true;
 }
 
-void JsonEventLog::finish() {
-  // At shutdown the STO half is out: waiting for the reader is allowed now,
-  // for at most a second in all.
-  for (int round = 0; round < 100 && fd_ >= 0 && !flush_held(); ++round) {
-    pollfd p{fd_, POLLOUT, 0};
-    (void)::poll(&p, 1U, 10);
+bool JsonEventLog::finish() {
+  // At shutdown the STO half is out: waiting for the reader is allowed now.
+  if (fd_ < 0 || flush_held()) {
+    return true;
   }
+  pollfd p{fd_, POLLOUT, 0};
+  (void)::poll(&p, 1U, 10);
+  return flush_held();
 }
 
 }  // namespace plc

@@ -32,8 +32,9 @@ class JsonEventLog final : public EventSink {
   /// Make the descriptor non-blocking. @return false on failure (errno set)
   [[nodiscard]] bool make_non_blocking() const;
   [[nodiscard]] bool emit(const EngineEvent& e) override;
-  /// Write out a held partial line, waiting if need be (at shutdown).
-  void finish();
+  /// At shutdown: wait at most 10 ms for the reader, then write what is held.
+  /// @return true when no partial line is left
+  [[nodiscard]] bool finish();
   /// False once a write has failed for a reason other than a full pipe.
   [[nodiscard]] bool good() const { return good_; }
 
