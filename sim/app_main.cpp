@@ -202,9 +202,8 @@ int main(int argc, char** argv) {
                        o.scenario_path.c_str(), scenario.cell.c_str(), o.config.c_str());
   }
   const hal::Expected<plc::CellConfig, plc::LoadError> loaded =
-      plc::load_cell_file(o.config.c_str());
+      plc::cli::load_cell(kProgram, o.config.c_str());
   if (!loaded) {
-    (void)std::fprintf(stderr, "sim: configuration refused: %s\n", loaded.error().message.data());
     return 2;
   }
   const plc::CellConfig& cell = loaded.value();

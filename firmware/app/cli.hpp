@@ -19,6 +19,8 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "firmware/config/config_loader.hpp"
+
 namespace plc::cli {
 
 /// Exit status for a bad command line (and for --help when stdout fails).
@@ -45,6 +47,18 @@ struct Program {
   const char* optstring;
   const option* options;
 };
+
+/// The cell file @p path; a refusal is said on stderr ("<program>:
+/// configuration refused: <file>:<line>: <key>: <why>").
+[[nodiscard]] inline hal::Expected<CellConfig, LoadError> load_cell(const Program& p,
+                                                                    const char* path) {
+  hal::Expected<CellConfig, LoadError> loaded = load_cell_file(path);
+  if (!loaded) {
+    (void)std::fprintf(stderr, "%s: configuration refused: %s\n", p.name,
+                       loaded.error().message.data());
+  }
+  return loaded;
+}
 
 /// `--help`: the usage on stdout. @return 0, or kExitUsage if it could not be written.
 [[nodiscard]] inline int help(const Program& p) {

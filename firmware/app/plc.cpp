@@ -72,7 +72,8 @@ constexpr const char* kUsage =
     "  -h, --help       print this text and exit\n"
     "\n"
     "Exit status: 0 after SIGINT or SIGTERM; 1 when the event log could not be\n"
-    "written completely (a write error, or its reader stalled at shutdown); 2 for a bad command line, a refused cell, an interface that cannot\n"
+    "written completely (a write error, or its reader stalled at shutdown); 2 for a bad command "
+    "line, a refused cell, an interface that cannot\n"
     "be opened or a kernel without CAN.\n";
 
 enum : int {
@@ -280,9 +281,9 @@ int main(int argc, char** argv) {
   if (parsed != plc::cli::kProceed) {
     return parsed;
   }
-  const hal::Expected<plc::CellConfig, plc::LoadError> loaded = plc::load_cell_file(opt.config);
+  const hal::Expected<plc::CellConfig, plc::LoadError> loaded =
+      plc::cli::load_cell(kProgram, opt.config);
   if (!loaded) {
-    (void)std::fprintf(stderr, "plc: configuration refused: %s\n", loaded.error().message.data());
     return 2;
   }
   const plc::CellConfig& cell = loaded.value();

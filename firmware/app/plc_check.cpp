@@ -179,10 +179,9 @@ int main(int argc, char** argv) {
   }
   const char* config = opt.config;
   const char* states = opt.states;
-  const hal::Expected<plc::CellConfig, plc::LoadError> loaded = plc::load_cell_file(config);
+  const hal::Expected<plc::CellConfig, plc::LoadError> loaded =
+      plc::cli::load_cell(kProgram, config);
   if (!loaded) {
-    (void)std::fprintf(stderr, "plc-check: configuration refused: %s\n",
-                       loaded.error().message.data());
     return 2;
   }
   const plc::CellConfig& cell = loaded.value();

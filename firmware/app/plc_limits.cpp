@@ -116,10 +116,9 @@ int main(int argc, char** argv) {
   if (parsed != plc::cli::kProceed) {
     return parsed;
   }
-  const hal::Expected<plc::CellConfig, plc::LoadError> loaded = plc::load_cell_file(config);
+  const hal::Expected<plc::CellConfig, plc::LoadError> loaded =
+      plc::cli::load_cell(kProgram, config);
   if (!loaded) {
-    (void)std::fprintf(stderr, "plc-limits: configuration refused: %s\n",
-                       loaded.error().message.data());
     return 2;
   }
   const plc::CellConfig& cell = loaded.value();
