@@ -72,9 +72,9 @@ constexpr const char* kUsage =
     "  -h, --help       print this text and exit\n"
     "\n"
     "Exit status: 0 after SIGINT or SIGTERM; 1 when the event log could not be\n"
-    "written completely (a write error, or its reader stalled at shutdown); 2 for a bad command "
-    "line, a refused cell, an interface that cannot\n"
-    "be opened or a kernel without CAN.\n";
+    "written completely (a write error, or its reader stalled at shutdown); 2 for\n"
+    "a bad command line, a refused cell, an interface that cannot be opened or a\n"
+    "kernel without CAN.\n";
 
 enum : int {
   kOptChannel = plc::cli::kLongOnly,
