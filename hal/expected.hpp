@@ -165,78 +165,40 @@ class [[nodiscard]] Expected {
   bool has_value_;
 };
 
-/// Success without a value, or the error E.
+namespace detail {
+
+/// What an Expected<void, E> holds when it succeeded.
+struct Nothing {};
+
+}  // namespace detail
+
+/// Success without a value, or the error E: an Expected of nothing.
 template <typename E>
 class [[nodiscard]] Expected<void, E> {
-  static_assert(!std::is_reference_v<E> && !std::is_void_v<E>, "an error needs a value type");
-
  public:
   using value_type = void;
   using error_type = E;
 
   /// Success.
-  Expected() : none_{}, has_value_{true} {}
+  Expected() : result_{detail::Nothing{}} {}
   template <typename G>
   // cppcheck-suppress noExplicitConstructor
   // NOLINTNEXTLINE(google-explicit-constructor)
-  Expected(const Unexpected<G>& e) : error_(e.error()), has_value_{false} {}
+  Expected(const Unexpected<G>& e) : result_{e} {}
   template <typename G>
   // cppcheck-suppress noExplicitConstructor
   // NOLINTNEXTLINE(google-explicit-constructor)
-  Expected(Unexpected<G>&& e) : error_(std::move(e.error())), has_value_{false} {}
-
-  Expected(const Expected& other) : none_{}, has_value_{other.has_value_} { construct_from(other); }
-  Expected(Expected&& other) noexcept : none_{}, has_value_{other.has_value_} {
-    construct_from(std::move(other));
-  }
-  Expected& operator=(const Expected& other) {
-    if (this != &other) {
-      destroy();
-      has_value_ = other.has_value_;
-      construct_from(other);
-    }
-    return *this;
-  }
-  Expected& operator=(Expected&& other) noexcept {
-    if (this != &other) {
-      destroy();
-      has_value_ = other.has_value_;
-      construct_from(std::move(other));
-    }
-    return *this;
-  }
-  ~Expected() { destroy(); }
+  Expected(Unexpected<G>&& e) : result_{std::move(e)} {}
 
   /// True when the operation succeeded.
-  [[nodiscard]] bool has_value() const { return has_value_; }
-  [[nodiscard]] explicit operator bool() const { return has_value_; }
+  [[nodiscard]] bool has_value() const { return result_.has_value(); }
+  [[nodiscard]] explicit operator bool() const { return result_.has_value(); }
 
   /// Why the operation failed; only when !has_value().
-  [[nodiscard]] const E& error() const {
-    if (has_value_) {
-      detail::wrong_access();
-    }
-    return error_;
-  }
+  [[nodiscard]] const E& error() const { return result_.error(); }
 
  private:
-  template <typename Other>
-  void construct_from(Other&& other) {
-    if (!has_value_) {
-      ::new (static_cast<void*>(&error_)) E(std::forward<Other>(other).error_);
-    }
-  }
-  void destroy() {
-    if (!has_value_) {
-      error_.~E();
-    }
-  }
-
-  union {
-    char none_;
-    E error_;
-  };
-  bool has_value_;
+  Expected<detail::Nothing, E> result_;
 };
 
 }  // namespace hal
