@@ -100,4 +100,20 @@ class CanPort {
   [[nodiscard]] virtual BusHealth health() const = 0;
 };
 
+/**
+ * @brief Hand the frames already queued on @p port to @p handle, at most
+ * @p max_frames of them (a front end's bound per wake-up), never waiting.
+ * @return the number handed over
+ */
+template <typename Handle>
+std::size_t receive_queued(CanPort& port, std::size_t max_frames, Handle handle) {
+  RxFrame rx;
+  std::size_t n = 0U;
+  while (n < max_frames && port.receive(rx, 0U) == CanStatus::kOk) {
+    handle(rx);
+    ++n;
+  }
+  return n;
+}
+
 }  // namespace hal

@@ -179,14 +179,8 @@ bool open_ports(const Options& opt, const plc::CellConfig& cell, hal::SocketCanP
   return open_port(field, field_name, "field-bus") && open_port(link, link_name, "link");
 }
 
-/// Hand every frame already queued on @p port to @p handle (bounded per wake-up).
-template <typename Handle>
-void drain(hal::SocketCanPort& port, Handle handle) {
-  hal::RxFrame rx;
-  for (int n = 0; n < 256 && port.receive(rx, 0U) == hal::CanStatus::kOk; ++n) {
-    handle(rx);
-  }
-}
+/// Frames taken from one port per wake-up, so that the other is not starved.
+constexpr std::size_t kMaxFramesPerWake = 256U;
 
 /// The file of the event log named by --events. @return its descriptor,
 /// -1 when there is none (a log that takes and drops everything), or -2 with
@@ -250,8 +244,10 @@ void run_cycles(plc::CycleEngine& engine, hal::SocketCanPort& field, hal::Socket
     if (ready < 0 && g_stop == 0) {
       continue;  // EINTR by an unrelated signal
     }
-    drain(field, [&engine](const hal::RxFrame& rx) { engine.on_field_frame(rx); });
-    drain(link, [&engine](const hal::RxFrame& rx) { engine.on_link_frame(rx); });
+    (void)hal::receive_queued(field, kMaxFramesPerWake,
+                              [&engine](const hal::RxFrame& rx) { engine.on_field_frame(rx); });
+    (void)hal::receive_queued(link, kMaxFramesPerWake,
+                              [&engine](const hal::RxFrame& rx) { engine.on_link_frame(rx); });
     engine.poll(clock.now_us());
     // The cycle's verdict and STO half are out: now the log, which never waits.
     (void)engine.drain_events(log);

@@ -107,8 +107,6 @@ class EventRing {
   static_assert(N > 0U, "an event ring holds at least one record");
 
  public:
-  static constexpr std::size_t kCapacity = N;
-
   void push(const EngineEvent& e) {
     if (size_ == N) {
       last_drop_time_us_ = records_[head_].time_us;  // the oldest goes

@@ -5,7 +5,6 @@
 #include "firmware/engine/virtual_plc.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <iterator>
 
 namespace plc {
@@ -13,17 +12,16 @@ namespace {
 
 constexpr std::size_t kMaxStepsPerRun = 1000000U;
 
-/// Hand every frame queued on @p port to @p handle (dropped when the node is
-/// silenced). Each port's queue is bounded (kNodeQueueFrames), so the loop is too.
+/// Hand every frame queued on @p port to @p handle; a silenced node's
+/// frames are taken off its queue and dropped. The queue holds at most
+/// kNodeQueueFrames, so that bounds each call.
 template <typename Handle>
 void deliver(hal::VirtualPort& port, bool alive, Handle handle) {
-  hal::RxFrame rx;
-  for (std::size_t n = 0U; n < hal::kNodeQueueFrames && port.receive(rx, 0U) == hal::CanStatus::kOk;
-       ++n) {
+  (void)hal::receive_queued(port, hal::kNodeQueueFrames, [alive, &handle](const hal::RxFrame& rx) {
     if (alive) {
       handle(rx);
     }
-  }
+  });
 }
 
 hal::Unexpected<StartRefusal> refused_by(const char* part) {

@@ -376,15 +376,13 @@ struct EnginePair {
 
   /// Hand every frame a port holds to its engine.
   static void drain(hal::VirtualPort& port, plc::CycleEngine& engine, bool field_bus) {
-    hal::RxFrame rx;
-    for (std::size_t n = 0U;
-         n < hal::kNodeQueueFrames && port.receive(rx, 0U) == hal::CanStatus::kOk; ++n) {
+    (void)hal::receive_queued(port, hal::kNodeQueueFrames, [&](const hal::RxFrame& rx) {
       if (field_bus) {
         engine.on_field_frame(rx);
       } else {
         engine.on_link_frame(rx);
       }
-    }
+    });
   }
 
   /// Deliveries, frames to the engines and their deadlines, up to @p t_us.
