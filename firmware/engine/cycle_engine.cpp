@@ -209,7 +209,8 @@ void CycleEngine::decide(std::uint8_t counter, const EncoderCycle& data, std::ui
     vote(now_us);  // the previous cycle's peer verdict is overdue
   }
   CoreResult r = core_->cycle(data);
-  const std::uint8_t bits = verdict_bits(data, r, handle_present(now_us), now_us);
+  const bool handle_now = handle_present(now_us);
+  const std::uint8_t bits = verdict_bits(data, r, handle_now, now_us);
   canp::LinkVerdict v;
   v.counter = counter;
   v.bits = bits;
@@ -229,7 +230,13 @@ void CycleEngine::decide(std::uint8_t counter, const EncoderCycle& data, std::ui
     emit(now_us, EventKind::kLink, "send_failed", kNoValue, kNoValue, hal::can_status_name(sent),
          counter);
   }
-  pending_ = PendingVote{true, counter, bits, r, now_us + PeerLink::wait_us(cell_.cycle.period_us)};
+  pending_ = PendingVote{true,
+                         counter,
+                         bits,
+                         r,
+                         now_us + PeerLink::wait_us(cell_.cycle.period_us),
+                         assembly_.handle(),
+                         handle_now};
   last_decided_ = counter;
   assembly_.decided(counter, data.complete);
   next_counter_ = static_cast<std::uint8_t>(counter + 1U);
@@ -311,14 +318,17 @@ void CycleEngine::vote(std::uint64_t now_us) {
   pending_.pending = false;
   const Doubt::Taken doubt = link_doubt_.take();
   const canp::LinkVerdict* peer = doubt.cause == nullptr ? peer_.find(pending_.counter) : nullptr;
-  const canp::HandleSample& h = assembly_.handle();
+  // A handle frame that arrived after the verdict counts in the next cycle,
+  // as it would had the peer answered at once: the worst case is unchanged
+  // and the vote does not depend on the link's timing.
+  const canp::HandleSample& h = pending_.handle;
   VoteInput in;
   in.time_us = now_us;
   in.own_bits = pending_.bits;
   in.peer_present = peer != nullptr;
   in.peer_bits = peer != nullptr ? peer->bits : std::uint8_t{0U};
   in.signatures_equal = peer != nullptr && peer->signature == core_->signature();
-  in.handle_present = handle_present(now_us);
+  in.handle_present = pending_.handle_present;
   in.enabling = h.enabling;
   in.estop_healthy = h.estop_healthy;
   in.reset_pressed = h.reset_pressed;

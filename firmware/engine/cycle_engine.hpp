@@ -148,6 +148,10 @@ class CycleEngine {
     std::uint8_t bits{0U};
     CoreResult result{};
     std::uint64_t deadline_us{0U};
+    // The handle as it stood when the verdict was made: the vote judges the
+    // same inputs the verdict did, whenever the peer's verdict arrives.
+    canp::HandleSample handle{};
+    bool handle_present{false};
   };
 
   void decide(std::uint8_t counter, const EncoderCycle& data, std::uint64_t now_us);

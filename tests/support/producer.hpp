@@ -22,10 +22,19 @@ struct Handle {
 };
 
 /// Joint 1 turning at a given speed, every other joint at rest at 0.
+/// Where the handle's pair goes in a cycle's frames. The handle is a producer
+/// of its own: the ICD fixes no order. A sample counts in the first cycle
+/// whose encoder data completes after it.
+enum class HandleOrder : std::uint8_t {
+  kBeforeEncoders,  ///< counts in the cycle it is sent with
+  kAfterEncoders,   ///< as its COB-ID's priority places it: counts a cycle later
+};
+
 class Producer {
  public:
-  explicit Producer(std::uint32_t period_us, std::uint8_t first_counter = 100U)
-      : period_us_{period_us}, counter_{first_counter} {}
+  explicit Producer(std::uint32_t period_us, std::uint8_t first_counter = 100U,
+                    HandleOrder order = HandleOrder::kBeforeEncoders)
+      : period_us_{period_us}, counter_{first_counter}, order_{order} {}
 
   /// Queue one cycle's 14 frames at @p t_us (10 us apart) and advance joint 1,
   /// on a plc::VirtualPlc or straight on a hal::VirtualBus (anything with
@@ -34,6 +43,10 @@ class Producer {
   void cycle(FieldBus& p, std::uint64_t t_us, const Handle& h, double joint1_rad_s) {
     q1_rad_ += joint1_rad_s * static_cast<double>(period_us_) * 1e-6;
     std::uint64_t at = t_us;
+    if (order_ == HandleOrder::kBeforeEncoders) {
+      send_handle(p, at, h);
+      at += 20U;
+    }
     for (std::size_t axis = 1U; axis <= 6U; ++axis) {
       canp::FramePair pair;
       const bool one = axis == 1U;
@@ -50,11 +63,9 @@ class Producer {
       }
       at += 20U;
     }
-    canp::FramePair pair;
-    canp::encode_handle(canp::HandleSample{h.enabling, h.estop_healthy, h.reset_pressed, counter_},
-                        pair);
-    (void)p.inject(pair.normal, at);
-    (void)p.inject(pair.inverted, at + 10U);
+    if (order_ == HandleOrder::kAfterEncoders) {
+      send_handle(p, at, h);
+    }
     last_counter_ = counter_;
     ++counter_;
   }
@@ -64,11 +75,21 @@ class Producer {
   void drop_axis(std::size_t axis) { drop_axis_ = axis; }
 
  private:
+  template <typename FieldBus>
+  void send_handle(FieldBus& p, std::uint64_t at_us, const Handle& h) const {
+    canp::FramePair pair;
+    canp::encode_handle(canp::HandleSample{h.enabling, h.estop_healthy, h.reset_pressed, counter_},
+                        pair);
+    (void)p.inject(pair.normal, at_us);
+    (void)p.inject(pair.inverted, at_us + 10U);
+  }
+
   std::uint32_t period_us_;
   std::uint8_t counter_;
   std::uint8_t last_counter_{0U};
   double q1_rad_{0.0};
   std::size_t drop_axis_{0U};
+  HandleOrder order_;
 };
 
 }  // namespace testrig

@@ -217,6 +217,29 @@ void a_peer_verdict_1_us_after_the_deadline_is_missing(void** /*state*/) {
   assert_true(r.ev_a.has("link:peer_verdict_missing"));
 }
 
+/// The counter on which a reset sent after cycle data (as the handle's COB-ID
+/// priority orders it) first permits torque, with the link taking @p link_us.
+std::uint8_t counter_of_reset_after_the_data(std::uint32_t link_us) {
+  Rig r{link_us};
+  r.producer = testrig::Producer{kT, 100U, testrig::HandleOrder::kAfterEncoders};
+  (void)r.run(4, Handle{}, kSafe_rad_s);
+  (void)r.run(1, Handle{canp::Enabling::kEnabled, true, true}, kSafe_rad_s);
+  const std::uint8_t pressed = r.producer.last_counter();
+  for (int i = 0; i < 3 && !r.plc->drive().torque_permitted; ++i) {
+    (void)r.run(1, Handle{}, kSafe_rad_s);
+  }
+  assert_true(r.plc->drive().torque_permitted);
+  return static_cast<std::uint8_t>(r.plc->drive().counter - pressed);
+}
+
+void a_handle_sample_after_the_cycles_data_counts_in_the_next_cycle_at_any_link_latency(
+    void** /*state*/) {
+  // The vote judges the handle the verdict judged: a peer answering within
+  // 1 us or just inside the deadline gives the same decision on the same frames.
+  assert_int_equal(counter_of_reset_after_the_data(1U), 1U);
+  assert_int_equal(counter_of_reset_after_the_data(kT / 4U * 3U - 10U), 1U);
+}
+
 void channels_on_different_configurations_latch_a_fault(void** /*state*/) {
   plc::CellConfig other = testcells::shipped();
   other.limits.tcp_speed_max_m_s = 1.25;
@@ -453,6 +476,8 @@ int main() {
       cmocka_unit_test(a_silenced_channel_takes_torque_off_at_the_drive_within_sct),
       cmocka_unit_test(a_peer_verdict_exactly_at_the_deadline_counts),
       cmocka_unit_test(a_peer_verdict_1_us_after_the_deadline_is_missing),
+      cmocka_unit_test(
+          a_handle_sample_after_the_cycles_data_counts_in_the_next_cycle_at_any_link_latency),
       cmocka_unit_test(channels_on_different_configurations_latch_a_fault),
       cmocka_unit_test(a_missing_axis_trips_on_inputs_and_the_sto_keeps_flowing),
       cmocka_unit_test(an_sto_half_leaves_every_cycle_while_torque_is_off),
