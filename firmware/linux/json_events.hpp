@@ -1,9 +1,7 @@
 /**
  * @file json_events.hpp
- * @brief The event log of a PLC process: one JSON object per line.
- *
- * {"time_us":..., "channel":"a", "cycle":..., "event":"trip", "check":"tcp_speed",
- *  "value":1.31, "bound":1.3, "detail":"own", "number":0}; a missing value is null.
+ * @brief The event log of a PLC process: one JSON object per line
+ * (firmware/engine/event_line.hpp has the schema).
  *
  * Each line goes to the file descriptor with one write(2), no stdio buffer,
  * so a killed process loses nothing it logged. The descriptor is made
@@ -13,9 +11,7 @@
  */
 #pragma once
 
-#include <array>
-#include <cstddef>
-
+#include "firmware/engine/event_line.hpp"
 #include "firmware/engine/events.hpp"
 
 namespace plc {
@@ -23,9 +19,6 @@ namespace plc {
 /// EventSink writing JSON lines to a file descriptor (not owned).
 class JsonEventLog final : public EventSink {
  public:
-  /// A line of the log at most this long (the names are short identifiers).
-  static constexpr std::size_t kMaxLine = 320U;
-
   /// @p fd < 0: a log that takes and drops everything.
   JsonEventLog(int fd, char channel) : fd_{fd}, channel_{channel} {}
 
@@ -36,7 +29,7 @@ class JsonEventLog final : public EventSink {
   /// @return true when no partial line is left
   [[nodiscard]] bool finish();
   /// False once a write has failed for a reason other than a full pipe.
-  [[nodiscard]] bool good() const { return good_; }
+  [[nodiscard]] bool good() const { return !line_.failed(); }
 
  private:
   /// Write the held rest of a line. @return true when nothing is left
@@ -44,10 +37,7 @@ class JsonEventLog final : public EventSink {
 
   int fd_;
   char channel_;
-  bool good_{true};
-  std::array<char, kMaxLine> held_{};
-  std::size_t held_from_{0U};
-  std::size_t held_to_{0U};
+  HeldLine line_{};
 };
 
 }  // namespace plc
