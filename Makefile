@@ -54,7 +54,7 @@ CHANNEL_A_SRC := $(wildcard channel_a/*.cpp)
 CHANNEL_B_SRC := $(wildcard channel_b/*.cpp)
 CAN_PROTOCOL_SRC := $(wildcard can_protocol/*.cpp)
 HAL_SRC := $(wildcard hal/*.cpp)
-FIRMWARE_SRC := $(wildcard firmware/config/*.cpp firmware/adapt/*.cpp firmware/voter/*.cpp firmware/engine/*.cpp firmware/linux/*.cpp)
+FIRMWARE_SRC := $(wildcard firmware/config/*.cpp firmware/adapt/*.cpp firmware/voter/*.cpp firmware/engine/*.cpp firmware/linux/*.cpp firmware/flashed/*.cpp)
 # Host-side tools over the bus and the checks (candump logs, bus timing, both
 # channels' checks side by side) -> libtools.a: for the programs, the simulator
 # and the tests; the PLC runtime never includes them (scripts/lint checks).

@@ -31,6 +31,7 @@ enum class EventKind : std::uint8_t {
   kDoubt,          ///< the first cycle decided or voted under a doubt
   kBus,            ///< an error frame or a receive-queue overflow
   kSto,            ///< the STO half could not be sent
+  kHealth,         ///< a periodic health figure (check: which; number: its value)
   kEventsDropped,  ///< the ring was full: number = records lost since the last report
 };
 inline constexpr std::size_t kEventKindCount =
@@ -61,6 +62,8 @@ inline constexpr std::size_t kEventKindCount =
       return "bus";
     case EventKind::kSto:
       return "sto";
+    case EventKind::kHealth:
+      return "health";
     case EventKind::kEventsDropped:
       return "events_dropped";
   }

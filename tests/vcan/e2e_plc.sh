@@ -49,7 +49,10 @@
 # Environment: E2E_LOG=FILE keeps the candump log; E2E_KEEP=1 keeps the work
 # directory (all logs) and prints its path; E2E_CONFIG=FILE runs the PLC on
 # another configuration (period, SCT and SRVT are read from its [cycle]; the
-# scenario's speeds assume the shipped cell); E2E_PYTHON=INTERPRETER.
+# scenario's speeds assume the shipped cell); E2E_PYTHON=INTERPRETER;
+# E2E_CHANNEL_A, E2E_CHANNEL_B = linux (default: the plc process) or flashed
+# (the channel's firmware image in QEMU, scripts/target-run: a kill of it is
+# power off for that MCU, and its SIGTERM too: the image has no shutdown).
 set -uo pipefail
 
 build=${1:?usage: scripts/with-vcan bash tests/vcan/e2e_plc.sh BUILD_DIR}
@@ -102,6 +105,15 @@ if [ ! -x "$plc" ]; then
   finish
 fi
 
+kind_a=${E2E_CHANNEL_A:-linux}
+kind_b=${E2E_CHANNEL_B:-linux}
+for k in "$kind_a" "$kind_b"; do
+  case "$k" in
+    linux|flashed) ;;
+    *) echo "e2e_plc.sh: E2E_CHANNEL_A/B must be linux or flashed, not '$k'" >&2; exit 2 ;;
+  esac
+done
+
 tmp=$(mktemp -d)
 pids=()
 cleanup() {
@@ -120,17 +132,25 @@ cd_pid=$!
 pids+=("$cd_pid")
 sleep 0.2
 
-"$plc" --channel a --config "$config" --field vcan0 --link vcan1 --events "$tmp/a.jsonl" \
-  >"$tmp/a.out" 2>"$tmp/a.err" &
+start_channel() {  # start_channel a|b linux|flashed: the channel in the background
+  if [ "$2" = flashed ]; then
+    scripts/target-run --channel "$1" --cell "$config" --build "$build" --events "$tmp/$1.jsonl" \
+      >"$tmp/$1.out" 2>"$tmp/$1.err" &
+  else
+    "$plc" --channel "$1" --config "$config" --field vcan0 --link vcan1 --events "$tmp/$1.jsonl" \
+      >"$tmp/$1.out" 2>"$tmp/$1.err" &
+  fi
+}
+start_channel a "$kind_a"
 pid_a=$!
 pids+=("$pid_a")
-"$plc" --channel b --config "$config" --field vcan0 --link vcan1 --events "$tmp/b.jsonl" \
-  >"$tmp/b.out" 2>"$tmp/b.err" &
+start_channel b "$kind_b"
 pid_b=$!
 pids+=("$pid_b")
 sleep 0.5
+scripts/wait-started 20 "$tmp/a.jsonl" "$tmp/b.jsonl"
 if alive "$pid_a" && alive "$pid_b"; then
-  pass "both channel processes are running"
+  pass "both channels are running (A $kind_a, B $kind_b)"
 else
   fail "a channel process died at start-up"
   tailof "$tmp/a.err"; tailof "$tmp/b.err"

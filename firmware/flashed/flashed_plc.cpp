@@ -1,0 +1,103 @@
+/**
+ * @file flashed_plc.cpp
+ * @brief Boot checks and the cyclic part of a flashed channel.
+ */
+#include "firmware/flashed/flashed_plc.hpp"
+
+#include <limits>
+
+#include "firmware/config/param_image.hpp"
+
+namespace plc {
+namespace {
+
+constexpr double kNoValue = std::numeric_limits<double>::quiet_NaN();
+
+/// Frames taken from one port per pass, so that the other is not starved.
+constexpr std::size_t kMaxFramesPerPass = 64U;
+
+}  // namespace
+
+void FlashedPlc::refuse(const char* check, const char* detail, std::uint64_t now_us) {
+  running_ = false;
+  fault_ = EngineEvent{now_us, 0U, EventKind::kFault, check, kNoValue, kNoValue, detail,
+                       static_cast<std::uint32_t>(canp::state_byte(PlcState::kStartup))};
+  fault_due_ = true;
+  fault_next_us_ = now_us;
+}
+
+bool FlashedPlc::boot(const std::uint8_t* block, std::size_t size, ChannelId id, ChannelCore& core,
+                      hal::CanPort& field, hal::CanPort& link, std::uint64_t now_us) {
+  health_next_us_ = now_us;
+  const hal::Expected<DecodedImage, ParamError> image = decode(block, size);
+  if (!image) {
+    refuse(param_error_name(image.error()), "param_image", now_us);
+    return false;
+  }
+  const DecodedImage& p = image.value();
+  // The image records what the host's build of this channel computed from
+  // the cell: another value here means the two did not read the same cell.
+  if (!core.init(p.cell)) {
+    refuse("param_refused", "param_image", now_us);
+    return false;
+  }
+  const hal::Expected<void, ParamError> same =
+      check_signature(id == ChannelId::kA ? p.sig_a : p.sig_b, core.signature());
+  if (!same) {
+    refuse(param_error_name(same.error()), "param_image", now_us);
+    return false;
+  }
+  if (!engine_.init(p.cell, id, core, field, link, now_us)) {
+    refuse("engine_refused", "param_image", now_us);
+    return false;
+  }
+  running_ = true;
+  return true;
+}
+
+void FlashedPlc::step(hal::CanPort& field, hal::CanPort& link, std::uint64_t now_us) {
+  if (!running_) {
+    return;  // safe torque off: nothing is sent
+  }
+  (void)hal::receive_queued(field, kMaxFramesPerPass,
+                            [this](const hal::RxFrame& rx) { engine_.on_field_frame(rx); });
+  (void)hal::receive_queued(link, kMaxFramesPerPass,
+                            [this](const hal::RxFrame& rx) { engine_.on_link_frame(rx); });
+  engine_.poll(now_us);
+}
+
+void FlashedPlc::drain(EventSink& log, std::size_t stack_high_water_bytes, std::uint64_t now_us) {
+  if (!running_ && now_us >= fault_next_us_) {
+    fault_due_ = true;
+    fault_next_us_ = now_us + kFaultRepeat_us;
+  }
+  if (fault_due_) {
+    EngineEvent e = fault_;
+    e.time_us = now_us;
+    fault_due_ = !log.emit(e);
+  }
+  if (now_us >= health_next_us_) {
+    const EngineEvent health{now_us,
+                             0U,
+                             EventKind::kHealth,
+                             "stack_high_water",
+                             kNoValue,
+                             kNoValue,
+                             "bytes",
+                             static_cast<std::uint32_t>(stack_high_water_bytes)};
+    if (log.emit(health)) {
+      health_next_us_ = now_us + kHealthPeriod_us;
+    }
+  }
+  if (running_) {
+    (void)engine_.drain_events(log);
+  }
+}
+
+std::uint64_t FlashedPlc::next_deadline_us(std::uint64_t now_us) const {
+  const std::uint64_t own = running_ ? engine_.next_deadline_us() : fault_next_us_;
+  const std::uint64_t health = health_next_us_ > now_us ? health_next_us_ : now_us;
+  return own < health ? own : health;
+}
+
+}  // namespace plc

@@ -1,0 +1,74 @@
+/**
+ * @file flashed_plc.hpp
+ * @brief One channel as flashed firmware, above the board: the parameter
+ * block checked at boot, the cycle engine started on it, and the cyclic
+ * part (frames, time, log) the board's main loop runs.
+ *
+ * The same cycle engine, voter and channel cores as the Linux process; only
+ * the board (hal/target, firmware/target) and this front end differ. Nothing here touches a
+ * register, so the boot rules are tested on the host.
+ *
+ * A fault at boot (the parameter block missing, corrupt, of another version,
+ * recording another signature than this channel computes; a CAN controller
+ * that did not start) keeps the channel in safe torque off: the engine is
+ * not started and nothing is sent, so the drive holds no valid STO pair.
+ * The fault is named on the log at once and again every second, for a
+ * reader that attaches later.
+ *
+ * Contexts: everything runs in the one loop of the board's main(); nothing
+ * waits, and the cycle's sends leave before its log lines.
+ */
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "firmware/adapt/channel_cores.hpp"
+#include "firmware/engine/cycle_engine.hpp"
+#include "firmware/engine/events.hpp"
+#include "hal/can_port.hpp"
+
+namespace plc {
+
+class FlashedPlc {
+ public:
+  /// Health figures are logged this often (the stack's high-water mark).
+  static constexpr std::uint64_t kHealthPeriod_us = 5000000U;
+  /// A boot fault is named again this often.
+  static constexpr std::uint64_t kFaultRepeat_us = 1000000U;
+
+  /**
+   * @brief Check the parameter block (@p size bytes at @p block) and start
+   * channel @p id's engine on it.
+   * @return false when the channel stays in safe torque off (fault logged)
+   */
+  [[nodiscard]] bool boot(const std::uint8_t* block, std::size_t size, ChannelId id,
+                          ChannelCore& core, hal::CanPort& field, hal::CanPort& link,
+                          std::uint64_t now_us);
+
+  /// A fault of the board before or instead of boot (e.g. "can_controller"):
+  /// the channel stays in safe torque off, the fault named.
+  void refuse(const char* check, const char* detail, std::uint64_t now_us);
+
+  /// Receive and time context: the queued frames of both ports, then time.
+  void step(hal::CanPort& field, hal::CanPort& link, std::uint64_t now_us);
+
+  /// Front-end context: the fault, a health figure, then the engine's events.
+  void drain(EventSink& log, std::size_t stack_high_water_bytes, std::uint64_t now_us);
+
+  /// When step() next has something to do without a frame.
+  [[nodiscard]] std::uint64_t next_deadline_us(std::uint64_t now_us) const;
+
+  [[nodiscard]] bool running() const { return running_; }
+  [[nodiscard]] const CycleEngine& engine() const { return engine_; }
+
+ private:
+  CycleEngine engine_{};
+  bool running_{false};
+  EngineEvent fault_{};
+  bool fault_due_{false};
+  std::uint64_t fault_next_us_{0U};
+  std::uint64_t health_next_us_{0U};
+};
+
+}  // namespace plc
