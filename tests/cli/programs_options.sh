@@ -144,6 +144,20 @@ else
   fail "plc-limits: $build/bin/plc-limits not built (make all)"
 fi
 
+if program plc-param "$build/bin/plc-param"; then
+  check_help plc-param
+  check_unknown plc-param --config "$cell" --output "$tmp/image.bin"
+  check_no_argument plc-param --output --config "$cell"
+  check_no_argument plc-param --show
+  check_missing plc-param "cell file" --config "$missing" --output "$tmp/image.bin"
+  check_missing plc-param image --show "$missing.bin"
+  run --show "$missing.bin" --config "$cell"
+  check "plc-param: --show with --config exits 2 naming --show" "$tmp/err" \
+    bash -c "[ $rc -eq 2 ] && head -n 1 '$tmp/err' | grep -q -- '--show'"
+else
+  fail "plc-param: $build/bin/plc-param not built (make all)"
+fi
+
 if program can-budget "$build/bin/can-budget"; then
   check_help can-budget
   check_unknown can-budget --config "$cell"
