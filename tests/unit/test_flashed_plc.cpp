@@ -1,0 +1,236 @@
+/**
+ * @file test_flashed_plc.cpp
+ * @brief The flashed channel's front end on the host: the parameter block
+ * checked at boot (a good one starts the engine; a missing, corrupt or
+ * foreign one keeps torque off with the fault named, and repeated), the
+ * cyclic part, and the JSON lines on a UART that takes what fits.
+ */
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "firmware/adapt/channel_adapters.hpp"
+#include "firmware/config/param_image.hpp"
+#include "firmware/flashed/flashed_plc.hpp"
+#include "firmware/flashed/line_log.hpp"
+#include "hal/virtual_bus.hpp"
+#include "tests/support/cells.hpp"
+#include "tests/support/cmocka.hpp"
+#include "tests/support/producer.hpp"
+
+namespace {
+
+constexpr std::uint64_t kBoot_us = 1000000U;
+
+struct Events final : plc::EventSink {
+  std::vector<std::string> lines;
+  std::vector<std::uint32_t> numbers;
+  bool emit(const plc::EngineEvent& e) override {
+    lines.push_back(std::string{plc::event_kind_name(e.kind)} + ":" + e.check);
+    numbers.push_back(e.number);
+    return true;
+  }
+  /// The number of the first event @p s; 0 when there is none.
+  [[nodiscard]] std::uint32_t number_of(const std::string& s) const {
+    for (std::size_t i = 0U; i < lines.size(); ++i) {
+      if (lines[i] == s) {
+        return numbers[i];
+      }
+    }
+    return 0U;
+  }
+  [[nodiscard]] int count(const std::string& s) const {
+    int n = 0;
+    for (const auto& l : lines) {
+      n += l == s ? 1 : 0;
+    }
+    return n;
+  }
+};
+
+/// The image plc-param writes for the shipped cell.
+plc::ParamBuffer good_image() {
+  const plc::CellConfig& cell = testcells::shipped();
+  plc::ParamBuffer out{};
+  out.fill(0xFFU);  // the rest of the block: erased flash
+  const auto sig_a = plc::channel_a_limits(cell);
+  const auto sig_b = plc::channel_b_limits(cell);
+  assert_true(sig_a.has_value() && sig_b.has_value());
+  assert_true(
+      plc::encode(cell, sig_a.value().signature, sig_b.value().signature, out).has_value());
+  return out;
+}
+
+/// One flashed channel A on virtual buses, a drive listening on the field bus.
+struct Board {
+  hal::VirtualBus field_bus;
+  hal::VirtualBus link_bus;
+  hal::VirtualPort* field = field_bus.attach();
+  hal::VirtualPort* link = link_bus.attach();
+  hal::VirtualPort* drive = field_bus.attach();
+  plc::CoreA core;
+  plc::FlashedPlc plc;
+  Events log;
+
+  [[nodiscard]] bool boot(const plc::ParamBuffer& block) {
+    field_bus.advance_to(kBoot_us);
+    link_bus.advance_to(kBoot_us);
+    return plc.boot(block.data(), block.size(), plc::ChannelId::kA, core, *field, *link, kBoot_us);
+  }
+  /// The main loop for @p duration_us of nothing but time, 1 ms a pass.
+  void run(std::uint64_t duration_us) {
+    const std::uint64_t end = field_bus.clock().now_us() + duration_us;
+    for (std::uint64_t t = field_bus.clock().now_us(); t <= end; t += 1000U) {
+      field_bus.advance_to(t);
+      link_bus.advance_to(t);
+      plc.step(*field, *link, t);
+      plc.drain(log, 1234U, t);
+    }
+  }
+};
+
+void a_good_parameter_image_starts_the_engine_with_the_cells_signature(void** /*state*/) {
+  Board b;
+  assert_true(b.boot(good_image()));
+  b.run(0U);
+  assert_int_equal(b.log.count("start:channel_a"), 1);
+  assert_int_equal(b.log.number_of("start:channel_a"), b.core.signature());
+}
+
+void a_started_channel_sends_its_sto_half_every_cycle_as_torque_off_in_start_up(void** /*state*/) {
+  Board b;
+  assert_true(b.boot(good_image()));
+  b.run(100000U);  // 25 cycles of 4 ms with no inputs: the watchdog decides
+  hal::RxFrame rx;
+  int halves = 0;
+  while (b.drive->receive(rx, 0U) == hal::CanStatus::kOk) {
+    if (rx.frame.id == canp::kStoCobId) {
+      assert_int_equal(rx.frame.data[0], canp::kSafeTorqueOff);
+      assert_int_equal(rx.frame.data[1], canp::state_byte(canp::PlcState::kStartup));
+      ++halves;
+    }
+  }
+  assert_true(halves >= 15);
+}
+
+void a_flipped_byte_keeps_torque_off_and_names_param_crc(void** /*state*/) {
+  Board b;
+  plc::ParamBuffer image = good_image();
+  image[100] ^= 0x01U;
+  assert_false(b.boot(image));
+  b.run(100000U);
+  assert_int_equal(b.log.count("fault:param_crc"), 1);
+  assert_int_equal(b.log.count("start:channel_a"), 0);
+  assert_int_equal(b.drive->queued(), 0U);  // no STO half: the drive holds no pair
+}
+
+void an_erased_parameter_block_is_named_param_missing(void** /*state*/) {
+  Board b;
+  plc::ParamBuffer erased{};
+  erased.fill(0xFFU);
+  assert_false(b.boot(erased));
+  b.run(0U);
+  assert_int_equal(b.log.count("fault:param_missing"), 1);
+}
+
+void an_image_of_another_format_version_is_named_param_version(void** /*state*/) {
+  Board b;
+  plc::ParamBuffer image = good_image();
+  image[4] = 2U;  // version, low byte
+  const std::uint32_t crc = plc::param_crc32(image.data(), plc::kParamImageSize - 4U);
+  for (std::size_t i = 0U; i < 4U; ++i) {
+    image[plc::kParamImageSize - 4U + i] = static_cast<std::uint8_t>(crc >> (8U * i));
+  }
+  assert_false(b.boot(image));
+  b.run(0U);
+  assert_int_equal(b.log.count("fault:param_version"), 1);
+}
+
+void an_image_recording_another_signature_for_this_channel_is_named_param_signature(
+    void** /*state*/) {
+  const plc::CellConfig& cell = testcells::shipped();
+  const auto sig_b = plc::channel_b_limits(cell);
+  assert_true(sig_b.has_value());
+  plc::ParamBuffer image{};
+  assert_true(plc::encode(cell, 0x12345678U, sig_b.value().signature, image).has_value());
+  Board b;
+  assert_false(b.boot(image));
+  b.run(0U);
+  assert_int_equal(b.log.count("fault:param_signature"), 1);
+}
+
+void a_boot_fault_is_named_again_every_second(void** /*state*/) {
+  Board b;
+  plc::ParamBuffer erased{};
+  assert_false(b.boot(erased));
+  b.run(2999000U);
+  assert_int_equal(b.log.count("fault:param_missing"), 3);
+}
+
+void a_can_controller_that_did_not_start_keeps_torque_off_with_the_fault_named(void** /*state*/) {
+  Board b;
+  b.plc.refuse("can_controller", "bit_timing", kBoot_us);
+  b.run(10000U);
+  assert_int_equal(b.log.count("fault:can_controller"), 1);
+  assert_false(b.plc.running());
+  assert_int_equal(b.drive->queued(), 0U);
+}
+
+void the_stack_high_water_mark_is_logged_at_boot_and_every_five_seconds(void** /*state*/) {
+  Board b;
+  assert_true(b.boot(good_image()));
+  b.run(10000000U);
+  assert_int_equal(b.log.count("health:stack_high_water"), 3);  // 0 s, 5 s, 10 s
+}
+
+/// A UART whose FIFO takes @p room bytes, then nothing until drained.
+struct Uart final : hal::ByteWriter {
+  std::string taken;
+  std::size_t room{0U};
+  long try_write(const char* data, std::size_t size) override {
+    const std::size_t n = size < room ? size : room;
+    taken.append(data, n);
+    room -= n;
+    return static_cast<long>(n);
+  }
+};
+
+void the_uart_log_refuses_an_event_while_part_of_a_line_is_held(void** /*state*/) {
+  Uart uart;
+  uart.room = 10U;
+  plc::LineLog log{uart, 'a'};
+  plc::EngineEvent e;
+  e.kind = plc::EventKind::kFault;
+  e.check = "param_crc";
+  assert_true(log.emit(e));   // taken: 10 bytes out, the rest held
+  assert_false(log.emit(e));  // refused, not waited for
+  uart.room = 1000U;
+  assert_true(log.emit(e));
+  assert_true(log.flush());
+  // Two whole lines, never a torn one.
+  assert_int_equal(std::count(uart.taken.begin(), uart.taken.end(), '\n'), 2);
+  assert_non_null(std::strstr(uart.taken.c_str(), "\"check\":\"param_crc\""));
+  assert_true(log.good());
+}
+
+}  // namespace
+
+int main() {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(a_good_parameter_image_starts_the_engine_with_the_cells_signature),
+      cmocka_unit_test(
+          a_started_channel_sends_its_sto_half_every_cycle_as_torque_off_in_start_up),
+      cmocka_unit_test(a_flipped_byte_keeps_torque_off_and_names_param_crc),
+      cmocka_unit_test(an_erased_parameter_block_is_named_param_missing),
+      cmocka_unit_test(an_image_of_another_format_version_is_named_param_version),
+      cmocka_unit_test(
+          an_image_recording_another_signature_for_this_channel_is_named_param_signature),
+      cmocka_unit_test(a_boot_fault_is_named_again_every_second),
+      cmocka_unit_test(a_can_controller_that_did_not_start_keeps_torque_off_with_the_fault_named),
+      cmocka_unit_test(the_stack_high_water_mark_is_logged_at_boot_and_every_five_seconds),
+      cmocka_unit_test(the_uart_log_refuses_an_event_while_part_of_a_line_is_held),
+  };
+  return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
