@@ -1,0 +1,102 @@
+/**
+ * @file main.cpp
+ * @brief The flashed channel's program (both images): the board brought
+ * up, the parameter block checked, then the cyclic executive for ever.
+ *
+ * The one loop: take the controller's received frames (the engine sends its
+ * link verdict and STO half from there), let time pass, then the UART log,
+ * then sleep in WFI until the engine's next deadline or the next poll of the
+ * controller, whichever is first. The controller is polled every
+ * kPoll_us: a real board would wake on its receive interrupt instead.
+ * A fault of the core (an exception) halts it: its STO half stops, and the
+ * drive times out into safe torque off SCT later.
+ */
+#include <cstddef>
+#include <cstdint>
+
+#include "firmware/config/param_image.hpp"
+#include "firmware/flashed/flashed_plc.hpp"
+#include "firmware/flashed/line_log.hpp"
+#include "firmware/target/image.hpp"
+#include "firmware/target/runtime.hpp"
+#include "firmware/target/virt_board.hpp"
+#include "hal/byte_writer.hpp"
+#include "hal/target/ctucan_port.hpp"
+#include "hal/target/generic_timer.hpp"
+#include "hal/target/pci_ecam.hpp"
+
+/// The parameter block (target.ld): flashed apart from the image.
+extern "C" const std::uint8_t __param_image_start[];
+
+namespace {
+
+/// How often the controller's receive buffer is looked at when nothing is due.
+constexpr std::uint64_t kPoll_us = 250U;
+
+/// The console as the event log's byte stream: what the FIFO takes now.
+class ConsoleWriter final : public hal::ByteWriter {
+ public:
+  [[nodiscard]] long try_write(const char* data, std::size_t size) override {
+    return static_cast<long>(target::console().try_write(data, size));
+  }
+};
+
+/// Both cores of the CAN controller, or the name of what failed.
+const char* start_controller(hal::target::CtuCanPort*& field, hal::target::CtuCanPort*& link,
+                             const hal::Clock& clock) {
+  hal::target::PciWindow window{target::kPciWindowBase, target::kPciWindowEnd};
+  const hal::Expected<hal::target::PciDevice, hal::target::PciError> dev =
+      hal::target::pci_enable_device(target::kEcamBase, target::kCtuVendor,
+                                     target::kCtuCanDevice, window);
+  if (!dev) {
+    return hal::target::pci_error_name(dev.error());
+  }
+  const auto base = static_cast<std::uintptr_t>(dev.value().bar_address[target::kCoresBar]);
+  static hal::target::CtuCanPort core0{base, clock};
+  static hal::target::CtuCanPort core1{base + target::kCoreStride, clock};
+  const hal::Expected<void, hal::target::CtuCanError> up0 =
+      core0.init(hal::target::kCtuCanClockHz, target::kBitrateBps);
+  if (!up0) {
+    return hal::target::ctucan_error_name(up0.error());
+  }
+  const hal::Expected<void, hal::target::CtuCanError> up1 =
+      core1.init(hal::target::kCtuCanClockHz, target::kBitrateBps);
+  if (!up1) {
+    return hal::target::ctucan_error_name(up1.error());
+  }
+  field = &core0;
+  link = &core1;
+  return nullptr;
+}
+
+}  // namespace
+
+extern "C" void target_main() {
+  static hal::target::GenericTimerClock clock;
+  clock.enable_wakeup(hal::target::kVirtGicdBase, hal::target::kVirtGiccBase);
+  static ConsoleWriter uart;
+  const plc::ChannelId id = target::image_channel();
+  static plc::LineLog log{uart, id == plc::ChannelId::kA ? 'a' : 'b'};
+  static plc::FlashedPlc plc;
+
+  hal::target::CtuCanPort* field = nullptr;
+  hal::target::CtuCanPort* link = nullptr;
+  const char* controller_fault = start_controller(field, link, clock);
+  if (controller_fault != nullptr) {
+    plc.refuse("can_controller", controller_fault, clock.now_us());
+  } else {
+    (void)plc.boot(__param_image_start, plc::kParamImageCapacity, id, target::image_core(), *field,
+                   *link, clock.now_us());
+  }
+  for (;;) {  // the cyclic executive: the MCU's whole life
+    const std::uint64_t now = clock.now_us();
+    if (field != nullptr && link != nullptr) {
+      plc.step(*field, *link, now);
+    }
+    plc.drain(log, target::stack_high_water_bytes(), clock.now_us());
+    (void)log.flush();
+    const std::uint64_t due = plc.next_deadline_us(now);
+    const std::uint64_t poll = clock.now_us() + kPoll_us;
+    (void)clock.wait_until(due < poll ? due : poll);
+  }
+}
