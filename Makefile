@@ -212,6 +212,7 @@ $(VCAN_TESTS): $(TESTBIN)/vcan/%: $(OBJ)/tests/vcan/%.o $(TEST_SUPPORT_OBJ) $(LI
 # its targets): the fault injector, the fuzz harnesses, the availability runs.
 # The flashed build (firmware/target): its compilers and flags.
 include firmware/target/toolchain.mk
+include firmware/target/board.mk
 
 include $(wildcard tests/inject/inject.mk tests/fuzz/fuzz.mk tests/availability/availability.mk tests/faults/faults.mk tests/bench/bench.mk)
 

@@ -1,0 +1,245 @@
+/**
+ * @file board_smoke.cpp
+ * @brief The board's smoke image: PCIe enumeration, both CTU CAN FD cores at
+ * 1 Mbit/s, one frame out on each, then for about two seconds every frame
+ * core 0 receives (through its filters) is sent back with identifier + 1.
+ * What it did is printed on the UART; tests/target/board_smoke.sh checks it
+ * and the bus from outside.
+ */
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "firmware/target/runtime.hpp"
+#include "hal/can_port.hpp"
+#include "hal/target/ctucan_port.hpp"
+#include "hal/target/generic_timer.hpp"
+#include "hal/target/mmio.hpp"
+#include "hal/target/pci_ecam.hpp"
+
+namespace {
+
+// QEMU `virt` with highmem=off: ECAM and the 32-bit PCI memory window.
+constexpr std::uintptr_t kEcamBase = 0x3F000000U;
+constexpr std::uint64_t kPciWindowBase = 0x10000000U;
+constexpr std::uint64_t kPciWindowEnd = 0x3EFF0000U;
+// QEMU's ctucan_pci: CTU's vendor id, two cores in BAR1, 16 KiB apart.
+constexpr std::uint16_t kCtuVendor = 0x1760U;
+constexpr std::uint16_t kCtuCanDevice = 0xFF00U;
+constexpr std::size_t kCoresBar = 1U;
+constexpr std::uintptr_t kCoreStride = 0x4000U;
+constexpr std::uint32_t kBitrateBps = 1'000'000U;
+constexpr std::uint64_t kEchoDurationUs = 2'000'000U;
+constexpr std::uint64_t kPollPeriodUs = 1'000U;
+constexpr std::size_t kMaxFramesPerPoll = 16U;
+constexpr std::uint32_t kFdtMagicLe = 0xEDFE0DD0U;  // 0xd00dfeed, big-endian in memory
+constexpr std::uintptr_t kRamBase = 0x40000000U;
+constexpr std::uintptr_t kRamBytes = std::uintptr_t{128U} << 20U;
+
+// Core 0's filters: more than the controller's three mask filters, so the
+// range filter and the software check both take part (0x2AA is inside the
+// range and refused in software; 0x555 is outside).
+constexpr std::array<hal::CanFilter, 4> kEchoFilters = {
+    hal::CanFilter{0x100U, 0x700U}, hal::CanFilter{0x300U, 0x7FFU}, hal::CanFilter{0x301U, 0x7FFU},
+    hal::CanFilter{0x302U, 0x7FFU}};
+
+void put(const char* text) {
+  target::console().write_all(text);
+}
+
+void put_hex(std::uint64_t value) {
+  char buf[19];
+  put(target::format_hex(buf, value));
+}
+
+void put_dec(std::uint64_t value) {
+  char buf[21];
+  put(target::format_dec(buf, value));
+}
+
+void put_frame(const hal::CanFrame& frame) {
+  put_hex(frame.id);
+  put("#");
+  constexpr const char* kDigits = "0123456789ABCDEF";
+  for (std::size_t i = 0U; i < frame.len && i < hal::kClassicMaxPayload; ++i) {
+    const char byte[3] = {kDigits[frame.data[i] >> 4U], kDigits[frame.data[i] & 0xFU], '\0'};
+    put(byte);
+  }
+}
+
+void report_core(const char* name, const hal::target::CtuCanPort& port) {
+  const hal::target::CtuCanCounters c = port.counters();
+  put(name);
+  put(" DEVICE_ID ");
+  put_hex(port.device_id() & 0xFFFFU);
+  put(" version ");
+  put_dec((port.device_id() >> 24U) & 0xFFU);
+  put(".");
+  put_dec((port.device_id() >> 16U) & 0xFFU);
+  put(" fault state ");
+  put(hal::target::fault_state_name(port.fault_state()));
+  put(" REC ");
+  put_dec(c.rx_errors);
+  put(" TEC ");
+  put_dec(c.tx_errors);
+  put("\r\n");
+}
+
+/// Where QEMU put the device tree (it must not be where the image lives).
+std::uintptr_t find_device_tree() {
+  for (std::uintptr_t at = kRamBase; at < kRamBase + kRamBytes; at += 4096U) {
+    if (hal::target::mmio_read32(at) == kFdtMagicLe) {
+      return at;
+    }
+  }
+  return 0U;
+}
+
+std::uint64_t elapsed_us(const hal::Clock& clock, std::uint64_t since_us) {
+  return clock.now_us() - since_us;
+}
+
+hal::CanFrame make_frame(std::uint32_t id, std::uint8_t first) {
+  hal::CanFrame f{};
+  f.id = id;
+  f.len = 4U;
+  for (std::uint8_t i = 0U; i < f.len; ++i) {
+    f.data[i] = static_cast<std::uint8_t>(first + i);
+  }
+  return f;
+}
+
+}  // namespace
+
+void target_main() {
+  static hal::target::GenericTimerClock clock;
+  const std::uint64_t boot_us = clock.now_us();
+  target::console().init();
+  put("\r\nboard-smoke: start at ");
+  put_dec(boot_us);
+  put(" us, counter ");
+  put_dec(clock.frequency_hz());
+  put(" Hz\r\n");
+  clock.enable_wakeup(hal::target::kVirtGicdBase, hal::target::kVirtGiccBase);
+
+  hal::target::PciWindow window{kPciWindowBase, kPciWindowEnd};
+  const auto dev = hal::target::pci_enable_device(kEcamBase, kCtuVendor, kCtuCanDevice, window);
+  if (!dev) {
+    target::panic(hal::target::pci_error_name(dev.error()));
+  }
+  put("pci: slot ");
+  put_dec(dev.value().slot);
+  for (std::size_t i = 0U; i < hal::target::kPciBarCount; ++i) {
+    if (dev.value().bar_size[i] != 0U) {
+      put(" BAR");
+      put_dec(i);
+      put(" ");
+      put_hex(dev.value().bar_address[i]);
+      put("/");
+      put_hex(dev.value().bar_size[i]);
+    }
+  }
+  put("\r\n");
+  const auto cores = static_cast<std::uintptr_t>(dev.value().bar_address[kCoresBar]);
+
+  static hal::target::CtuCanPort field{cores, clock};
+  static hal::target::CtuCanPort link{cores + kCoreStride, clock};
+  const auto field_ok = field.init(hal::target::kCtuCanClockHz, kBitrateBps);
+  const auto link_ok = link.init(hal::target::kCtuCanClockHz, kBitrateBps);
+  report_core("core0", field);
+  report_core("core1", link);
+  if (!field_ok || !link_ok) {
+    target::panic(hal::target::ctucan_error_name(!field_ok ? field_ok.error() : link_ok.error()));
+  }
+  if (field.set_filters(kEchoFilters.data(), kEchoFilters.size()) != hal::CanStatus::kOk) {
+    target::panic("core0 refused its filters");
+  }
+
+  const hal::CanStatus s0 = field.send(make_frame(0x7F0U, 0x10U));
+  const std::uint64_t first_frame_us = clock.now_us();
+  const hal::CanStatus s1 = link.send(make_frame(0x7F1U, 0x20U));
+  put("sent 0x7f0 on core0: ");
+  put(hal::can_status_name(s0));
+  put(", 0x7f1 on core1: ");
+  put(hal::can_status_name(s1));
+  put(" (first frame at ");
+  put_dec(first_frame_us);
+  put(" us)\r\n");
+
+  // The timer's wait: how long 100 ms takes.
+  const std::uint64_t wait_start_us = clock.now_us();
+  const bool waited = clock.wait_until(wait_start_us + 100'000U);
+  put("wait_until(+100000 us): ");
+  put_dec(elapsed_us(clock, wait_start_us));
+  put(" us, ");
+  put(waited ? "reached" : "cut");
+  put("\r\n");
+
+  put("echo: core0 frames back with id+1 for 2 s\r\n");
+  std::uint32_t echoed = 0U;
+  std::uint32_t received = 0U;
+  std::uint32_t link_received = 0U;
+  std::uint32_t send_failures = 0U;
+  const std::uint64_t echo_start_us = clock.now_us();
+  std::uint64_t next_us = echo_start_us;
+  const std::uint64_t polls = kEchoDurationUs / kPollPeriodUs;
+  for (std::uint64_t poll = 0U; poll < polls; ++poll) {
+    const std::size_t n =
+        hal::receive_queued(field, kMaxFramesPerPoll, [&](const hal::RxFrame& rx) {
+          ++received;
+          put("rx core0 ");
+          put_frame(rx.frame);
+          if ((rx.frame.flags & hal::kFlagError) != 0U) {
+            put(" (error frame)\r\n");
+            return;
+          }
+          hal::CanFrame back = rx.frame;
+          back.id = rx.frame.id + 1U;
+          const hal::CanStatus st = field.send(back);
+          put(" -> ");
+          put_frame(back);
+          put(" ");
+          put(hal::can_status_name(st));
+          put("\r\n");
+          if (st == hal::CanStatus::kOk) {
+            ++echoed;
+          } else {
+            ++send_failures;
+          }
+        });
+    static_cast<void>(n);
+    link_received += static_cast<std::uint32_t>(
+        hal::receive_queued(link, kMaxFramesPerPoll, [](const hal::RxFrame&) {}));
+    next_us += kPollPeriodUs;
+    static_cast<void>(clock.wait_until(next_us));
+  }
+  const hal::BusHealth h0 = field.health();
+  put("echo done after ");
+  put_dec(elapsed_us(clock, echo_start_us));
+  put(" us: received ");
+  put_dec(received);
+  put(", echoed ");
+  put_dec(echoed);
+  put(", send failures ");
+  put_dec(send_failures);
+  put(", core1 received ");
+  put_dec(link_received);
+  put(", core0 rx_overflows ");
+  put_dec(h0.rx_overflows);
+  put(", bus_off ");
+  put(h0.bus_off ? "yes" : "no");
+  put("\r\n");
+  report_core("core0", field);
+  report_core("core1", link);
+  // Last, not at boot: it touches every page of RAM, which costs seconds
+  // where QEMU itself runs emulated (the vcan guest).
+  put("device tree at ");
+  put_hex(find_device_tree());
+  put(" (0x0: none in RAM)\r\n");
+  put("stack high water ");
+  put_dec(target::stack_high_water_bytes());
+  put(" of ");
+  put_dec(target::stack_size_bytes());
+  put(" bytes\r\nboard-smoke: done\r\n");
+  target::halt();
+}

@@ -1,0 +1,173 @@
+/**
+ * @file runtime.cpp
+ * @brief The freestanding C++ run time of the images: no heap, no
+ * exceptions, no operating system.
+ *
+ * Nothing here allocates. operator delete exists only because a class with
+ * a virtual destructor (hal::CanPort, hal::Clock, ...) makes the compilers
+ * emit a deleting destructor that names it; no object of the images is ever
+ * made by new, so no deleting destructor is ever called, and if one were it
+ * halts. operator new, malloc and their kin are deliberately absent:
+ * scripts/target-symbols-check fails the build of an image that has any.
+ */
+#include "firmware/target/runtime.hpp"
+
+#include <cstdlib>
+
+extern "C" {
+// target.ld
+// The linker's names (target.ld): the stack's two ends.
+// NOLINTBEGIN(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp)
+extern std::uint64_t __stack_bottom[];
+extern std::uint64_t __stack_top[];
+// NOLINTEND(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp)
+}
+
+namespace target {
+
+namespace {
+
+constexpr std::uint64_t kStackPaint = 0x5354414b5354414bU;  // start.S paints it
+
+hal::target::Pl011 g_console{hal::target::kVirtUart0Base};
+
+void print_field(const char* name, std::uint64_t value) {
+  char hex[19];
+  console().write_all(name);
+  console().write_all(format_hex(hex, value));
+}
+
+}  // namespace
+
+hal::target::Pl011& console() {
+  return g_console;
+}
+
+void halt() {
+  // Bounded in what it does (nothing); a halted MCU is the intended end.
+  for (;;) {
+    asm volatile("msr daifset, #0xf\n\twfi" : : : "memory");
+  }
+}
+
+void panic(const char* message) {
+  console().write_all("\r\nPANIC: ");
+  console().write_all(message);
+  console().write_all("\r\nhalted\r\n");
+  halt();
+}
+
+std::size_t stack_size_bytes() {
+  return static_cast<std::size_t>(reinterpret_cast<std::uintptr_t>(__stack_top) -
+                                  reinterpret_cast<std::uintptr_t>(__stack_bottom));
+}
+
+std::size_t stack_high_water_bytes() {
+  const std::size_t words = stack_size_bytes() / sizeof(std::uint64_t);
+  std::size_t untouched = 0U;
+  while (untouched < words && __stack_bottom[untouched] == kStackPaint) {
+    ++untouched;
+  }
+  return (words - untouched) * sizeof(std::uint64_t);
+}
+
+const char* format_hex(char (&out)[19], std::uint64_t value) {
+  constexpr const char* kDigits = "0123456789abcdef";
+  out[0] = '0';
+  out[1] = 'x';
+  std::size_t n = 2U;
+  bool started = false;
+  for (int shift = 60; shift >= 0; shift -= 4) {
+    const auto digit = static_cast<std::size_t>((value >> static_cast<unsigned>(shift)) & 0xFU);
+    if (digit != 0U || started || shift == 0) {
+      out[n] = kDigits[digit];
+      ++n;
+      started = true;
+    }
+  }
+  out[n] = '\0';
+  return out;
+}
+
+const char* format_dec(char (&out)[21], std::uint64_t value) {
+  char reversed[20];
+  std::size_t n = 0U;
+  do {
+    reversed[n] = static_cast<char>('0' + static_cast<char>(value % 10U));
+    value /= 10U;
+    ++n;
+  } while (value != 0U && n < sizeof reversed);
+  for (std::size_t i = 0U; i < n; ++i) {
+    out[i] = reversed[n - 1U - i];
+  }
+  out[n] = '\0';
+  return out;
+}
+
+}  // namespace target
+
+extern "C" {
+
+/// start.S: any exception. Report it and halt.
+[[noreturn]] void target_exception(std::uint64_t vector, std::uint64_t esr, std::uint64_t elr,
+                                   std::uint64_t far);
+
+void target_exception(std::uint64_t vector, std::uint64_t esr, std::uint64_t elr,
+                      std::uint64_t far) {
+  target::console().write_all("\r\nEXCEPTION vector ");
+  char dec[21];
+  target::console().write_all(target::format_dec(dec, vector));
+  target::print_field(" esr ", esr);
+  target::print_field(" elr ", elr);
+  target::print_field(" far ", far);
+  target::console().write_all("\r\nhalted\r\n");
+  target::halt();
+}
+
+/// start.S, after target_main returned.
+[[noreturn]] void target_halt();
+void target_halt() {
+  target::console().write_all("\r\ntarget_main returned: halted\r\n");
+  target::halt();
+}
+
+/// A pure virtual function called: a construction or destruction bug.
+// NOLINTNEXTLINE(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp): the ABI's name
+[[noreturn]] void __cxa_pure_virtual();
+// NOLINTNEXTLINE(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp): the ABI's name
+void __cxa_pure_virtual() {
+  target::panic("pure virtual function called");
+}
+
+/// std::abort (hal::Expected's wrong access, a failed check): halt.
+void abort() {
+  target::panic("abort");
+}
+
+/// atexit: never anything to do, target_main does not return to run it.
+// NOLINTNEXTLINE(readability-inconsistent-declaration-parameter-name): C library's name
+int atexit(void (*function)()) {
+  static_cast<void>(function);
+  return 0;
+}
+
+// The image's handle for __cxa_atexit registrations: none are made (the
+// images are built with -fno-use-cxa-atexit), but the ABI names the symbol.
+// NOLINTNEXTLINE(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp): the ABI's name
+void* __dso_handle = nullptr;
+
+}  // extern "C"
+
+// Named by deleting destructors, never called (see the file comment).
+// NOLINTNEXTLINE(misc-new-delete-overloads,cert-dcl54-cpp): no operator new, on purpose
+void operator delete(void* pointer) noexcept {
+  static_cast<void>(pointer);
+  target::panic("operator delete called: nothing is ever allocated");
+}
+
+// NOLINTNEXTLINE(misc-new-delete-overloads,cert-dcl54-cpp): no operator new, on purpose
+void operator delete(void* pointer, std::size_t size) noexcept {
+  static_cast<void>(pointer);
+  static_cast<void>(size);
+  target::panic("operator delete called: nothing is ever allocated");
+}

@@ -1,0 +1,40 @@
+/**
+ * @file runtime.hpp
+ * @brief What the bare-metal image has instead of an operating system: the
+ * console, the halt, the stack's high-water mark, the exception report.
+ * start.S calls target_main() (the image's own) after the C++ start-up.
+ */
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "hal/target/pl011.hpp"
+
+/// The image's program; returning from it halts the core.
+extern "C" void target_main();
+
+namespace target {
+
+/// The boot/panic console (the first PL011).
+[[nodiscard]] hal::target::Pl011& console();
+
+/// Stop for good: interrupts masked, the core waits for ever.
+[[noreturn]] void halt();
+
+/// Print @p message on the console and halt.
+[[noreturn]] void panic(const char* message);
+
+/// Deepest stack use so far, in bytes: the part of the painted stack overwritten.
+[[nodiscard]] std::size_t stack_high_water_bytes();
+
+/// The stack's size (target.ld).
+[[nodiscard]] std::size_t stack_size_bytes();
+
+/// @p value as 0x-prefixed hexadecimal into @p out (NUL-terminated); returns @p out.
+const char* format_hex(char (&out)[19], std::uint64_t value);
+
+/// @p value in decimal into @p out (NUL-terminated); returns @p out.
+const char* format_dec(char (&out)[21], std::uint64_t value);
+
+}  // namespace target

@@ -1,0 +1,171 @@
+/*
+ * start.S: the image's first instructions (QEMU `virt` starts them at EL1,
+ * MMU and caches off, every interrupt masked or not, nothing else set up).
+ *
+ *   1. interrupts masked (the firmware polls), stack pointer to __stack_top
+ *   2. FP/SIMD on (CPACR_EL1.FPEN = 0b11): the compilers use its registers
+ *      for ordinary code (memcpy, structure copies, floating point)
+ *   3. VBAR_EL1: every exception prints on the UART and halts
+ *   4. MMU on with an identity map, caches on. With the MMU off every data
+ *      access is Device-nGnRnE, where an unaligned access faults, and
+ *      picolibc's memcpy and compiler-generated code make unaligned ones.
+ *      1 GiB blocks at level 1 (4 KiB granule, T0SZ 25: 39-bit addresses):
+ *        0x00000000..0x3FFFFFFF  Device-nGnRE, never executable (GIC, UART,
+ *                                PCIe ECAM and its MMIO window)
+ *        0x40000000..0x7FFFFFFF  Normal write-back, inner shareable (RAM)
+ *        above                   unmapped: an access faults
+ *   5. .bss zeroed, .data copied when its load address differs
+ *   6. the stack painted (stack_high_water_bytes() finds the deepest use)
+ *   7. C++ static constructors (.init_array), then target_main(); should it
+ *      return, the core halts.
+ * A halt is the MCU stopping: its half of the safe torque off stops being
+ * refreshed, and the drive times out to STO.
+ */
+	.section .text.boot, "ax"
+	.global _start
+	.type _start, %function
+_start:
+	msr	daifset, #0xf
+	mrs	x9, CurrentEL
+	lsr	x9, x9, #2
+	cmp	x9, #1
+	b.ne	.Lwrong_level		// built for EL1 only (QEMU without virtualization=on)
+
+	adrp	x9, __stack_top
+	add	x9, x9, :lo12:__stack_top
+	mov	sp, x9
+
+	mov	x9, #(3 << 20)
+	msr	cpacr_el1, x9
+	isb
+
+	adrp	x9, exception_vectors
+	add	x9, x9, :lo12:exception_vectors
+	msr	vbar_el1, x9
+	isb
+
+	/* MMU: attributes, translation control, table, then SCTLR. */
+	mov	x9, #0xff04			// Attr0 Device-nGnRE, Attr1 Normal WB RW-allocate
+	msr	mair_el1, x9
+	ldr	x9, =0x993519			// T0SZ 25, WB WA walks, inner shareable, 4K, EPD1
+	msr	tcr_el1, x9
+	adrp	x9, translation_table
+	add	x9, x9, :lo12:translation_table
+	msr	ttbr0_el1, x9
+	isb
+	tlbi	vmalle1
+	dsb	ish
+	isb
+	mrs	x9, sctlr_el1
+	orr	x9, x9, #(1 << 0)		// M: MMU on
+	orr	x9, x9, #(1 << 2)		// C: data cache on
+	orr	x9, x9, #(1 << 12)		// I: instruction cache on
+	bic	x9, x9, #(1 << 1)		// A: no alignment faults on Normal memory
+	bic	x9, x9, #(1 << 19)		// WXN off: RAM holds code and data
+	msr	sctlr_el1, x9
+	isb
+
+	/* .bss: 16-byte aligned at both ends (target.ld). */
+	adrp	x9, __bss_start
+	add	x9, x9, :lo12:__bss_start
+	adrp	x10, __bss_end
+	add	x10, x10, :lo12:__bss_end
+1:	cmp	x9, x10
+	b.hs	2f
+	stp	xzr, xzr, [x9], #16
+	b	1b
+2:
+	/* .data from its load address, when it is not already in place. */
+	adrp	x9, __data_load
+	add	x9, x9, :lo12:__data_load
+	adrp	x10, __data_start
+	add	x10, x10, :lo12:__data_start
+	adrp	x11, __data_end
+	add	x11, x11, :lo12:__data_end
+	cmp	x9, x10
+	b.eq	4f
+3:	cmp	x10, x11
+	b.hs	4f
+	ldp	x12, x13, [x9], #16
+	stp	x12, x13, [x10], #16
+	b	3b
+4:
+	/* Paint the whole stack: nothing is on it yet. */
+	adrp	x9, __stack_bottom
+	add	x9, x9, :lo12:__stack_bottom
+	adrp	x10, __stack_top
+	add	x10, x10, :lo12:__stack_top
+	ldr	x11, =0x5354414b5354414b	// "KATSKATS"
+5:	cmp	x9, x10
+	b.hs	6f
+	stp	x11, x11, [x9], #16
+	b	5b
+6:
+	/* Static constructors, in order. */
+	adrp	x19, __init_array_start
+	add	x19, x19, :lo12:__init_array_start
+	adrp	x20, __init_array_end
+	add	x20, x20, :lo12:__init_array_end
+7:	cmp	x19, x20
+	b.hs	8f
+	ldr	x9, [x19], #8
+	blr	x9
+	b	7b
+8:
+	bl	target_main
+	bl	target_halt
+
+.Lwrong_level:
+	wfe
+	b	.Lwrong_level
+	.size _start, . - _start
+
+/* Every exception: its vector number, ESR, ELR and FAR to target_exception,
+ * on a stack of its own (the fault may be the main stack overflowing). */
+	.text
+exception_common:
+	mrs	x1, esr_el1
+	mrs	x2, elr_el1
+	mrs	x3, far_el1
+	adrp	x9, __exception_stack_top
+	add	x9, x9, :lo12:__exception_stack_top
+	mov	sp, x9
+	bl	target_exception
+9:	wfe
+	b	9b
+
+.macro VECTOR index
+	.balign 0x80
+	mov	x0, #\index
+	b	exception_common
+.endm
+
+	.section .text.vectors, "ax"
+	.balign 0x800
+exception_vectors:
+	VECTOR 0	// current EL, SP_EL0: synchronous
+	VECTOR 1	//                     IRQ
+	VECTOR 2	//                     FIQ
+	VECTOR 3	//                     SError
+	VECTOR 4	// current EL, SP_ELx: synchronous
+	VECTOR 5	//                     IRQ
+	VECTOR 6	//                     FIQ
+	VECTOR 7	//                     SError
+	VECTOR 8	// lower EL, AArch64
+	VECTOR 9
+	VECTOR 10
+	VECTOR 11
+	VECTOR 12	// lower EL, AArch32
+	VECTOR 13
+	VECTOR 14
+	VECTOR 15
+
+/* Level 1 table, 512 entries of 1 GiB (only the first two valid). */
+	.section .rodata.translation_table, "a"
+	.balign 4096
+translation_table:
+	.quad	0x0060000000000401	// 0 GiB: Device-nGnRE (AttrIndx 0), AF, UXN, PXN
+	.quad	0x0000000040000705	// 1 GiB: Normal (AttrIndx 1), inner shareable, AF
+	.fill	510, 8, 0
+
+	.section .note.GNU-stack, "", %progbits

@@ -1,0 +1,86 @@
+/*
+ * target.ld: the flashed image's memory map (QEMU `virt`, 128 MiB of RAM at
+ * 0x40000000; `-kernel image.elf` loads the ELF's segments at their
+ * addresses and starts at _start).
+ *
+ *   0x40000000  .text .rodata .init_array .data   loaded from the ELF; must
+ *                                                 end below the parameter block
+ *   0x40200000  parameter block, 4 KiB            NOT in the ELF: the cell's
+ *                                                 parameter image is put here
+ *                                                 separately (a real board: its
+ *                                                 own flash sector), so an image
+ *                                                 never carries a cell
+ *   0x40201000  .bss, translation table, stacks   zeroed by start.S, not loaded
+ *   ..0x48000000 end of RAM (QEMU 7.2 puts no device tree in RAM for an
+ *                ELF that starts at the RAM's base: board-smoke looked at
+ *                every 4 KiB boundary and found none)
+ */
+ENTRY(_start)
+
+MEMORY {
+  LOADED (rwx) : ORIGIN = 0x40000000, LENGTH = 2M
+  PARAM  (r)   : ORIGIN = 0x40200000, LENGTH = 4K
+  RAM    (rw)  : ORIGIN = 0x40201000, LENGTH = 128M - 2M - 4K
+}
+
+STACK_SIZE = 64K;
+EXCEPTION_STACK_SIZE = 4K;
+
+SECTIONS {
+  .text : {
+    KEEP(*(.text.boot))
+    *(.text .text.*)
+  } > LOADED
+
+  .rodata : ALIGN(16) {
+    *(.rodata .rodata.*)
+  } > LOADED
+
+  .init_array : ALIGN(8) {
+    __init_array_start = .;
+    KEEP(*(SORT_BY_INIT_PRIORITY(.init_array.*)))
+    KEEP(*(.init_array))
+    __init_array_end = .;
+  } > LOADED
+
+  /* Loaded where it runs (LMA = VMA): QEMU writes it in place. A board
+   * booting from flash would give it an AT> flash address; start.S copies
+   * from __data_load to __data_start whenever the two differ. */
+  .data : ALIGN(16) {
+    __data_start = .;
+    *(.data .data.*)
+    . = ALIGN(16);
+    __data_end = .;
+  } > LOADED
+  __data_load = LOADADDR(.data);
+  __loaded_end = .;
+
+  /* The parameter block is no output section at all: a NOBITS section
+   * would still sit in a PT_LOAD segment, which QEMU's loader zero-fills,
+   * wiping a block put there before the image. Only its symbols. */
+  __param_image_start = ORIGIN(PARAM);
+  __param_image_end = ORIGIN(PARAM) + LENGTH(PARAM);
+
+  .bss (NOLOAD) : ALIGN(16) {
+    __bss_start = .;
+    *(.bss .bss.*)
+    *(COMMON)
+    . = ALIGN(16);
+    __bss_end = .;
+  } > RAM
+
+  .stack (NOLOAD) : ALIGN(4096) {
+    __exception_stack_bottom = .;
+    . += EXCEPTION_STACK_SIZE;
+    __exception_stack_top = .;
+    __stack_bottom = .;
+    . += STACK_SIZE;
+    __stack_top = .;
+  } > RAM
+
+  /* Not for the image: debug sections stay, the rest may not exist. */
+  /DISCARD/ : { *(.note.gnu.build-id) *(.comment) *(.eh_frame) *(.eh_frame_hdr) }
+}
+
+ASSERT(__loaded_end <= __param_image_start, "the loaded image reaches the parameter block")
+ASSERT(__bss_start >= __param_image_end, ".bss overlaps the parameter block")

@@ -1,0 +1,139 @@
+/**
+ * @file ctucan_port.hpp
+ * @brief hal::CanPort on one core of the CTU CAN FD controller, register by
+ * register as its datasheet describes (as QEMU's `ctucan_pci` models it on
+ * the `virt` board, two cores behind BAR1 at 0x0 and 0x4000). Polled: no
+ * interrupts, receive() is only ever called with timeout 0 on the target.
+ *
+ * What a real board adds and this file does not: the transceiver's enable and
+ * standby pins, the controller's real clock (here assumed 100 MHz, the
+ * datasheet's reference), the interrupt line and its handler, the hardware
+ * timestamp counter input (the receive time is taken at the poll instead),
+ * and the transmitter delay compensation for a CAN FD data phase (frames are
+ * sent at the nominal rate only).
+ */
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "hal/can_port.hpp"
+#include "hal/clock.hpp"
+#include "hal/expected.hpp"
+
+namespace hal::target {
+
+/// Why a core refused to start.
+enum class CtuCanError : std::uint8_t {
+  kNoDevice = 1U,  ///< DEVICE_ID is not 0xCAFD: no controller at that address
+  kBitTiming,      ///< the bit rate cannot be made from the clock
+};
+
+/// Stable lower-case name of an error, for messages.
+[[nodiscard]] const char* ctucan_error_name(CtuCanError error);
+
+/// The controller's fault confinement state (ISO 11898-1).
+enum class FaultState : std::uint8_t {
+  kErrorActive = 0U,
+  kErrorPassive,
+  kBusOff,
+  kUnknown,  ///< no state bit set (QEMU's model does not implement the register)
+};
+
+/// Stable lower-case name of a fault confinement state.
+[[nodiscard]] const char* fault_state_name(FaultState state);
+
+/// Nominal bit timing in time quanta, as the BTR register takes it.
+struct CtuCanBitTiming {
+  std::uint32_t brp{0U};   ///< prescaler: one quantum = brp clock cycles
+  std::uint32_t prop{0U};  ///< propagation segment
+  std::uint32_t ph1{0U};   ///< phase segment 1
+  std::uint32_t ph2{0U};   ///< phase segment 2
+  std::uint32_t sjw{0U};   ///< synchronisation jump width
+};
+
+/**
+ * @brief Bit timing for @p bitrate_bps from @p clock_hz with the sample point
+ * near 80 % (CiA 301's recommendation for 1 Mbit/s is 75..90 %).
+ */
+[[nodiscard]] hal::Expected<CtuCanBitTiming, CtuCanError> ctucan_bit_timing(
+    std::uint32_t clock_hz, std::uint32_t bitrate_bps);
+
+/// The datasheet's reference clock; a real board states its own.
+inline constexpr std::uint32_t kCtuCanClockHz = 100'000'000U;
+
+/// Frame and error counters as the controller keeps them.
+struct CtuCanCounters {
+  std::uint32_t rx_errors{0U};  ///< REC
+  std::uint32_t tx_errors{0U};  ///< TEC
+  std::uint32_t rx_frames{0U};  ///< RX_FR_CTR
+  std::uint32_t tx_frames{0U};  ///< TX_FR_CTR
+};
+
+class CtuCanPort final : public hal::CanPort {
+ public:
+  /// The core whose registers start at @p core_base; receive times from @p clock.
+  CtuCanPort(std::uintptr_t core_base, const hal::Clock& clock);
+
+  /**
+   * @brief Reset the core (MODE.RST), set the nominal bit timing for
+   * @p bitrate_bps at @p clock_hz, accept every frame, enable it
+   * (SETTINGS.ENA). After this the port is open.
+   */
+  [[nodiscard]] hal::Expected<void, CtuCanError> init(std::uint32_t clock_hz,
+                                                      std::uint32_t bitrate_bps);
+
+  /// DEVICE_ID register (0xCAFD for the controller; version in the upper half).
+  [[nodiscard]] std::uint32_t device_id() const;
+
+  [[nodiscard]] FaultState fault_state() const;
+  [[nodiscard]] CtuCanCounters counters() const;
+
+  /**
+   * @brief Copy @p frame into a free TXT buffer and command it ready.
+   * kTxFull when all four buffers are waiting or sending; kBusOff when the
+   * controller is bus-off.
+   */
+  [[nodiscard]] hal::CanStatus send(const hal::CanFrame& frame) override;
+
+  /**
+   * @brief One frame from the RX FIFO, or kTimeout when it is empty. Only
+   * @p timeout_us == 0 is supported (a poll): anything else is treated as 0.
+   * A change of fault confinement state is returned first, as an error
+   * frame (kErrController for error-passive, kErrBusOff, kErrRestarted).
+   */
+  [[nodiscard]] hal::CanStatus receive(hal::RxFrame& out, std::uint32_t timeout_us) override;
+
+  /**
+   * @brief Standard-identifier filters, as SocketCanPort: up to kMaxFilters;
+   * 0 receives everything. Up to three go to the controller's filters A, B
+   * and C exactly; more set the range filter to the span they cover. Either
+   * way every received frame is checked against the list in software too, so
+   * the result is exact (and the same on QEMU, whose model has no filters).
+   */
+  [[nodiscard]] hal::CanStatus set_filters(const hal::CanFilter* filters,
+                                           std::size_t count) override;
+
+  /// Bus-off from the fault state; error frames = the controller's error counters.
+  [[nodiscard]] hal::BusHealth health() const override;
+
+ private:
+  [[nodiscard]] std::uint32_t reg(std::uintptr_t offset) const;
+  void set_reg(std::uintptr_t offset, std::uint32_t value);
+  [[nodiscard]] bool passes_filters(const hal::CanFrame& frame) const;
+  [[nodiscard]] bool take_state_change(hal::RxFrame& out);
+  [[nodiscard]] hal::CanStatus read_one(hal::RxFrame& out);
+  void note_overrun();
+
+  std::uintptr_t base_;
+  const hal::Clock& clock_;
+  bool open_{false};
+  std::uint32_t mode_{0U};  ///< MODE/SETTINGS as last written
+  FaultState last_state_{FaultState::kErrorActive};
+  std::uint32_t rx_overflows_{0U};
+  std::size_t filter_count_{0U};
+  std::array<hal::CanFilter, hal::kMaxFilters> filters_{};
+};
+
+}  // namespace hal::target

@@ -1,0 +1,56 @@
+/**
+ * @file generic_timer.hpp
+ * @brief Time on the target: the ARMv8 generic timer's virtual counter
+ * (CNTVCT_EL0 at CNTFRQ_EL0 Hz) as hal::Clock, and a low-power wait for an
+ * absolute time with the virtual timer (CNTV_CVAL_EL0) and WFI.
+ *
+ * WFI wakes on a pending interrupt even while PSTATE.I masks it, but the
+ * timer's output reaches the core only through the interrupt controller: so
+ * enable_wakeup() lets the GICv2 forward the virtual timer's interrupt
+ * (PPI 27) without any handler ever running (interrupts stay masked; the
+ * firmware polls). Without it wait_until() spins on the counter.
+ */
+#pragma once
+
+#include <cstdint>
+
+#include "hal/clock.hpp"
+
+namespace hal::target {
+
+/// QEMU `virt` (gic-version 2): distributor and CPU interface.
+inline constexpr std::uintptr_t kVirtGicdBase = 0x08000000U;
+inline constexpr std::uintptr_t kVirtGiccBase = 0x08010000U;
+
+class GenericTimerClock final : public hal::Clock {
+ public:
+  /// Reads the counter frequency once (firmware or the boot code set CNTFRQ_EL0).
+  GenericTimerClock();
+
+  /// Microseconds since the counter started (reset): monotonic.
+  [[nodiscard]] std::uint64_t now_us() const override;
+
+  [[nodiscard]] std::uint64_t frequency_hz() const { return frequency_hz_; }
+
+  /// Let the virtual timer wake WFI through the GICv2 at these addresses.
+  void enable_wakeup(std::uintptr_t gicd_base, std::uintptr_t gicc_base);
+
+  /**
+   * @brief Return once now_us() >= @p deadline_us. A deadline more than
+   * kMaxWaitUs ahead is cut to that: no wait is unbounded.
+   * @return false when the wait ended at the cut or after kMaxWakeups early
+   * wake-ups instead of at the deadline
+   */
+  [[nodiscard]] bool wait_until(std::uint64_t deadline_us) const;
+
+  static constexpr std::uint64_t kMaxWaitUs = 10'000'000U;
+  static constexpr std::uint32_t kMaxWakeups = 100'000U;
+
+ private:
+  [[nodiscard]] std::uint64_t ticks_at(std::uint64_t time_us) const;
+
+  std::uint64_t frequency_hz_{0U};
+  bool wakeup_{false};
+};
+
+}  // namespace hal::target
