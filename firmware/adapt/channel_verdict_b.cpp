@@ -1,6 +1,7 @@
 /**
- * @file channel_verdict.cpp
- * @brief Conversion of each channel's verdict to the firmware's record.
+ * @file channel_verdict_b.cpp
+ * @brief Channel B's verdict in the firmware's record (its own unit: channel
+ * B's image links this one and not the other channel's).
  */
 #include "firmware/adapt/channel_verdict.hpp"
 
@@ -14,24 +15,6 @@ std::uint8_t bit(bool ok, canp::VerdictBit b) {
 }
 
 }  // namespace
-
-ChannelVerdict from_channel_a(const cha::CheckResult& r) {
-  ChannelVerdict v;
-  v.bits = static_cast<std::uint8_t>(
-      bit(r.tcp_speed_ok, canp::kVerdictTcp) | bit(r.joint_vel_ok, canp::kVerdictJointVel) |
-      bit(r.joint_acc_ok, canp::kVerdictJointAcc) | bit(r.rel_dist_ok, canp::kVerdictRelDist) |
-      bit(r.rel_vel_ok, canp::kVerdictRelVel));
-  v.tcp_speed_m_s = r.tcp_speed_m_s;
-  v.min_distance_m = r.min_distance_m;
-  v.distance_capsule = r.min_distance_capsule;
-  v.max_approach_m_s = r.max_approach_m_s;
-  v.approach_point = r.max_approach_point;
-  v.worst_joint_vel_ratio = r.worst_joint_vel_ratio;
-  v.worst_joint_vel_joint = r.worst_joint_vel_joint;
-  v.worst_joint_acc_ratio = r.worst_joint_acc_ratio;
-  v.worst_joint_acc_joint = r.worst_joint_acc_joint;
-  return v;
-}
 
 ChannelVerdict from_channel_b(const chb::Verdict& b) {
   ChannelVerdict v;
