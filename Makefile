@@ -212,6 +212,8 @@ $(VCAN_TESTS): $(TESTBIN)/vcan/%: $(OBJ)/tests/vcan/%.o $(TEST_SUPPORT_OBJ) $(LI
 # its targets): the fault injector, the fuzz harnesses, the availability runs.
 # The flashed build (firmware/target): its compilers and flags.
 include firmware/target/toolchain.mk
+# Its libraries: libccd's MPR, each image's portable code (`make target-libs`).
+include firmware/target/libs.mk
 
 include $(wildcard tests/inject/inject.mk tests/fuzz/fuzz.mk tests/availability/availability.mk tests/faults/faults.mk tests/bench/bench.mk)
 
