@@ -30,15 +30,8 @@ TARGET_LDFLAGS := -T $(TARGET_LD_SCRIPT) --gc-sections -static -nostdlib
 
 target-board: $(LIB_BOARD_A) $(LIB_BOARD_B) $(BOARD_SMOKE) $(BOARD_SMOKE_B)
 
-$(TARGET_OUT)/obj-a/%.o: %.cpp
-	@mkdir -p $(@D)
-	@echo "  TGXX  $@"
-	$(Q)$(TARGET_GXX) $(TARGET_GXXFLAGS) -MMD -MP -c $< -o $@
-
-$(TARGET_OUT)/obj-b/%.o: %.cpp
-	@mkdir -p $(@D)
-	@echo "  TCLXX $@"
-	$(Q)$(TARGET_CLANGXX) $(TARGET_CLANGXXFLAGS) -MMD -MP -c $< -o $@
+# C++ objects: the pattern rules of libs.mk (one rule per compiler for every
+# target object).
 
 $(TARGET_OUT)/obj-a/%.o: %.S
 	@mkdir -p $(@D)
