@@ -66,7 +66,7 @@ void FlashedPlc::step(hal::CanPort& field, hal::CanPort& link, std::uint64_t now
   engine_.poll(now_us);
 }
 
-void FlashedPlc::drain(EventSink& log, std::size_t stack_high_water_bytes, std::uint64_t now_us) {
+bool FlashedPlc::drain(EventSink& log, const Health& health, std::uint64_t now_us) {
   if (!running_ && now_us >= fault_next_us_) {
     fault_due_ = true;
     fault_next_us_ = now_us + kFaultRepeat_us;
@@ -76,22 +76,28 @@ void FlashedPlc::drain(EventSink& log, std::size_t stack_high_water_bytes, std::
     e.time_us = now_us;
     fault_due_ = !log.emit(e);
   }
+  bool reported = false;
   if (now_us >= health_next_us_) {
-    const EngineEvent health{now_us,
-                             0U,
-                             EventKind::kHealth,
-                             "stack_high_water",
-                             kNoValue,
-                             kNoValue,
-                             "bytes",
-                             static_cast<std::uint32_t>(stack_high_water_bytes)};
-    if (log.emit(health)) {
+    const EngineEvent stack{now_us,
+                            0U,
+                            EventKind::kHealth,
+                            "stack_high_water",
+                            kNoValue,
+                            kNoValue,
+                            "bytes",
+                            static_cast<std::uint32_t>(health.stack_high_water_bytes)};
+    const EngineEvent step{now_us,     0U,           EventKind::kHealth, "longest_step",
+                           kNoValue,   kNoValue,     "us",               health.longest_step_us};
+    // Both or neither: the second is offered only when the first was taken.
+    if (log.emit(stack) && log.emit(step)) {
       health_next_us_ = now_us + kHealthPeriod_us;
+      reported = true;
     }
   }
   if (running_) {
     (void)engine_.drain_events(log);
   }
+  return reported;
 }
 
 std::uint64_t FlashedPlc::next_deadline_us(std::uint64_t now_us) const {

@@ -53,8 +53,16 @@ class FlashedPlc {
   /// Receive and time context: the queued frames of both ports, then time.
   void step(hal::CanPort& field, hal::CanPort& link, std::uint64_t now_us);
 
-  /// Front-end context: the fault, a health figure, then the engine's events.
-  void drain(EventSink& log, std::size_t stack_high_water_bytes, std::uint64_t now_us);
+  /// The board's figures the health events report.
+  struct Health {
+    std::size_t stack_high_water_bytes{0U};
+    std::uint32_t longest_step_us{0U};  ///< the longest pass of step() since the last report
+  };
+
+  /// Front-end context: the fault, the health figures when due (@return
+  /// true when they were logged: the board starts its next period), then
+  /// the engine's events.
+  bool drain(EventSink& log, const Health& health, std::uint64_t now_us);
 
   /// When step() next has something to do without a frame.
   [[nodiscard]] std::uint64_t next_deadline_us(std::uint64_t now_us) const;

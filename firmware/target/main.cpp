@@ -31,14 +31,39 @@ extern "C" const std::uint8_t __param_image_start[];
 namespace {
 
 /// How often the controller's receive buffer is looked at when nothing is due.
-constexpr std::uint64_t kPoll_us = 250U;
+constexpr std::uint64_t kPoll_us = 2000U;
 
-/// The console as the event log's byte stream: what the FIFO takes now.
+/// The console line's rate: 115200 baud, 8N1, ten bit times a byte.
+constexpr std::uint64_t kUartByte_ns = 86806U;
+/// What the transmit FIFO holds (the PL011's is 32 bytes deep).
+constexpr std::uint64_t kUartFifoBytes = 32U;
+
+/**
+ * The console as the event log's byte stream: what the line could have sent
+ * since the last write, at most a FIFO's worth. A real UART's FIFO takes no
+ * more; QEMU's takes everything at once and costs a system call a byte,
+ * which paced like this stays a bounded share of the cycle.
+ */
 class ConsoleWriter final : public hal::ByteWriter {
  public:
+  explicit ConsoleWriter(const hal::Clock& clock) : clock_{clock} {}
+
   [[nodiscard]] long try_write(const char* data, std::size_t size) override {
-    return static_cast<long>(target::console().try_write(data, size));
+    const std::uint64_t now_ns = clock_.now_us() * 1000U;
+    constexpr std::uint64_t kFifo_ns = kUartFifoBytes * kUartByte_ns;
+    if (now_ns > kFifo_ns && line_free_ns_ < now_ns - kFifo_ns) {
+      line_free_ns_ = now_ns - kFifo_ns;  // an idle line: the FIFO is empty
+    }
+    const std::uint64_t room = line_free_ns_ < now_ns ? (now_ns - line_free_ns_) / kUartByte_ns : 0U;
+    const std::size_t n = room < size ? static_cast<std::size_t>(room) : size;
+    const std::size_t taken = target::console().try_write(data, n);
+    line_free_ns_ += taken * kUartByte_ns;
+    return static_cast<long>(taken);
   }
+
+ private:
+  const hal::Clock& clock_;
+  std::uint64_t line_free_ns_{0U};  ///< when the bytes taken so far are out
 };
 
 /// Both cores of the CAN controller, or the name of what failed.
@@ -74,7 +99,7 @@ const char* start_controller(hal::target::CtuCanPort*& field, hal::target::CtuCa
 extern "C" void target_main() {
   static hal::target::GenericTimerClock clock;
   clock.enable_wakeup(hal::target::kVirtGicdBase, hal::target::kVirtGiccBase);
-  static ConsoleWriter uart;
+  static ConsoleWriter uart{clock};
   const plc::ChannelId id = target::image_channel();
   static plc::LineLog log{uart, id == plc::ChannelId::kA ? 'a' : 'b'};
   static plc::FlashedPlc plc;
@@ -88,12 +113,21 @@ extern "C" void target_main() {
     (void)plc.boot(__param_image_start, plc::kParamImageCapacity, id, target::image_core(), *field,
                    *link, clock.now_us());
   }
+  plc::FlashedPlc::Health health{};
   for (;;) {  // the cyclic executive: the MCU's whole life
     const std::uint64_t now = clock.now_us();
     if (field != nullptr && link != nullptr) {
       plc.step(*field, *link, now);
     }
-    plc.drain(log, target::stack_high_water_bytes(), clock.now_us());
+    const std::uint64_t stepped = clock.now_us();
+    const std::uint64_t took_us = stepped - now;
+    if (took_us > health.longest_step_us) {
+      health.longest_step_us = static_cast<std::uint32_t>(took_us);
+    }
+    health.stack_high_water_bytes = target::stack_high_water_bytes();
+    if (plc.drain(log, health, stepped)) {
+      health.longest_step_us = 0U;
+    }
     (void)log.flush();
     const std::uint64_t due = plc.next_deadline_us(now);
     const std::uint64_t poll = clock.now_us() + kPoll_us;

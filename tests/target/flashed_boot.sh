@@ -94,11 +94,13 @@ run_case() {
     sleep 0.1
   done
   sleep "$observe_s"
-  [ -n "$pa" ] && kill -9 "$pa" 2>/dev/null
-  [ -n "$pb" ] && kill -9 "$pb" 2>/dev/null
+  exec 3>&2 2>/dev/null  # no "Killed" notice from bash for the boards powered off
+  [ -n "$pa" ] && kill -9 "$pa"
+  [ -n "$pb" ] && kill -9 "$pb"
   sleep 0.2
-  kill "$dump" 2>/dev/null
-  wait 2>/dev/null
+  kill "$dump"
+  wait
+  exec 2>&3 3>&-
 }
 
 echo "cell $cell; each case observed ${observe_s} s after the boot"
@@ -151,7 +153,7 @@ for ch, cob in (("a", 0x101), ("b", 0x102)):
     start = [e for e in ev if e.get("event") == "start"]
     check(bool(start) and f"0x{start[0].get('number', 0):08X}" == signature.upper().replace("0X", "0x"),
           f"boot: channel {ch.upper()} logs its start event with the cell's signature {signature}"
-          + (f" (got {start[0].get('number')})" if start else " (no start event)"))
+          + ("" if start else " (no start event)"))
     halves = [(t, d) for t, c, d in sto("boot") if c == cob]
     plain = [d if cob == 0x101 else bytes(~b & 0xFF for b in d) for _, d in halves]
     check(len(halves) >= 20 and all(valid_half(cob, d) for _, d in halves)

@@ -86,7 +86,7 @@ struct Board {
       field_bus.advance_to(t);
       link_bus.advance_to(t);
       plc.step(*field, *link, t);
-      plc.drain(log, 1234U, t);
+      (void)plc.drain(log, plc::FlashedPlc::Health{1234U, 56U}, t);
     }
   }
 };
@@ -178,11 +178,13 @@ void a_can_controller_that_did_not_start_keeps_torque_off_with_the_fault_named(v
   assert_int_equal(b.drive->queued(), 0U);
 }
 
-void the_stack_high_water_mark_is_logged_at_boot_and_every_five_seconds(void** /*state*/) {
+void the_stack_high_water_mark_and_longest_step_are_logged_at_boot_and_every_five_seconds(void** /*state*/) {
   Board b;
   assert_true(b.boot(good_image()));
   b.run(10000000U);
   assert_int_equal(b.log.count("health:stack_high_water"), 3);  // 0 s, 5 s, 10 s
+  assert_int_equal(b.log.count("health:longest_step"), 3);
+  assert_int_equal(b.log.number_of("health:longest_step"), 56U);
 }
 
 /// A UART whose FIFO takes @p room bytes, then nothing until drained.
@@ -229,7 +231,8 @@ int main() {
           an_image_recording_another_signature_for_this_channel_is_named_param_signature),
       cmocka_unit_test(a_boot_fault_is_named_again_every_second),
       cmocka_unit_test(a_can_controller_that_did_not_start_keeps_torque_off_with_the_fault_named),
-      cmocka_unit_test(the_stack_high_water_mark_is_logged_at_boot_and_every_five_seconds),
+      cmocka_unit_test(
+          the_stack_high_water_mark_and_longest_step_are_logged_at_boot_and_every_five_seconds),
       cmocka_unit_test(the_uart_log_refuses_an_event_while_part_of_a_line_is_held),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
