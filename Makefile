@@ -99,7 +99,7 @@ TESTS := $(patsubst tests/unit/%.cpp,$(TESTBIN)/%,$(TEST_SRC))
 # Suites that need vcan: run-tests starts them inside scripts/with-vcan.
 VCAN_TESTS := $(patsubst tests/vcan/%.cpp,$(TESTBIN)/vcan/%,$(VCAN_TEST_SRC))
 
-all: $(APPS) $(SIM_APP) $(TESTS) $(VCAN_TESTS) vcan-guest
+all: $(APPS) $(SIM_APP) $(TESTS) $(VCAN_TESTS) vcan-guest target target-board
 
 # ---------------------------------------------------------------- vcan guest
 # What scripts/with-vcan's guests need from the build, always under

@@ -13,7 +13,7 @@
 # build fails. `make target` builds them; `make target-size` reports text,
 # data, bss and the stack figures.
 
-.PHONY: target target-size
+.PHONY: target target-size target-test
 
 TARGET_IMAGE_SRC := firmware/flashed/flashed_plc.cpp firmware/flashed/line_log.cpp \
                     firmware/engine/event_line.cpp firmware/config/param_image.cpp \
@@ -36,6 +36,11 @@ $(SHIPPED_PARAM): config/ga_ol.toml $(BIN)/plc-param
 	@mkdir -p $(@D)
 	@echo "  PARAM $@"
 	$(Q)$(BIN)/plc-param --config $< --output $@ >/dev/null
+
+# The flashed pair on vcan in the guest (scripts/target-test says what runs).
+target-test: deps
+	@$(MAKE) --no-print-directory all
+	@scripts/target-test $(BUILD)
 
 target-size: target
 	@scripts/target-size $(PLC_A_ELF) $(PLC_B_ELF)
