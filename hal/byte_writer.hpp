@@ -15,13 +15,11 @@ class ByteWriter {
   ByteWriter& operator=(const ByteWriter&) = delete;
   ByteWriter(ByteWriter&&) = delete;
   ByteWriter& operator=(ByteWriter&&) = delete;
+  virtual ~ByteWriter() = default;
 
   /// Take what fits of @p size bytes now. @return bytes taken (0: full for
   /// now), < 0 when the stream failed
   [[nodiscard]] virtual long try_write(const char* data, std::size_t size) = 0;
-
- protected:
-  ~ByteWriter() = default;
 };
 
 }  // namespace hal

@@ -44,8 +44,7 @@ class HeldLine {
         return false;
       }
       if (n < 0) {
-        failed_ = true;
-        from_ = to_;
+        failed_ = true;  // the rest of the line is lost
         break;
       }
       from_ += static_cast<std::size_t>(n);

@@ -20,7 +20,13 @@ constexpr std::size_t kMaxFramesPerPass = 64U;
 
 void FlashedPlc::refuse(const char* check, const char* detail, std::uint64_t now_us) {
   running_ = false;
-  fault_ = EngineEvent{now_us, 0U, EventKind::kFault, check, kNoValue, kNoValue, detail,
+  fault_ = EngineEvent{now_us,
+                       0U,
+                       EventKind::kFault,
+                       check,
+                       kNoValue,
+                       kNoValue,
+                       detail,
                        static_cast<std::uint32_t>(canp::state_byte(PlcState::kStartup))};
   fault_due_ = true;
   fault_next_us_ = now_us;
@@ -86,10 +92,10 @@ bool FlashedPlc::drain(EventSink& log, const Health& health, std::uint64_t now_u
                             kNoValue,
                             "bytes",
                             static_cast<std::uint32_t>(health.stack_high_water_bytes)};
-    const EngineEvent step{now_us,     0U,           EventKind::kHealth, "longest_step",
-                           kNoValue,   kNoValue,     "us",               health.longest_step_us};
+    const EngineEvent longest{now_us,   0U,   EventKind::kHealth,    "longest_step", kNoValue,
+                              kNoValue, "us", health.longest_step_us};
     // Both or neither: the second is offered only when the first was taken.
-    if (log.emit(stack) && log.emit(step)) {
+    if (log.emit(stack) && log.emit(longest)) {
       health_next_us_ = now_us + kHealthPeriod_us;
       reported = true;
     }

@@ -6,7 +6,9 @@
 
 namespace target {
 
-plc::ChannelId image_channel() { return plc::ChannelId::kA; }
+plc::ChannelId image_channel() {
+  return plc::ChannelId::kA;
+}
 
 plc::ChannelCore& image_core() {
   static plc::CoreA core;

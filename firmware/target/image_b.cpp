@@ -6,7 +6,9 @@
 
 namespace target {
 
-plc::ChannelId image_channel() { return plc::ChannelId::kB; }
+plc::ChannelId image_channel() {
+  return plc::ChannelId::kB;
+}
 
 plc::ChannelCore& image_core() {
   static plc::CoreB core;

@@ -25,9 +25,6 @@
 #include "hal/target/generic_timer.hpp"
 #include "hal/target/pci_ecam.hpp"
 
-/// The parameter block (target.ld): flashed apart from the image.
-extern "C" const std::uint8_t __param_image_start[];
-
 namespace {
 
 /// How often the controller's receive buffer is looked at when nothing is due.
@@ -54,7 +51,8 @@ class ConsoleWriter final : public hal::ByteWriter {
     if (now_ns > kFifo_ns && line_free_ns_ < now_ns - kFifo_ns) {
       line_free_ns_ = now_ns - kFifo_ns;  // an idle line: the FIFO is empty
     }
-    const std::uint64_t room = line_free_ns_ < now_ns ? (now_ns - line_free_ns_) / kUartByte_ns : 0U;
+    const std::uint64_t room =
+        line_free_ns_ < now_ns ? (now_ns - line_free_ns_) / kUartByte_ns : 0U;
     const std::size_t n = room < size ? static_cast<std::size_t>(room) : size;
     const std::size_t taken = target::console().try_write(data, n);
     line_free_ns_ += taken * kUartByte_ns;
@@ -66,15 +64,20 @@ class ConsoleWriter final : public hal::ByteWriter {
   std::uint64_t line_free_ns_{0U};  ///< when the bytes taken so far are out
 };
 
-/// Both cores of the CAN controller, or the name of what failed.
-const char* start_controller(hal::target::CtuCanPort*& field, hal::target::CtuCanPort*& link,
-                             const hal::Clock& clock) {
+/// The CAN controller's two cores, or the name of what failed.
+struct Controller {
+  hal::target::CtuCanPort* field{nullptr};  ///< core 0: the field bus
+  hal::target::CtuCanPort* link{nullptr};   ///< core 1: the internal link
+  const char* fault{nullptr};
+};
+
+Controller start_controller(const hal::Clock& clock) {
   hal::target::PciWindow window{target::kPciWindowBase, target::kPciWindowEnd};
   const hal::Expected<hal::target::PciDevice, hal::target::PciError> dev =
-      hal::target::pci_enable_device(target::kEcamBase, target::kCtuVendor,
-                                     target::kCtuCanDevice, window);
+      hal::target::pci_enable_device(target::kEcamBase, target::kCtuVendor, target::kCtuCanDevice,
+                                     window);
   if (!dev) {
-    return hal::target::pci_error_name(dev.error());
+    return Controller{nullptr, nullptr, hal::target::pci_error_name(dev.error())};
   }
   const auto base = static_cast<std::uintptr_t>(dev.value().bar_address[target::kCoresBar]);
   static hal::target::CtuCanPort core0{base, clock};
@@ -82,16 +85,19 @@ const char* start_controller(hal::target::CtuCanPort*& field, hal::target::CtuCa
   const hal::Expected<void, hal::target::CtuCanError> up0 =
       core0.init(hal::target::kCtuCanClockHz, target::kBitrateBps);
   if (!up0) {
-    return hal::target::ctucan_error_name(up0.error());
+    return Controller{nullptr, nullptr, hal::target::ctucan_error_name(up0.error())};
   }
   const hal::Expected<void, hal::target::CtuCanError> up1 =
       core1.init(hal::target::kCtuCanClockHz, target::kBitrateBps);
   if (!up1) {
-    return hal::target::ctucan_error_name(up1.error());
+    return Controller{nullptr, nullptr, hal::target::ctucan_error_name(up1.error())};
   }
-  field = &core0;
-  link = &core1;
-  return nullptr;
+  return Controller{&core0, &core1, nullptr};
+}
+
+/// Microseconds from @p since_us to now.
+std::uint64_t elapsed_us(const hal::Clock& clock, std::uint64_t since_us) {
+  return clock.now_us() - since_us;
 }
 
 }  // namespace
@@ -104,27 +110,25 @@ extern "C" void target_main() {
   static plc::LineLog log{uart, id == plc::ChannelId::kA ? 'a' : 'b'};
   static plc::FlashedPlc plc;
 
-  hal::target::CtuCanPort* field = nullptr;
-  hal::target::CtuCanPort* link = nullptr;
-  const char* controller_fault = start_controller(field, link, clock);
-  if (controller_fault != nullptr) {
-    plc.refuse("can_controller", controller_fault, clock.now_us());
+  const Controller can = start_controller(clock);
+  if (can.fault != nullptr || can.field == nullptr || can.link == nullptr) {
+    plc.refuse("can_controller", can.fault != nullptr ? can.fault : "none", clock.now_us());
   } else {
-    (void)plc.boot(__param_image_start, plc::kParamImageCapacity, id, target::image_core(), *field,
-                   *link, clock.now_us());
+    (void)plc.boot(target::param_block(), target::param_block_bytes(), id, target::image_core(),
+                   *can.field, *can.link, clock.now_us());
   }
   plc::FlashedPlc::Health health{};
   for (;;) {  // the cyclic executive: the MCU's whole life
     const std::uint64_t now = clock.now_us();
-    if (field != nullptr && link != nullptr) {
-      plc.step(*field, *link, now);
+    if (can.field != nullptr && can.link != nullptr) {
+      plc.step(*can.field, *can.link, now);
     }
-    const std::uint64_t stepped = clock.now_us();
-    const std::uint64_t took_us = stepped - now;
+    const std::uint64_t took_us = elapsed_us(clock, now);
     if (took_us > health.longest_step_us) {
       health.longest_step_us = static_cast<std::uint32_t>(took_us);
     }
     health.stack_high_water_bytes = target::stack_high_water_bytes();
+    const std::uint64_t stepped = clock.now_us();
     if (plc.drain(log, health, stepped)) {
       health.longest_step_us = 0U;
     }

@@ -20,10 +20,21 @@ extern "C" {
 // NOLINTBEGIN(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp)
 extern std::uint64_t __stack_bottom[];
 extern std::uint64_t __stack_top[];
+extern const std::uint8_t __param_image_start[];
+extern const std::uint8_t __param_image_end[];
 // NOLINTEND(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp)
 }
 
 namespace target {
+
+const std::uint8_t* param_block() {
+  return __param_image_start;
+}
+
+std::size_t param_block_bytes() {
+  return static_cast<std::size_t>(reinterpret_cast<std::uintptr_t>(__param_image_end) -
+                                  reinterpret_cast<std::uintptr_t>(__param_image_start));
+}
 
 namespace {
 

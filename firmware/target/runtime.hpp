@@ -28,6 +28,11 @@ namespace target {
 /// Deepest stack use so far, in bytes: the part of the painted stack overwritten.
 [[nodiscard]] std::size_t stack_high_water_bytes();
 
+/// The parameter block (target.ld): flashed apart from the image, never
+/// written by it.
+[[nodiscard]] const std::uint8_t* param_block();
+[[nodiscard]] std::size_t param_block_bytes();
+
 /// The stack's size (target.ld).
 [[nodiscard]] std::size_t stack_size_bytes();
 

@@ -58,8 +58,7 @@ plc::ParamBuffer good_image() {
   const auto sig_a = plc::channel_a_limits(cell);
   const auto sig_b = plc::channel_b_limits(cell);
   assert_true(sig_a.has_value() && sig_b.has_value());
-  assert_true(
-      plc::encode(cell, sig_a.value().signature, sig_b.value().signature, out).has_value());
+  assert_true(plc::encode(cell, sig_a.value().signature, sig_b.value().signature, out).has_value());
   return out;
 }
 
@@ -178,7 +177,8 @@ void a_can_controller_that_did_not_start_keeps_torque_off_with_the_fault_named(v
   assert_int_equal(b.drive->queued(), 0U);
 }
 
-void the_stack_high_water_mark_and_longest_step_are_logged_at_boot_and_every_five_seconds(void** /*state*/) {
+void the_stack_high_water_mark_and_longest_step_are_logged_at_boot_and_every_five_seconds(
+    void** /*state*/) {
   Board b;
   assert_true(b.boot(good_image()));
   b.run(10000000U);
@@ -222,8 +222,7 @@ void the_uart_log_refuses_an_event_while_part_of_a_line_is_held(void** /*state*/
 int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(a_good_parameter_image_starts_the_engine_with_the_cells_signature),
-      cmocka_unit_test(
-          a_started_channel_sends_its_sto_half_every_cycle_as_torque_off_in_start_up),
+      cmocka_unit_test(a_started_channel_sends_its_sto_half_every_cycle_as_torque_off_in_start_up),
       cmocka_unit_test(a_flipped_byte_keeps_torque_off_and_names_param_crc),
       cmocka_unit_test(an_erased_parameter_block_is_named_param_missing),
       cmocka_unit_test(an_image_of_another_format_version_is_named_param_version),
