@@ -25,7 +25,7 @@ BENCH_DIR := $(BUILD)/bench
 BENCH_SUPPORT_OBJ := $(OBJ)/tests/bench/bench_pool.o
 BENCH_BINS := $(BENCH_DIR)/bench_channels $(BENCH_DIR)/worst_case $(BENCH_DIR)/e2e_reaction
 
-.PHONY: bench-build bench-e2e
+.PHONY: bench-build bench-e2e bench-e2e-flashed
 
 $(BENCH_DIR)/bench_channels: $(OBJ)/tests/bench/bench_channels.o $(BENCH_SUPPORT_OBJ) $(TEST_SUPPORT_OBJ) $(PROJECT_LIBS)
 	@mkdir -p $(@D)
@@ -61,3 +61,13 @@ bench: deps
 	@echo "== worst_case"
 	@$(BENCH_DIR)/worst_case
 	@$(MAKE) --no-print-directory bench-e2e
+
+# The same reaction for the Linux pair and the flashed pair, one after the
+# other in one guest (E2E_BENCH_TRIPS each, default 1000): out/bench-e2e-linux,
+# out/bench-e2e-flashed. Not part of `make bench`.
+bench-e2e-flashed: deps
+	@$(MAKE) --no-print-directory all $(BENCH_DIR)/e2e_reaction
+	@WITH_VCAN_TIMEOUT=$${WITH_VCAN_TIMEOUT:-1800} WITH_VCAN_MEM=$${WITH_VCAN_MEM:-768M} \
+	  scripts/with-vcan bash -c 'bash tests/bench/e2e_reaction.sh $(BUILD) out/bench-e2e-linux; \
+	    a=$$?; PLC_FLASHED=1 bash tests/bench/e2e_reaction.sh $(BUILD) out/bench-e2e-flashed; \
+	    b=$$?; exit $$(( a != 0 ? a : b ))'

@@ -21,7 +21,10 @@
 # e2e_reaction when non-zero (0: every trip measured, every decision on the
 # violating cycle; see its file header), else 1 when a PLC did not start or
 # did not stop cleanly or a channel named joint_acceleration for fewer trips
-# than were measured, 2 on bad usage.
+# than were measured, 2 on bad usage. PLC_FLASHED=1: the flashed pair
+# (scripts/target-run, the images in QEMU) in place of the processes; their
+# memory lines are then the QEMU processes', and they are powered off
+# (SIGKILL) at the end.
 set -uo pipefail
 build=${1:?usage: scripts/with-vcan bash tests/bench/e2e_reaction.sh BUILD OUTDIR}
 out=${2:?usage: scripts/with-vcan bash tests/bench/e2e_reaction.sh BUILD OUTDIR}
@@ -57,6 +60,13 @@ if command -v chrt >/dev/null && chrt -f 90 true 2>/dev/null; then
   plc_rt=(chrt -f 80)
   tool_rt=(--rt-priority 90)
 fi
+flashed=${PLC_FLASHED:-0}
+plc_cmd=("$plc")
+up_tries=100
+if [ "$flashed" = 1 ]; then
+  plc_cmd=(scripts/target-run --build "$build")
+  up_tries=400  # an emulated board boots in seconds
+fi
 
 pids=()
 # shellcheck disable=SC2317  # run by the EXIT trap
@@ -64,11 +74,11 @@ cleanup() { local p; for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
 trap cleanup EXIT
 alive() { kill -0 "$1" 2>/dev/null; }
 
-"${plc_rt[@]}" "$plc" --channel a --config "$cell" --field vcan0 --link vcan1 \
+"${plc_rt[@]}" "${plc_cmd[@]}" --channel a --config "$cell" --field vcan0 --link vcan1 \
   --events "$out/a.jsonl" >/dev/null 2>"$out/a.err" &
 pid_a=$!
 pids+=("$pid_a")
-"${plc_rt[@]}" "$plc" --channel b --config "$cell" --field vcan0 --link vcan1 \
+"${plc_rt[@]}" "${plc_cmd[@]}" --channel b --config "$cell" --field vcan0 --link vcan1 \
   --events "$out/b.jsonl" >/dev/null 2>"$out/b.err" &
 pid_b=$!
 pids+=("$pid_b")
@@ -76,8 +86,11 @@ pids+=("$pid_b")
 # fork costs tens of ms in the guest).
 exec 9<> <(:)  # a pipe nobody writes: "read -t" on it sleeps without a fork
 up=0
-for _ in {1..100}; do
-  if [ -s "$out/a.jsonl" ] && [ -s "$out/b.jsonl" ]; then up=1; break; fi
+for _ in $(seq "$up_tries"); do
+  if grep -qs '"event":"start"' "$out/a.jsonl" && grep -qs '"event":"start"' "$out/b.jsonl"; then
+    up=1
+    break
+  fi
   if ! alive "$pid_a" || ! alive "$pid_b"; then break; fi
   read -r -t 0.05 -u 9 _
 done
@@ -112,14 +125,20 @@ t_end=$EPOCHREALTIME
   done
 } >"$out/rss.txt"
 
-# Stop the PLCs: SIGTERM, each sends safe torque off and exits 0.
-kill -TERM "$pid_a" "$pid_b" 2>/dev/null
+# Stop the PLCs: SIGTERM, each sends safe torque off and exits 0; a board
+# is powered off (SIGKILL: status 137).
+stop_sig=TERM
+stop_ok=0
+if [ "$flashed" = 1 ]; then stop_sig=KILL; stop_ok=137; fi
+exec 8>&2 2>/dev/null  # no "Killed" notice from bash for the boards
+kill -"$stop_sig" "$pid_a" "$pid_b"
 stop_rc=0
 for p in "$pid_a" "$pid_b"; do
   wait "$p"
   s=$?
-  [ "$s" -eq 0 ] || { echo "$me: PLC pid $p exited $s" >&2; stop_rc=1; }
+  [ "$s" -eq "$stop_ok" ] || { echo "$me: PLC pid $p exited $s" >&8; stop_rc=1; }
 done
+exec 2>&8 8>&-
 pids=()
 
 [ -s "$out/e2e.err" ] && sed 's/^/  e2e_reaction stderr | /' "$out/e2e.err"
