@@ -83,19 +83,27 @@ bool FlashedPlc::drain(EventSink& log, const Health& health, std::uint64_t now_u
     fault_due_ = !log.emit(e);
   }
   bool reported = false;
-  if (now_us >= health_next_us_) {
-    const EngineEvent stack{now_us,
-                            0U,
-                            EventKind::kHealth,
-                            "stack_high_water",
-                            kNoValue,
-                            kNoValue,
-                            "bytes",
-                            static_cast<std::uint32_t>(health.stack_high_water_bytes)};
-    const EngineEvent longest{now_us,   0U,   EventKind::kHealth,    "longest_step", kNoValue,
-                              kNoValue, "us", health.longest_step_us};
-    // Both or neither: the second is offered only when the first was taken.
-    if (log.emit(stack) && log.emit(longest)) {
+  // One record at a time, as many as the log takes: a record it refused is
+  // offered again, one it took is not.
+  for (int i = 0; i < 2 && now_us >= health_next_us_; ++i) {
+    const EngineEvent figure =
+        health_step_ == 0U
+            ? EngineEvent{now_us,
+                          0U,
+                          EventKind::kHealth,
+                          "stack_high_water",
+                          kNoValue,
+                          kNoValue,
+                          "bytes",
+                          static_cast<std::uint32_t>(health.stack_high_water_bytes)}
+            : EngineEvent{now_us,   0U,   EventKind::kHealth,    "longest_step", kNoValue,
+                          kNoValue, "us", health.longest_step_us};
+    if (!log.emit(figure)) {
+      break;
+    }
+    ++health_step_;
+    if (health_step_ == 2U) {
+      health_step_ = 0U;
       health_next_us_ = now_us + kHealthPeriod_us;
       reported = true;
     }

@@ -77,6 +77,7 @@ class FlashedPlc {
   bool fault_due_{false};
   std::uint64_t fault_next_us_{0U};
   std::uint64_t health_next_us_{0U};
+  std::uint8_t health_step_{0U};  ///< the next health record: 0 stack, 1 longest step
 };
 
 }  // namespace plc

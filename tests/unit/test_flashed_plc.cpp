@@ -187,6 +187,30 @@ void the_stack_high_water_mark_and_longest_step_are_logged_at_boot_and_every_fiv
   assert_int_equal(b.log.number_of("health:longest_step"), 56U);
 }
 
+/// A log that refuses every other record (a UART still sending the last line).
+struct HalfRefusingLog final : plc::EventSink {
+  Events taken;
+  int calls{0};
+  bool emit(const plc::EngineEvent& e) override {
+    ++calls;
+    return calls % 2 == 0 && taken.emit(e);
+  }
+};
+
+void a_health_record_the_log_refused_is_offered_again_and_none_is_repeated(void** /*state*/) {
+  Board b;
+  assert_true(b.boot(good_image()));
+  HalfRefusingLog log;
+  for (std::uint64_t t = kBoot_us; t <= kBoot_us + 10010000U; t += 1000U) {
+    b.field_bus.advance_to(t);
+    b.link_bus.advance_to(t);
+    b.plc.step(*b.field, *b.link, t);
+    (void)b.plc.drain(log, plc::FlashedPlc::Health{1234U, 56U}, t);
+  }
+  assert_int_equal(log.taken.count("health:stack_high_water"), 3);
+  assert_int_equal(log.taken.count("health:longest_step"), 3);
+}
+
 /// A UART whose FIFO takes @p room bytes, then nothing until drained.
 struct Uart final : hal::ByteWriter {
   std::string taken;
@@ -232,6 +256,7 @@ int main() {
       cmocka_unit_test(a_can_controller_that_did_not_start_keeps_torque_off_with_the_fault_named),
       cmocka_unit_test(
           the_stack_high_water_mark_and_longest_step_are_logged_at_boot_and_every_five_seconds),
+      cmocka_unit_test(a_health_record_the_log_refused_is_offered_again_and_none_is_repeated),
       cmocka_unit_test(the_uart_log_refuses_an_event_while_part_of_a_line_is_held),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
