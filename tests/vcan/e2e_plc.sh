@@ -239,10 +239,11 @@ kill "$cd_pid" 2>/dev/null
 wait "$cd_pid" 2>/dev/null
 
 # ---------------------------------------------------------------- checks
-"$py" - "$tmp" "$t_kill" "$t_term" "$period_ms" "$sct_ms" "$srvt_ms" <<'EOF' >"$tmp/checks.out"
+"$py" - "$tmp" "$t_kill" "$t_term" "$period_ms" "$sct_ms" "$srvt_ms" "$kind_a" <<'EOF' >"$tmp/checks.out"
 import sys
 tmp = sys.argv[1]
 t_kill, t_term, period_ms, sct_ms, srvt_ms = map(float, sys.argv[2:7])
+kind_a = sys.argv[7]
 T, SCT, SRVT = period_ms / 1000, sct_ms / 1000, srvt_ms / 1000
 SLACK = 2 * T  # two cycles (8 ms at 4 ms) for the guest's coarse timers
 res = {"pass": 0, "fail": 0}
@@ -429,8 +430,11 @@ for line in open(f"{tmp}/bus.log"):
     cob, data = frame.split("#", 1)
     bus.append((float(ts[1:-1]), iface, int(cob, 16), data))
 fa = [b for b in bus if b[1] == "vcan0" and b[2] == 0x101]
-check(bool(fa) and fa[-1][3][:2] == "00" and fa[-1][0] >= t_term,
-      "e. channel A's last STO frame, after SIGTERM, says torque off"
+# A process answers SIGTERM with a last torque-off half; a flashed channel
+# is powered off by it: its last half (before) must say torque off.
+after_term = kind_a == "linux"
+check(bool(fa) and fa[-1][3][:2] == "00" and (fa[-1][0] >= t_term or not after_term),
+      "e. channel A's last STO frame" + (", after SIGTERM," if after_term else "") + " says torque off"
       + (f" ({fa[-1][3]} at SIGTERM +{(fa[-1][0] - t_term) * 1000:.1f} ms)" if fa else ""))
 link = sum(1 for b in bus if b[1] == "vcan1")
 print(f"bus log: {len(bus)} frames ({link} on vcan1)")
