@@ -5,9 +5,9 @@
  *
  * The one loop: take the controller's received frames (the engine sends its
  * link verdict and STO half from there), let time pass, then the UART log,
- * then sleep in WFI until the engine's next deadline or the next poll of the
- * controller, whichever is first. The controller is polled every
- * kPoll_us: a real board would wake on its receive interrupt instead.
+ * then sleep in WFI until the engine's next deadline, a received frame (the
+ * controller's receive interrupt, forwarded by the GIC but never taken) or
+ * the fallback poll, whichever is first.
  * A fault of the core (an exception) halts it: its STO half stops, and the
  * drive times out into safe torque off SCT later.
  */
@@ -23,6 +23,7 @@
 #include "hal/byte_writer.hpp"
 #include "hal/target/ctucan_port.hpp"
 #include "hal/target/generic_timer.hpp"
+#include "hal/target/gic.hpp"
 #include "hal/target/pci_ecam.hpp"
 
 /// The parameter block (target.ld): flashed apart from the image.
@@ -30,8 +31,18 @@ extern "C" const std::uint8_t __param_image_start[];
 
 namespace {
 
-/// How often the controller's receive buffer is looked at when nothing is due.
+/// How often the controller's receive buffer is looked at when nothing is due
+/// and its interrupt cannot wake the core (no interrupt pin, or not routed).
 constexpr std::uint64_t kPoll_us = 2000U;
+/**
+ * The same with the receive interrupt routed: a received frame wakes the core
+ * at once, so this poll only bounds how long a lost wake-up (a model or a
+ * board that drops the line) could delay a frame. 10 ms: half the shortest
+ * cycle a configuration may have (20 ms), so even then a frame is late by at
+ * most half a cycle, and an idle bus costs a hundred wake-ups a second
+ * instead of five hundred.
+ */
+constexpr std::uint64_t kFallbackPoll_us = 10'000U;
 
 /// The console line's rate: 115200 baud, 8N1, ten bit times a byte.
 constexpr std::uint64_t kUartByte_ns = 86806U;
@@ -54,7 +65,8 @@ class ConsoleWriter final : public hal::ByteWriter {
     if (now_ns > kFifo_ns && line_free_ns_ < now_ns - kFifo_ns) {
       line_free_ns_ = now_ns - kFifo_ns;  // an idle line: the FIFO is empty
     }
-    const std::uint64_t room = line_free_ns_ < now_ns ? (now_ns - line_free_ns_) / kUartByte_ns : 0U;
+    const std::uint64_t room =
+        line_free_ns_ < now_ns ? (now_ns - line_free_ns_) / kUartByte_ns : 0U;
     const std::size_t n = room < size ? static_cast<std::size_t>(room) : size;
     const std::size_t taken = target::console().try_write(data, n);
     line_free_ns_ += taken * kUartByte_ns;
@@ -66,13 +78,35 @@ class ConsoleWriter final : public hal::ByteWriter {
   std::uint64_t line_free_ns_{0U};  ///< when the bytes taken so far are out
 };
 
+/// Let both cores' receive interrupts wake the core: true when routed.
+bool route_rx_interrupt(const hal::target::PciDevice& dev, hal::target::CtuCanPort& core0,
+                        hal::target::CtuCanPort& core1) {
+  const std::uint8_t intx = hal::target::pci_host_intx(dev);
+  if (intx == hal::target::kPciNoIntx) {
+    return false;
+  }
+  if (!hal::target::gic_enable_interrupt(hal::target::kVirtGicdBase, target::kPcieIntaIntid + intx,
+                                         hal::target::kGicWakePriority,
+                                         hal::target::GicTrigger::kLevel)) {
+    return false;
+  }
+  core0.enable_rx_wakeup();
+  core1.enable_rx_wakeup();
+  return true;
+}
+
+/// A frame to drain on either core (null: no controller, nothing to drain).
+bool rx_waiting(const hal::target::CtuCanPort* field, const hal::target::CtuCanPort* link) {
+  return field != nullptr && link != nullptr && (field->rx_pending() || link->rx_pending());
+}
+
 /// Both cores of the CAN controller, or the name of what failed.
 const char* start_controller(hal::target::CtuCanPort*& field, hal::target::CtuCanPort*& link,
-                             const hal::Clock& clock) {
+                             bool& rx_interrupt, const hal::Clock& clock) {
   hal::target::PciWindow window{target::kPciWindowBase, target::kPciWindowEnd};
   const hal::Expected<hal::target::PciDevice, hal::target::PciError> dev =
-      hal::target::pci_enable_device(target::kEcamBase, target::kCtuVendor,
-                                     target::kCtuCanDevice, window);
+      hal::target::pci_enable_device(target::kEcamBase, target::kCtuVendor, target::kCtuCanDevice,
+                                     window);
   if (!dev) {
     return hal::target::pci_error_name(dev.error());
   }
@@ -89,6 +123,7 @@ const char* start_controller(hal::target::CtuCanPort*& field, hal::target::CtuCa
   if (!up1) {
     return hal::target::ctucan_error_name(up1.error());
   }
+  rx_interrupt = route_rx_interrupt(dev.value(), core0, core1);
   field = &core0;
   link = &core1;
   return nullptr;
@@ -106,7 +141,9 @@ extern "C" void target_main() {
 
   hal::target::CtuCanPort* field = nullptr;
   hal::target::CtuCanPort* link = nullptr;
-  const char* controller_fault = start_controller(field, link, clock);
+  bool rx_interrupt = false;
+  const char* controller_fault = start_controller(field, link, rx_interrupt, clock);
+  const std::uint64_t poll_us = rx_interrupt ? kFallbackPoll_us : kPoll_us;
   if (controller_fault != nullptr) {
     plc.refuse("can_controller", controller_fault, clock.now_us());
   } else {
@@ -117,6 +154,10 @@ extern "C" void target_main() {
   for (;;) {  // the cyclic executive: the MCU's whole life
     const std::uint64_t now = clock.now_us();
     if (field != nullptr && link != nullptr) {
+      // Acknowledged before the drain: a frame stored from here on latches
+      // the interrupt again, so none waits for the fallback poll.
+      field->acknowledge_rx();
+      link->acknowledge_rx();
       plc.step(*field, *link, now);
     }
     const std::uint64_t stepped = clock.now_us();
@@ -130,7 +171,14 @@ extern "C" void target_main() {
     }
     (void)log.flush();
     const std::uint64_t due = plc.next_deadline_us(now);
-    const std::uint64_t poll = clock.now_us() + kPoll_us;
-    (void)clock.wait_until(due < poll ? due : poll);
+    const std::uint64_t poll = clock.now_us() + poll_us;
+    const std::uint64_t until = due < poll ? due : poll;
+    if (!rx_interrupt) {
+      (void)clock.wait_until(until);
+    } else if (!rx_waiting(field, link)) {
+      // A frame stored after this check raises the line, and WFI does not
+      // sleep on a pending interrupt: none is missed between check and sleep.
+      (void)clock.sleep_until_event(until);
+    }
   }
 }

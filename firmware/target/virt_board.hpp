@@ -23,6 +23,9 @@ inline constexpr std::uint16_t kCtuVendor = 0x1760U;
 inline constexpr std::uint16_t kCtuCanDevice = 0xFF00U;
 inline constexpr std::size_t kCoresBar = 1U;
 inline constexpr std::uintptr_t kCoreStride = 0x4000U;
+/// The PCIe host's INTA..INTD: SPIs 3..6 of `virt` (hw/arm/virt.c,
+/// VIRT_PCIE), level-triggered; INTID = 32 + SPI.
+inline constexpr std::uint32_t kPcieIntaIntid = 35U;
 /// The field bus and the internal link, both classic CAN at 1 Mbit/s (ICD).
 inline constexpr std::uint32_t kBitrateBps = 1'000'000U;
 

@@ -18,7 +18,10 @@ constexpr std::uintptr_t kDeviceId = 0x00U;
 constexpr std::uintptr_t kModeSettings = 0x04U;  // MODE (low half) and SETTINGS (high half)
 constexpr std::uintptr_t kStatus = 0x08U;
 constexpr std::uintptr_t kCommand = 0x0CU;
+constexpr std::uintptr_t kIntStat = 0x10U;
+constexpr std::uintptr_t kIntEnaSet = 0x14U;
 constexpr std::uintptr_t kIntEnaClr = 0x18U;
+constexpr std::uintptr_t kIntMaskClr = 0x20U;
 constexpr std::uintptr_t kBtr = 0x24U;
 constexpr std::uintptr_t kEwlErpFaultState = 0x2CU;
 constexpr std::uintptr_t kRecTec = 0x30U;
@@ -51,6 +54,10 @@ constexpr std::uint32_t kSettingsEna = 1U << 22U;
 constexpr std::uint32_t kStatusDor = 1U << 1U;
 constexpr std::uint32_t kCommandCdo = 1U << 3U;
 constexpr std::uint32_t kCommandRrb = 1U << 2U;
+
+// INT_STAT / INT_ENA / INT_MASK: RXI, a frame was received (stored in the
+// RX FIFO). Latched in INT_STAT until written as one there.
+constexpr std::uint32_t kIntRxi = 1U << 0U;
 
 // FAULT_STATE (bits 16..18 of the EWL word).
 constexpr std::uint32_t kFaultEra = 1U << 16U;
@@ -216,8 +223,7 @@ hal::Expected<void, CtuCanError> CtuCanPort::init(std::uint32_t clock_hz,
   // A soft reset puts every register at its reset value, the FIFO empty and
   // every TXT buffer empty; the bit resets itself.
   set_reg(kModeSettings, kModeRst);
-  // Polled: no interrupt enabled. A real board would enable RBNEI/TXBHCI/
-  // FCSI/DOI here and route the core's interrupt line to its GIC.
+  // No interrupt until enable_rx_wakeup() asks for one.
   set_reg(kIntEnaClr, 0xFFFFFFFFU);
   const CtuCanBitTiming& t = timing.value();
   set_reg(kBtr, t.prop | (t.ph1 << kBtrPh1Shift) | (t.ph2 << kBtrPh2Shift) |
@@ -230,6 +236,26 @@ hal::Expected<void, CtuCanError> CtuCanPort::init(std::uint32_t clock_hz,
   rx_overflows_ = 0U;
   open_ = true;
   return {};
+}
+
+void CtuCanPort::enable_rx_wakeup() {
+  // RXI, not RBNEI: RBNEI is latched again by every register write while the
+  // FIFO is not empty, so acknowledging it before draining would leave the
+  // line high after the drain and cost one more wake-up per burst. RXI is
+  // set once per frame stored, so an acknowledgement before the drain
+  // covers exactly the frames the drain will see.
+  set_reg(kIntMaskClr, kIntRxi);
+  set_reg(kIntStat, kIntRxi);  // nothing from before this counts
+  set_reg(kIntEnaSet, kIntRxi);
+}
+
+void CtuCanPort::acknowledge_rx() {
+  set_reg(kIntStat, kIntRxi);  // write one to clear
+}
+
+bool CtuCanPort::rx_pending() const {
+  const std::uint32_t stored = (reg(kRxStatus) >> kRxFrameCountShift) & kRxFrameCountMask;
+  return stored != 0U || (reg(kIntStat) & kIntRxi) != 0U;
 }
 
 FaultState CtuCanPort::fault_state() const {

@@ -2,12 +2,13 @@
  * @file ctucan_port.hpp
  * @brief hal::CanPort on one core of the CTU CAN FD controller, register by
  * register as its datasheet describes (as QEMU's `ctucan_pci` models it on
- * the `virt` board, two cores behind BAR1 at 0x0 and 0x4000). Polled: no
- * interrupts, receive() is only ever called with timeout 0 on the target.
+ * the `virt` board, two cores behind BAR1 at 0x0 and 0x4000). receive() is
+ * only ever called with timeout 0 on the target (a poll); the receive
+ * interrupt (enable_rx_wakeup) only wakes the core from WFI, no handler runs.
  *
  * What a real board adds and this file does not: the transceiver's enable and
  * standby pins, the controller's real clock (here assumed 100 MHz, the
- * datasheet's reference), the interrupt line and its handler, the hardware
+ * datasheet's reference), an interrupt handler, the hardware
  * timestamp counter input (the receive time is taken at the poll instead),
  * and the transmitter delay compensation for a CAN FD data phase (frames are
  * sent at the nominal rate only).
@@ -86,6 +87,33 @@ class CtuCanPort final : public hal::CanPort {
 
   /// DEVICE_ID register (0xCAFD for the controller; version in the upper half).
   [[nodiscard]] std::uint32_t device_id() const;
+
+  /**
+   * @brief Let every received frame raise the core's interrupt line
+   * (INT_ENA_SET.RXI, unmasked in INT_MASK_CLR), to wake WFI (gic.hpp
+   * routes the line). init() disables it again (the reset clears INT_ENA).
+   * The line stays high until acknowledge_rx().
+   */
+  void enable_rx_wakeup();
+
+  /**
+   * @brief Clear the latched receive interrupt (write one to INT_STAT.RXI).
+   * Call it before draining the RX FIFO with receive(): a frame stored after
+   * the acknowledgement sets RXI again, so none is left without a wake-up;
+   * one stored between the acknowledgement and the drain is drained and
+   * costs at most one extra, empty wake-up.
+   */
+  void acknowledge_rx();
+
+  /**
+   * @brief A frame waits in the RX FIFO, or RXI is latched (a frame arrived
+   * since the last acknowledge_rx()). Check both cores before sleeping:
+   * QEMU's ctucan_pci drives its one PCI line from whichever core last
+   * updated its interrupt state, so a register write to one core can lower
+   * the line while the other still has RXI set; and a drain that stopped at
+   * its bound leaves frames whose RXI was already acknowledged.
+   */
+  [[nodiscard]] bool rx_pending() const;
 
   [[nodiscard]] FaultState fault_state() const;
   [[nodiscard]] CtuCanCounters counters() const;

@@ -1,12 +1,11 @@
 /**
  * @file generic_timer.cpp
- * @brief The generic timer's virtual counter and timer (ARMv8-A ARM, D11),
- * and the few GICv2 registers that route its interrupt (GIC architecture
- * specification v2, 4.3 and 4.4).
+ * @brief The generic timer's virtual counter and timer (ARMv8-A ARM, D11);
+ * its interrupt routed through the GICv2 by gic.cpp.
  */
 #include "hal/target/generic_timer.hpp"
 
-#include "hal/target/mmio.hpp"
+#include "hal/target/gic.hpp"
 
 namespace hal::target {
 
@@ -18,16 +17,8 @@ constexpr std::uint64_t kUsPerSecond = 1'000'000U;
 constexpr std::uint64_t kTimerEnable = 1U << 0U;
 constexpr std::uint64_t kTimerMask = 1U << 1U;
 
-// GICv2
+// The virtual timer's PPI on the GIC (INTID 27, level-triggered).
 constexpr std::uint32_t kVirtualTimerPpi = 27U;
-constexpr std::uintptr_t kGicdCtlr = 0x000U;
-constexpr std::uintptr_t kGicdIsenabler0 = 0x100U;
-constexpr std::uintptr_t kGicdIpriorityr = 0x400U;
-constexpr std::uintptr_t kGiccCtlr = 0x000U;
-constexpr std::uintptr_t kGiccPmr = 0x004U;
-constexpr std::uint32_t kEnableBothGroups = 0x3U;
-constexpr std::uint32_t kLowestMask = 0xFFU;
-constexpr std::uint32_t kTimerPriority = 0x80U;
 
 std::uint64_t read_counter() {
   std::uint64_t value = 0U;
@@ -78,14 +69,10 @@ std::uint64_t GenericTimerClock::ticks_at(std::uint64_t time_us) const {
 
 void GenericTimerClock::enable_wakeup(std::uintptr_t gicd_base, std::uintptr_t gicc_base) {
   set_control(kTimerMask);  // no output until a wait arms it
-  const std::uintptr_t priority_word = gicd_base + kGicdIpriorityr + (kVirtualTimerPpi & ~3U);
-  const std::uint32_t shift = 8U * (kVirtualTimerPpi & 3U);
-  const std::uint32_t priorities = mmio_read32(priority_word);
-  mmio_write32(priority_word, (priorities & ~(0xFFU << shift)) | (kTimerPriority << shift));
-  mmio_write32(gicd_base + kGicdIsenabler0, 1U << kVirtualTimerPpi);
-  mmio_write32(gicd_base + kGicdCtlr, kEnableBothGroups);
-  mmio_write32(gicc_base + kGiccPmr, kLowestMask);
-  mmio_write32(gicc_base + kGiccCtlr, kEnableBothGroups);
+  // A PPI below kGicMaxIntid: gic_enable_interrupt cannot refuse it.
+  static_cast<void>(
+      gic_enable_interrupt(gicd_base, kVirtualTimerPpi, kGicWakePriority, GicTrigger::kLevel));
+  gic_enable(gicd_base, gicc_base);
   wakeup_ = true;
 }
 
@@ -108,6 +95,29 @@ bool GenericTimerClock::wait_until(std::uint64_t deadline_us) const {
     ++wakeups;
   }
   // Masked again, so that the level-triggered PPI drops and the next WFI sleeps.
+  set_control(kTimerMask);
+  return !cut && now_us() >= until_us;
+}
+
+bool GenericTimerClock::sleep_until_event(std::uint64_t deadline_us) const {
+  const std::uint64_t start_us = now_us();
+  const bool cut = deadline_us > start_us + kMaxWaitUs;
+  const std::uint64_t until_us = cut ? start_us + kMaxWaitUs : deadline_us;
+  if (!wakeup_) {
+    // No interrupt can wake the core: a wait to the deadline is all there is.
+    while (now_us() < until_us) {
+      asm volatile("yield");
+    }
+    return !cut;
+  }
+  if (start_us >= until_us) {
+    return true;
+  }
+  set_compare(ticks_at(until_us));
+  set_control(kTimerEnable);
+  // One WFI: the timer at the deadline, or any other forwarded interrupt
+  // (or a spurious wake-up, which the architecture allows) ends it.
+  wait_for_interrupt();
   set_control(kTimerMask);
   return !cut && now_us() >= until_us;
 }

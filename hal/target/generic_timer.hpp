@@ -9,6 +9,8 @@
  * enable_wakeup() lets the GICv2 forward the virtual timer's interrupt
  * (PPI 27) without any handler ever running (interrupts stay masked; the
  * firmware polls). Without it wait_until() spins on the counter.
+ * sleep_until_event() also returns at any other interrupt forwarded to the
+ * core (gic.hpp), e.g. a CAN controller's receive interrupt.
  */
 #pragma once
 
@@ -42,6 +44,16 @@ class GenericTimerClock final : public hal::Clock {
    * wake-ups instead of at the deadline
    */
   [[nodiscard]] bool wait_until(std::uint64_t deadline_us) const;
+
+  /**
+   * @brief Sleep until the first wake-up: @p deadline_us, or any interrupt
+   * the GIC forwards to the core, whichever is first; one WFI, so it may also
+   * return early for no reason (the caller looks at what is pending and
+   * sleeps again). Cut to kMaxWaitUs like wait_until(). Without
+   * enable_wakeup() it waits for the deadline (nothing else can wake it).
+   * @return true when it returned at or after the deadline (not cut)
+   */
+  [[nodiscard]] bool sleep_until_event(std::uint64_t deadline_us) const;
 
   static constexpr std::uint64_t kMaxWaitUs = 10'000'000U;
   static constexpr std::uint32_t kMaxWakeups = 100'000U;

@@ -14,7 +14,11 @@ namespace {
 constexpr std::uintptr_t kCfgVendorDevice = 0x00U;
 constexpr std::uintptr_t kCfgCommand = 0x04U;
 constexpr std::uintptr_t kCfgBar0 = 0x10U;
+constexpr std::uintptr_t kCfgInterrupt = 0x3CU;  // line (0x3C), pin (0x3D)
 constexpr std::uint32_t kCommandMemory = 1U << 1U;
+constexpr std::uint32_t kCommandIntxDisable = 1U << 10U;
+constexpr std::uint32_t kPinShift = 8U;
+constexpr std::uint8_t kPinsPerSlot = 4U;  // INTA..INTD
 constexpr std::uint32_t kBarIo = 1U << 0U;
 constexpr std::uint32_t kBarType64 = 0x4U;  // bits 2:1 == 0b10
 constexpr std::uint32_t kBarTypeMask = 0x6U;
@@ -102,9 +106,20 @@ hal::Expected<PciDevice, PciError> pci_enable_device(std::uintptr_t ecam_base, s
     }
   }
   window.base = next;
-  // Memory decoding on; no bus mastering (the controller is polled, no DMA).
-  mmio_write32(command, command_bits | kCommandMemory);
+  found.interrupt_pin = static_cast<std::uint8_t>(
+      (mmio_read32(config_address(ecam_base, found.slot, kCfgInterrupt)) >> kPinShift) & 0xFFU);
+  // Memory decoding on and INTx allowed; no bus mastering (no DMA).
+  mmio_write32(command, (command_bits | kCommandMemory) & ~kCommandIntxDisable);
   return found;
+}
+
+std::uint8_t pci_host_intx(const PciDevice& device) {
+  if (device.interrupt_pin == 0U || device.interrupt_pin > kPinsPerSlot) {
+    return kPciNoIntx;
+  }
+  // The standard swizzle of a slot's pins onto the host's four lines
+  // (PCI-to-PCI Bridge Architecture 1.2, 9.1), which `virt` uses for bus 0.
+  return static_cast<std::uint8_t>((device.slot + device.interrupt_pin - 1U) % kPinsPerSlot);
 }
 
 }  // namespace hal::target
