@@ -5,9 +5,9 @@
  *
  * The one loop: take the controller's received frames (the engine sends its
  * link verdict and STO half from there), let time pass, then the UART log,
- * then sleep in WFI until the engine's next deadline or the next poll of the
- * controller, whichever is first. The controller is polled every
- * kPoll_us: a real board would wake on its receive interrupt instead.
+ * then sleep in WFI until the engine's next deadline, a received frame (the
+ * controller's receive interrupt, forwarded by the GIC but never taken) or
+ * the fallback poll, whichever is first.
  * A fault of the core (an exception) halts it: its STO half stops, and the
  * drive times out into safe torque off SCT later.
  */
@@ -23,12 +23,23 @@
 #include "hal/byte_writer.hpp"
 #include "hal/target/ctucan_port.hpp"
 #include "hal/target/generic_timer.hpp"
+#include "hal/target/gic.hpp"
 #include "hal/target/pci_ecam.hpp"
 
 namespace {
 
-/// How often the controller's receive buffer is looked at when nothing is due.
+/// How often the controller's receive buffer is looked at when nothing is due
+/// and its interrupt cannot wake the core (no interrupt pin, or not routed).
 constexpr std::uint64_t kPoll_us = 2000U;
+/**
+ * The same with the receive interrupt routed: a received frame wakes the core
+ * at once, so this poll only bounds how long a lost wake-up (a model or a
+ * board that drops the line) could delay a frame. 10 ms: half the shortest
+ * cycle a configuration may have (20 ms), so even then a frame is late by at
+ * most half a cycle, and an idle bus costs a hundred wake-ups a second
+ * instead of five hundred.
+ */
+constexpr std::uint64_t kFallbackPoll_us = 10'000U;
 
 /// The console line's rate: 115200 baud, 8N1, ten bit times a byte.
 constexpr std::uint64_t kUartByte_ns = 86806U;
@@ -64,11 +75,34 @@ class ConsoleWriter final : public hal::ByteWriter {
   std::uint64_t line_free_ns_{0U};  ///< when the bytes taken so far are out
 };
 
+/// Let both cores' receive interrupts wake the core: true when routed.
+bool route_rx_interrupt(const hal::target::PciDevice& dev, hal::target::CtuCanPort& core0,
+                        hal::target::CtuCanPort& core1) {
+  const std::uint8_t intx = hal::target::pci_host_intx(dev);
+  if (intx == hal::target::kPciNoIntx) {
+    return false;
+  }
+  if (!hal::target::gic_enable_interrupt(hal::target::kVirtGicdBase, target::kPcieIntaIntid + intx,
+                                         hal::target::kGicWakePriority,
+                                         hal::target::GicTrigger::kLevel)) {
+    return false;
+  }
+  core0.enable_rx_wakeup();
+  core1.enable_rx_wakeup();
+  return true;
+}
+
+/// A frame to drain on either core (null: no controller, nothing to drain).
+bool rx_waiting(const hal::target::CtuCanPort* field, const hal::target::CtuCanPort* link) {
+  return field != nullptr && link != nullptr && (field->rx_pending() || link->rx_pending());
+}
+
 /// The CAN controller's two cores, or the name of what failed.
 struct Controller {
   hal::target::CtuCanPort* field{nullptr};  ///< core 0: the field bus
   hal::target::CtuCanPort* link{nullptr};   ///< core 1: the internal link
   const char* fault{nullptr};
+  bool rx_interrupt{false};  ///< a received frame wakes the core
 };
 
 Controller start_controller(const hal::Clock& clock) {
@@ -92,7 +126,8 @@ Controller start_controller(const hal::Clock& clock) {
   if (!up1) {
     return Controller{nullptr, nullptr, hal::target::ctucan_error_name(up1.error())};
   }
-  return Controller{&core0, &core1, nullptr};
+  const bool rx_interrupt = route_rx_interrupt(dev.value(), core0, core1);
+  return Controller{&core0, &core1, nullptr, rx_interrupt};
 }
 
 /// Microseconds from @p since_us to now.
@@ -111,6 +146,7 @@ extern "C" void target_main() {
   static plc::FlashedPlc plc;
 
   const Controller can = start_controller(clock);
+  const std::uint64_t poll_us = can.rx_interrupt ? kFallbackPoll_us : kPoll_us;
   if (can.fault != nullptr || can.field == nullptr || can.link == nullptr) {
     plc.refuse("can_controller", can.fault != nullptr ? can.fault : "none", clock.now_us());
   } else {
@@ -121,6 +157,10 @@ extern "C" void target_main() {
   for (;;) {  // the cyclic executive: the MCU's whole life
     const std::uint64_t now = clock.now_us();
     if (can.field != nullptr && can.link != nullptr) {
+      // Acknowledged before the drain: a frame stored from here on latches
+      // the interrupt again, so none waits for the fallback poll.
+      can.field->acknowledge_rx();
+      can.link->acknowledge_rx();
       plc.step(*can.field, *can.link, now);
     }
     const std::uint64_t took_us = elapsed_us(clock, now);
@@ -134,7 +174,14 @@ extern "C" void target_main() {
     }
     (void)log.flush();
     const std::uint64_t due = plc.next_deadline_us(now);
-    const std::uint64_t poll = clock.now_us() + kPoll_us;
-    (void)clock.wait_until(due < poll ? due : poll);
+    const std::uint64_t poll = clock.now_us() + poll_us;
+    const std::uint64_t until = due < poll ? due : poll;
+    if (!can.rx_interrupt) {
+      (void)clock.wait_until(until);
+    } else if (!rx_waiting(can.field, can.link)) {
+      // A frame stored after this check raises the line, and WFI does not
+      // sleep on a pending interrupt: none is missed between check and sleep.
+      (void)clock.sleep_until_event(until);
+    }
   }
 }
