@@ -13,7 +13,9 @@
 #   wrong_version:   channel A on an image of format version 2 (CRC right);
 #   absent:          channel A with no image flashed (the block erased);
 #   other_cell:      channel A on the cell, channel B on a cell with another
-#                    TCP speed limit (each image valid on its own).
+#                    TCP speed limit (each image valid on its own), the
+#                    drives and the handle sending (icd_producer.py) so that
+#                    both decide on the same cycles and see each other's.
 # The first three: the fault named on channel A's UART (param_crc,
 # param_version, param_missing) and no STO half of A on the bus (the drive
 # holds no pair: torque off). other_cell: both channels in fault (state 2)
@@ -63,9 +65,13 @@ open(f"{tmp}/version.bin", "wb").write(version)
 PY
 signature=$("$build/bin/plc-param" --show "$tmp/good.bin" | sed -n 's/^signature_a *[=:] *\(0x[0-9A-Fa-f]*\).*/\1/p')
 
-# run_case NAME A_ARGS B_ARGS: the boards powered, observed, powered off.
+period_ms=$(sed -n '/^\[cycle\]/,/^\[/{s/^period_ms *= *\([0-9]*\).*/\1/p}' "$cell" | head -n 1)
+
+# run_case NAME A_ARGS B_ARGS [producer]: the boards powered, observed (with
+# the drives and the handle sending when "producer": the two channels then
+# decide on the same cycles, as on a machine), powered off.
 run_case() {
-  local name=$1 a_args=$2 b_args=$3 pa='' pb='' dump
+  local name=$1 a_args=$2 b_args=$3 with=${4:-} pa='' pb='' dump
   candump -L vcan0 >"$tmp/$name.bus" 2>/dev/null &
   dump=$!
   pids+=("$dump")
@@ -93,7 +99,12 @@ run_case() {
     [ "$all" -eq 1 ] && break
     sleep 0.1
   done
-  sleep "$observe_s"
+  if [ "$with" = producer ]; then
+    python3 tests/thirdparty/icd_producer.py --iface vcan0 --period-ms "$period_ms" \
+      --scenario "hold:${observe_s}s" >"$tmp/$name.producer" 2>&1
+  else
+    sleep "$observe_s"
+  fi
   exec 3>&2 2>/dev/null  # no "Killed" notice from bash for the boards powered off
   [ -n "$pa" ] && kill -9 "$pa"
   [ -n "$pb" ] && kill -9 "$pb"
@@ -108,7 +119,7 @@ run_case boot "--param $tmp/good.bin" "--param $tmp/good.bin"
 run_case flipped_byte "--param $tmp/flipped.bin" ""
 run_case wrong_version "--param $tmp/version.bin" ""
 run_case absent "--no-param" ""
-run_case other_cell "--param $tmp/good.bin" "--param $tmp/other.bin"
+run_case other_cell "--param $tmp/good.bin" "--param $tmp/other.bin" producer
 
 python3 - "$tmp" "$signature" <<'PY' >"$tmp/checks.out"
 import json, sys
