@@ -76,50 +76,52 @@ void GenericTimerClock::enable_wakeup(std::uintptr_t gicd_base, std::uintptr_t g
   wakeup_ = true;
 }
 
-bool GenericTimerClock::wait_until(std::uint64_t deadline_us) const {
+GenericTimerClock::Bound GenericTimerClock::bound(std::uint64_t deadline_us) const {
   const std::uint64_t start_us = now_us();
   const bool cut = deadline_us > start_us + kMaxWaitUs;
-  const std::uint64_t until_us = cut ? start_us + kMaxWaitUs : deadline_us;
-  if (!wakeup_) {
-    // Bounded by the counter: it advances whatever the core does.
-    while (now_us() < until_us) {
-      asm volatile("yield");
-    }
-    return !cut;
+  return Bound{start_us, cut ? start_us + kMaxWaitUs : deadline_us, cut};
+}
+
+bool GenericTimerClock::spin_until(const Bound& b) const {
+  // Bounded by the counter: it advances whatever the core does.
+  while (now_us() < b.until_us) {
+    asm volatile("yield");
   }
-  set_compare(ticks_at(until_us));
+  return !b.cut;
+}
+
+bool GenericTimerClock::wait_until(std::uint64_t deadline_us) const {
+  const Bound b = bound(deadline_us);
+  if (!wakeup_) {
+    return spin_until(b);
+  }
+  set_compare(ticks_at(b.until_us));
   set_control(kTimerEnable);  // output unmasked: ISTATUS raises PPI 27 at the deadline
   std::uint32_t wakeups = 0U;
-  while (now_us() < until_us && wakeups < kMaxWakeups) {
+  while (now_us() < b.until_us && wakeups < kMaxWakeups) {
     wait_for_interrupt();
     ++wakeups;
   }
   // Masked again, so that the level-triggered PPI drops and the next WFI sleeps.
   set_control(kTimerMask);
-  return !cut && now_us() >= until_us;
+  return !b.cut && now_us() >= b.until_us;
 }
 
 bool GenericTimerClock::sleep_until_event(std::uint64_t deadline_us) const {
-  const std::uint64_t start_us = now_us();
-  const bool cut = deadline_us > start_us + kMaxWaitUs;
-  const std::uint64_t until_us = cut ? start_us + kMaxWaitUs : deadline_us;
+  const Bound b = bound(deadline_us);
   if (!wakeup_) {
-    // No interrupt can wake the core: a wait to the deadline is all there is.
-    while (now_us() < until_us) {
-      asm volatile("yield");
-    }
-    return !cut;
+    return spin_until(b);  // no interrupt can wake the core: the deadline is all there is
   }
-  if (start_us >= until_us) {
+  if (b.start_us >= b.until_us) {
     return true;
   }
-  set_compare(ticks_at(until_us));
+  set_compare(ticks_at(b.until_us));
   set_control(kTimerEnable);
   // One WFI: the timer at the deadline, or any other forwarded interrupt
   // (or a spurious wake-up, which the architecture allows) ends it.
   wait_for_interrupt();
   set_control(kTimerMask);
-  return !cut && now_us() >= until_us;
+  return !b.cut && now_us() >= b.until_us;
 }
 
 }  // namespace hal::target

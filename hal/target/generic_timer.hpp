@@ -59,6 +59,15 @@ class GenericTimerClock final : public hal::Clock {
   static constexpr std::uint32_t kMaxWakeups = 100'000U;
 
  private:
+  /// A wait's end: the deadline, or kMaxWaitUs from now when that is sooner.
+  struct Bound {
+    std::uint64_t start_us{0U};
+    std::uint64_t until_us{0U};
+    bool cut{false};  ///< the deadline was further than kMaxWaitUs
+  };
+  [[nodiscard]] Bound bound(std::uint64_t deadline_us) const;
+  /// Without a wake-up source: spin on the counter. @return !b.cut
+  [[nodiscard]] bool spin_until(const Bound& b) const;
   [[nodiscard]] std::uint64_t ticks_at(std::uint64_t time_us) const;
 
   std::uint64_t frequency_hz_{0U};
