@@ -189,9 +189,12 @@ for ch, cob in (("a", 0x101), ("b", 0x102)):
     check(any(e.get("event") == "fault" and e.get("check") == "signature" for e in ev),
           f"other_cell: channel {ch.upper()} latches the signature fault")
     plain = [d if cob == 0x101 else bytes(~b & 0xFF for b in d) for t, c, d in sto("other_cell") if c == cob]
-    late = plain[len(plain) // 2:]
-    check(bool(late) and all(p[0] == 0x00 and p[1] == 2 for p in late),
-          f"other_cell: channel {ch.upper()} holds torque off in fault (0x00, state 2)")
+    # The fault latches when a channel first sees the other's verdict of
+    # the same cycle: from then on, and never before, torque off in fault.
+    last = plain[-10:]
+    check(len(last) == 10 and all(p[0] == 0x00 and p[1] == 2 for p in last)
+          and not any(p[0] == 0xA5 for p in plain),
+          f"other_cell: channel {ch.upper()} never permits torque and ends in fault (0x00, state 2)")
 print(f"RESULT {res['pass']} {res['fail']}")
 PY
 sed '/^RESULT /d' "$tmp/checks.out"
