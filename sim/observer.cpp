@@ -253,7 +253,8 @@ void Simulation::write_row(double t_s, const CheckValues& v) {
 
 }  // namespace detail
 
-bool outcome_matches(const Scenario& s, const Observed& o, double stop_time_s, std::string& why) {
+bool outcome_matches(const Scenario& s, const Observed& o, double stop_time_s,
+                     double reaction_bound_s, std::string& why) {
   if (!o.torque_released) {
     why = "the PLC never released torque";
     return false;
@@ -296,10 +297,21 @@ bool outcome_matches(const Scenario& s, const Observed& o, double stop_time_s, s
       why = "the robot did not come to standstill";
       return false;
     }
-    if (!(o.stop_s <= stop_time_s)) {
-      char buf[96];
-      (void)std::snprintf(buf, sizeof buf, "standstill %.4f s after, more than stop_time_s %.3f s",
-                          o.stop_s, stop_time_s);
+    // As the safety case states it: torque off within the PLC's reaction
+    // bound, then standstill within stop_time_s of the torque off.
+    if (!(o.reaction_s <= reaction_bound_s)) {
+      char buf[112];
+      (void)std::snprintf(buf, sizeof buf,
+                          "torque off %.4f s after the cycle, more than SCT + T %.3f s",
+                          o.reaction_s, reaction_bound_s);
+      why = buf;
+      return false;
+    }
+    if (!(o.stop_s - o.reaction_s <= stop_time_s)) {
+      char buf[112];
+      (void)std::snprintf(buf, sizeof buf,
+                          "standstill %.4f s after the torque off, more than stop_time_s %.3f s",
+                          o.stop_s - o.reaction_s, stop_time_s);
       why = buf;
       return false;
     }

@@ -278,6 +278,7 @@ RunResult Simulation::run() {
       event_pending_stop_ = false;
       out_.observed.stopped = true;
       out_.observed.stop_s = std::max(0.0, brakes_.standstill_s() - event_time_s_);
+      out_.observed.reaction_s = std::max(0.0, brakes_.torque_off_s() - event_time_s_);
     }
     if (!in_tail() && phase().record && torque_) {
       out_.taught.samples.push_back(ProgramSample{q_, qd_});
@@ -318,7 +319,11 @@ RunResult Simulation::run() {
                        link_.missed());
   }
   if (out_.ran) {
-    out_.matches = outcome_matches(sc_, out_.observed, cell_.limits.stop_time_s, out_.mismatch);
+    // The PLC's reaction bound (docs/SAFETY.md: SCT + T), then the brakes' stop_time_s.
+    const double reaction_bound_s =
+        static_cast<double>(cell_.cycle.sct_us + cell_.cycle.period_us) * 1e-6;
+    out_.matches = outcome_matches(sc_, out_.observed, cell_.limits.stop_time_s, reaction_bound_s,
+                                   out_.mismatch);
     out_.summary = summary_line(sc_, out_.observed, out_.matches, out_.mismatch);
   }
   return std::move(out_);

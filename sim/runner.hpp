@@ -85,6 +85,7 @@ struct Observed {
   bool second_trip{false};  ///< a further trip after resuming
   bool stopped{false};      ///< the robot came to standstill after the first trip / torque off
   double stop_s{0.0};       ///< from the trip (or torque-off) cycle to standstill
+  double reaction_s{0.0};   ///< from that cycle to the torque off at the drives
   double peak_tcp_speed_m_s{0.0};
   double min_distance_m{0.0};
   double max_approach_m_s{0.0};
@@ -134,11 +135,12 @@ struct RunResult {
                                      const RunOptions& options);
 
 /**
- * @brief Does @p o match what @p s expects, for a cell with @p stop_time_s?
+ * @brief Does @p o match what @p s expects, for a cell with @p stop_time_s and
+ * the PLC reaction bound @p reaction_bound_s (SCT + T)?
  * @param[out] why the first reason it does not
  */
 [[nodiscard]] bool outcome_matches(const Scenario& s, const Observed& o, double stop_time_s,
-                                   std::string& why);
+                                   double reaction_bound_s, std::string& why);
 
 /// The one-line summary of a run.
 [[nodiscard]] std::string summary_line(const Scenario& s, const Observed& o, bool matches,

@@ -57,7 +57,8 @@ namespace sim {
 /// What the PLC is expected to do.
 enum class Expect : std::uint8_t {
   kNoTrip,       ///< torque is released and the PLC never trips
-  kTrip,         ///< the PLC trips, first for `check`, and the robot stops within stop_time_s
+  kTrip,         ///< the PLC trips, first for `check`; torque off within SCT + T, standstill within
+                 ///< stop_time_s of it
   kTorqueOff,    ///< torque goes off without a trip (enabling device), robot stops in time
   kTripThenRun,  ///< as kTrip, then a reset releases torque again and no second trip follows
 };
