@@ -41,20 +41,19 @@ bool FlashedPlc::boot(const std::uint8_t* block, std::size_t size, ChannelId id,
     return false;
   }
   const DecodedImage& p = image.value();
-  // The image records what the host's build of this channel computed from
-  // the cell: another value here means the two did not read the same cell.
-  if (!core.init(p.cell)) {
-    refuse("param_refused", "param_image", now_us);
+  // The engine takes the cell once (the channel derives its limits there);
+  // until running_ is set it sends nothing and its events stay unread.
+  const hal::Expected<void, StartRefusal> up = engine_.init(p.cell, id, core, field, link, now_us);
+  if (!up) {
+    refuse(up.error().by_channel ? "param_refused" : "engine_refused", "param_image", now_us);
     return false;
   }
+  // The image records what the host's build of this channel computed from
+  // the cell: another value here means the two did not read the same cell.
   const hal::Expected<void, ParamError> same =
       check_signature(id == ChannelId::kA ? p.sig_a : p.sig_b, core.signature());
   if (!same) {
     refuse(param_error_name(same.error()), "param_image", now_us);
-    return false;
-  }
-  if (!engine_.init(p.cell, id, core, field, link, now_us)) {
-    refuse("engine_refused", "param_image", now_us);
     return false;
   }
   running_ = true;
