@@ -11,8 +11,10 @@
  */
 #pragma once
 
-#include "firmware/engine/event_line.hpp"
+#include <cstddef>
+
 #include "firmware/engine/events.hpp"
+#include "firmware/engine/line_log.hpp"
 
 namespace plc {
 
@@ -20,7 +22,7 @@ namespace plc {
 class JsonEventLog final : public EventSink {
  public:
   /// @p fd < 0: a log that takes and drops everything.
-  JsonEventLog(int fd, char channel) : fd_{fd}, channel_{channel} {}
+  JsonEventLog(int fd, char channel) : out_{fd}, line_{out_, channel} {}
 
   /// Make the descriptor non-blocking. @return false on failure (errno set)
   [[nodiscard]] bool make_non_blocking() const;
@@ -29,15 +31,22 @@ class JsonEventLog final : public EventSink {
   /// @return true when no partial line is left
   [[nodiscard]] bool finish();
   /// False once a write has failed for a reason other than a full pipe.
-  [[nodiscard]] bool good() const { return !line_.failed(); }
+  [[nodiscard]] bool good() const { return line_.good(); }
 
  private:
-  /// Write the held rest of a line. @return true when nothing is left
-  bool flush_held();
+  /// The descriptor as a byte stream that never waits.
+  class FdWriter final : public hal::ByteWriter {
+   public:
+    explicit FdWriter(int fd) : fd_{fd} {}
+    [[nodiscard]] long try_write(const char* data, std::size_t size) override;
+    [[nodiscard]] int fd() const { return fd_; }
 
-  int fd_;
-  char channel_;
-  HeldLine line_{};
+   private:
+    int fd_;
+  };
+
+  FdWriter out_;
+  LineLog line_;
 };
 
 }  // namespace plc

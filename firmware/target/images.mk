@@ -15,7 +15,7 @@
 
 .PHONY: target target-size target-test
 
-TARGET_IMAGE_SRC := firmware/flashed/flashed_plc.cpp firmware/flashed/line_log.cpp \
+TARGET_IMAGE_SRC := firmware/flashed/flashed_plc.cpp firmware/engine/line_log.cpp \
                     firmware/engine/event_line.cpp firmware/config/param_image.cpp \
                     firmware/target/main.cpp
 IMAGE_A_OBJ := $(patsubst %.cpp,$(TARGET_OUT)/obj-a/%.o,$(TARGET_IMAGE_SRC) firmware/target/image_a.cpp)

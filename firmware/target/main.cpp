@@ -16,7 +16,7 @@
 
 #include "firmware/config/param_image.hpp"
 #include "firmware/flashed/flashed_plc.hpp"
-#include "firmware/flashed/line_log.hpp"
+#include "firmware/engine/line_log.hpp"
 #include "firmware/target/image.hpp"
 #include "firmware/target/runtime.hpp"
 #include "firmware/target/virt_board.hpp"

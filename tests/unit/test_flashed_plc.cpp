@@ -14,7 +14,7 @@
 #include "firmware/adapt/channel_adapters.hpp"
 #include "firmware/config/param_image.hpp"
 #include "firmware/flashed/flashed_plc.hpp"
-#include "firmware/flashed/line_log.hpp"
+#include "firmware/engine/line_log.hpp"
 #include "hal/virtual_bus.hpp"
 #include "tests/support/cells.hpp"
 #include "tests/support/cmocka.hpp"

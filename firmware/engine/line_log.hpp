@@ -1,9 +1,10 @@
 /**
  * @file line_log.hpp
- * @brief The event log of a flashed channel: the JSON lines of `plc --events`
- * on a byte stream that never waits (the UART). A line the UART's FIFO cannot
- * take at once is held, and the next event is refused until it is out: the
- * engine's ring keeps the events and counts what it must drop.
+ * @brief The event log of every front end: the engine's events as JSON lines
+ * on a byte stream that never waits (the flashed channel's UART, the Linux
+ * process's non-blocking descriptor). A line the stream cannot take at once
+ * is held, and the next event is refused until it is out: the engine's ring
+ * keeps the events and counts what it must drop.
  */
 #pragma once
 

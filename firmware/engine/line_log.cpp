@@ -2,7 +2,7 @@
  * @file line_log.cpp
  * @brief JSON event lines on a never-waiting byte stream.
  */
-#include "firmware/flashed/line_log.hpp"
+#include "firmware/engine/line_log.hpp"
 
 namespace plc {
 
