@@ -15,8 +15,8 @@
 #include <cstdint>
 
 #include "firmware/config/param_image.hpp"
-#include "firmware/flashed/flashed_plc.hpp"
 #include "firmware/engine/line_log.hpp"
+#include "firmware/flashed/flashed_plc.hpp"
 #include "firmware/target/image.hpp"
 #include "firmware/target/runtime.hpp"
 #include "firmware/target/virt_board.hpp"

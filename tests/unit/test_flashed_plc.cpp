@@ -13,8 +13,8 @@
 
 #include "firmware/adapt/channel_adapters.hpp"
 #include "firmware/config/param_image.hpp"
-#include "firmware/flashed/flashed_plc.hpp"
 #include "firmware/engine/line_log.hpp"
+#include "firmware/flashed/flashed_plc.hpp"
 #include "hal/virtual_bus.hpp"
 #include "tests/support/cells.hpp"
 #include "tests/support/cmocka.hpp"
