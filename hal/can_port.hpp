@@ -5,6 +5,7 @@
  */
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 
@@ -68,6 +69,18 @@ struct BusHealth {
 void note_error_frame(const CanFrame& error_frame, BusHealth& health);
 
 /**
+ * @brief What a batch call did: how many frames it moved, and why it stopped.
+ * Receive: kOk with count >= 1 (count below the capacity asked for: the
+ * queue is empty now), kTimeout with count 0 (nothing was queued), or an
+ * error after count frames. Send: kOk when all went, else the status of the
+ * first frame that did not (count frames went before it).
+ */
+struct [[nodiscard]] BatchResult {
+  std::size_t count{0U};
+  CanStatus status{CanStatus::kOk};
+};
+
+/**
  * @brief A CAN port. Error frames, when the backend reports them, arrive
  * through receive() as frames with kFlagError set; the port also folds them
  * into its BusHealth.
@@ -90,6 +103,45 @@ class CanPort {
    */
   [[nodiscard]] virtual CanStatus receive(RxFrame& out, std::uint32_t timeout_us) = 0;
 
+  // The two batch defaults are defined here, not in can_port.cpp: an
+  // out-of-line virtual would make can_port.cpp (built without RTTI) the one
+  // home of the class's type information, which code built with RTTI (the
+  // tests) cannot link against.
+
+  /**
+   * @brief Take up to @p capacity frames already queued into @p out, in
+   * arrival order, never waiting. A port whose every receive is a system
+   * call takes them with as few as it can; this default asks receive() one
+   * frame at a time (a controller's FIFO, the virtual bus).
+   */
+  virtual BatchResult receive_batch(RxFrame* out, std::size_t capacity) {
+    BatchResult r{0U, CanStatus::kTimeout};
+    while (r.count < capacity) {
+      const CanStatus s = receive(out[r.count], 0U);
+      if (s != CanStatus::kOk) {
+        r.status = r.count > 0U && s == CanStatus::kTimeout ? CanStatus::kOk : s;
+        return r;
+      }
+      ++r.count;
+    }
+    r.status = r.count > 0U ? CanStatus::kOk : CanStatus::kTimeout;
+    return r;
+  }
+
+  /// Queue @p count frames for transmission in order, never blocking (the
+  /// default: send() each; a port with a system call per send batches them).
+  virtual BatchResult send_batch(const CanFrame* frames, std::size_t count) {
+    BatchResult r{0U, CanStatus::kOk};
+    while (r.count < count) {
+      r.status = send(frames[r.count]);
+      if (r.status != CanStatus::kOk) {
+        return r;
+      }
+      ++r.count;
+    }
+    return r;
+  }
+
   /**
    * @brief Receive only frames that pass one of @p count filters (0: receive all).
    * Error frames are always received.
@@ -100,18 +152,34 @@ class CanPort {
   [[nodiscard]] virtual BusHealth health() const = 0;
 };
 
+/// Frames a front end takes from a port per receive_batch() call by default:
+/// a cycle's field-bus frames (14) fit in one.
+inline constexpr std::size_t kRxBatchFrames = 16U;
+
 /**
  * @brief Hand the frames already queued on @p port to @p handle, at most
- * @p max_frames of them (a front end's bound per wake-up), never waiting.
+ * @p max_frames of them (a front end's bound per wake-up), never waiting,
+ * taking them in batches of up to Batch frames. A batch that comes back
+ * short means the queue was empty: no further call is made to learn it.
  * @return the number handed over
  */
-template <typename Handle>
+template <std::size_t Batch = kRxBatchFrames, typename Handle>
 std::size_t receive_queued(CanPort& port, std::size_t max_frames, Handle handle) {
-  RxFrame rx;
+  static_assert(Batch >= 1U, "a batch holds at least one frame");
+  std::array<RxFrame, Batch> batch{};
   std::size_t n = 0U;
-  while (n < max_frames && port.receive(rx, 0U) == CanStatus::kOk) {
-    handle(rx);
-    ++n;
+  // Bounded: every pass but the last hands over a full batch.
+  while (n < max_frames) {
+    const std::size_t want = max_frames - n < Batch ? max_frames - n : Batch;
+    const BatchResult got = port.receive_batch(batch.data(), want);
+    const std::size_t count = got.count < want ? got.count : want;
+    for (std::size_t i = 0U; i < count; ++i) {
+      handle(batch[i]);
+    }
+    n += count;
+    if (got.status != CanStatus::kOk || count < want) {
+      break;
+    }
   }
   return n;
 }

@@ -5,6 +5,7 @@
 #include "hal/socketcan_port.hpp"
 
 #include "hal/linux_clock.hpp"
+#include "hal/socketcan_rx.hpp"
 
 #include <fcntl.h>
 #include <linux/can.h>
@@ -51,36 +52,6 @@ CanStatus from_errno(int err) {
   }
 }
 
-/// A SocketCAN frame (classic or FD) into the project's frame.
-void from_socketcan(const canfd_frame& in, bool is_fd, CanFrame& out) {
-  out = CanFrame{};
-  if ((in.can_id & CAN_ERR_FLAG) != 0U) {
-    out.flags = kFlagError;
-    out.id = in.can_id & CAN_ERR_MASK;
-  } else if ((in.can_id & CAN_EFF_FLAG) != 0U) {
-    out.flags = kFlagExtended;
-    out.id = in.can_id & CAN_EFF_MASK;
-  } else {
-    out.id = in.can_id & CAN_SFF_MASK;
-  }
-  if ((in.can_id & CAN_RTR_FLAG) != 0U) {
-    out.flags = static_cast<std::uint8_t>(out.flags | kFlagRemote);
-  }
-  if (is_fd) {
-    std::uint8_t fd_flags = kFlagFd;
-    if ((in.flags & CANFD_BRS) != 0U) {
-      fd_flags = static_cast<std::uint8_t>(fd_flags | kFlagFdBrs);
-    }
-    if ((in.flags & CANFD_ESI) != 0U) {
-      fd_flags = static_cast<std::uint8_t>(fd_flags | kFlagFdEsi);
-    }
-    out.flags = static_cast<std::uint8_t>(out.flags | fd_flags);
-  }
-  const std::uint8_t limit = is_fd ? kMaxPayload : kClassicMaxPayload;
-  out.len = in.len > limit ? limit : in.len;
-  std::memcpy(out.data.data(), in.data, out.len);
-}
-
 /// Wait up to @p timeout_us (> 0) for @p fd to be readable. @return kOk when it is
 CanStatus wait_readable(int fd, std::uint32_t timeout_us) {
   pollfd pfd{fd, POLLIN, 0};
@@ -99,36 +70,27 @@ CanStatus wait_readable(int fd, std::uint32_t timeout_us) {
   return CanStatus::kOk;
 }
 
-/// What the kernel says beside a received frame.
-struct RxControl {
-  bool stamped{false};
-  std::uint64_t stamp_us{0U};  ///< receive time (wall clock), SCM_TIMESTAMPNS
-  bool counted{false};
-  std::uint32_t dropped{0U};  ///< frames the socket's full queue lost so far, SO_RXQ_OVFL
-};
-
-/// Read the control messages of a received message.
-RxControl read_control(msghdr& msg) {
-  RxControl rc;
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wold-style-cast"
-#pragma GCC diagnostic ignored "-Wsign-conversion"
-#pragma GCC diagnostic ignored "-Wcast-align"
-  // CMSG_* are the kernel's macros; they cast internally.
-  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
-      timespec ts{};
-      std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
-      rc.stamp_us = static_cast<std::uint64_t>(ts.tv_sec) * kUsPerS +
-                    static_cast<std::uint64_t>(ts.tv_nsec) / kNsPerUs;
-      rc.stamped = true;
-    } else if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
-      std::memcpy(&rc.dropped, CMSG_DATA(c), sizeof rc.dropped);
-      rc.counted = true;
-    }
+/// The project's frame into a SocketCAN frame. @return kBadFrame for what
+/// the socket cannot send
+CanStatus to_socketcan(const CanFrame& frame, bool fd_frames, canfd_frame& out) {
+  const bool is_fd = (frame.flags & kFlagFd) != 0U;
+  if ((is_fd && !fd_frames) || (frame.flags & kFlagError) != 0U ||
+      frame.len > (is_fd ? kMaxPayload : kClassicMaxPayload)) {
+    return CanStatus::kBadFrame;
   }
-#pragma GCC diagnostic pop
-  return rc;
+  out = canfd_frame{};
+  out.can_id = (frame.flags & kFlagExtended) != 0U ? ((frame.id & CAN_EFF_MASK) | CAN_EFF_FLAG)
+                                                   : (frame.id & CAN_SFF_MASK);
+  if ((frame.flags & kFlagRemote) != 0U) {
+    out.can_id |= CAN_RTR_FLAG;
+  }
+  out.len = frame.len;
+  if (is_fd) {
+    out.flags = static_cast<std::uint8_t>((((frame.flags & kFlagFdBrs) != 0U) ? CANFD_BRS : 0U) |
+                                          (((frame.flags & kFlagFdEsi) != 0U) ? CANFD_ESI : 0U));
+  }
+  std::memcpy(out.data, frame.data.data(), frame.len);
+  return CanStatus::kOk;
 }
 
 }  // namespace
@@ -189,39 +151,54 @@ CanStatus SocketCanPort::open(const char* ifname, bool fd_frames) {
   }
   fd_ = s;
   fd_frames_ = fd_frames;
+  frames_since_offset_ = 0U;
+  calls_ = 0U;
   return CanStatus::kOk;
 }
 
 CanStatus SocketCanPort::send(const CanFrame& frame) {
+  return send_batch(&frame, 1U).status;
+}
+
+BatchResult SocketCanPort::send_batch(const CanFrame* frames, std::size_t count) {
   if (fd_ < 0) {
-    return CanStatus::kNotOpen;
+    return BatchResult{0U, CanStatus::kNotOpen};
   }
   if (health_.bus_off) {
-    return CanStatus::kBusOff;
+    return BatchResult{0U, CanStatus::kBusOff};
   }
-  const bool is_fd = (frame.flags & kFlagFd) != 0U;
-  if ((is_fd && !fd_frames_) || (frame.flags & kFlagError) != 0U ||
-      frame.len > (is_fd ? kMaxPayload : kClassicMaxPayload)) {
-    return CanStatus::kBadFrame;
+  BatchResult r{0U, CanStatus::kOk};
+  // Bounded: every pass sends at least one frame or returns.
+  while (r.count < count) {
+    std::array<canfd_frame, kMaxBatch> out{};
+    std::array<iovec, kMaxBatch> iov{};
+    std::array<mmsghdr, kMaxBatch> msgs{};
+    std::size_t n = 0U;
+    CanStatus refused = CanStatus::kOk;
+    while (n < kMaxBatch && r.count + n < count) {
+      refused = to_socketcan(frames[r.count + n], fd_frames_, out[n]);
+      if (refused != CanStatus::kOk) {
+        break;
+      }
+      iov[n] = iovec{&out[n], (frames[r.count + n].flags & kFlagFd) != 0U ? CANFD_MTU : CAN_MTU};
+      msgs[n].msg_hdr.msg_iov = &iov[n];
+      msgs[n].msg_hdr.msg_iovlen = 1U;
+      ++n;
+    }
+    if (n == 0U) {
+      r.status = refused;
+      return r;
+    }
+    ++calls_;
+    const int sent = ::sendmmsg(fd_, msgs.data(), static_cast<unsigned>(n), MSG_DONTWAIT);
+    if (sent <= 0) {
+      r.status = sent < 0 ? from_errno(errno) : CanStatus::kIoError;
+      return r;
+    }
+    // A short count means the next frame failed; the next pass learns why.
+    r.count += static_cast<std::size_t>(sent);
   }
-  canfd_frame out{};
-  out.can_id = (frame.flags & kFlagExtended) != 0U ? ((frame.id & CAN_EFF_MASK) | CAN_EFF_FLAG)
-                                                   : (frame.id & CAN_SFF_MASK);
-  if ((frame.flags & kFlagRemote) != 0U) {
-    out.can_id |= CAN_RTR_FLAG;
-  }
-  out.len = frame.len;
-  if (is_fd) {
-    out.flags = static_cast<std::uint8_t>((((frame.flags & kFlagFdBrs) != 0U) ? CANFD_BRS : 0U) |
-                                          (((frame.flags & kFlagFdEsi) != 0U) ? CANFD_ESI : 0U));
-  }
-  std::memcpy(out.data, frame.data.data(), frame.len);
-  const std::size_t size = is_fd ? CANFD_MTU : CAN_MTU;
-  const ssize_t n = ::write(fd_, &out, size);
-  if (n < 0) {
-    return from_errno(errno);
-  }
-  return static_cast<std::size_t>(n) == size ? CanStatus::kOk : CanStatus::kIoError;
+  return r;
 }
 
 CanStatus SocketCanPort::receive(RxFrame& out, std::uint32_t timeout_us) {
@@ -231,56 +208,86 @@ CanStatus SocketCanPort::receive(RxFrame& out, std::uint32_t timeout_us) {
   // With no timeout there is nothing to wait for: read straight away (one
   // system call per frame instead of two; a non-blocking read says EAGAIN).
   if (timeout_us > 0U) {
+    ++calls_;
     const CanStatus readable = wait_readable(fd_, timeout_us);
     if (readable != CanStatus::kOk) {
       return readable;
     }
   }
-  canfd_frame in{};
-  iovec iov{&in, sizeof in};
-  alignas(cmsghdr)
-      std::array<char, CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t))>
-          control{};
-  msghdr msg{};
-  msg.msg_iov = &iov;
-  msg.msg_iovlen = 1U;
-  msg.msg_control = control.data();
-  msg.msg_controllen = control.size();
-  const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
-  if (n < 0) {
-    return errno == EAGAIN ? CanStatus::kTimeout : from_errno(errno);
-  }
-  const auto size = static_cast<std::size_t>(n);
-  if (size != CAN_MTU && size != CANFD_MTU) {
-    return CanStatus::kIoError;
-  }
-  from_socketcan(in, size == CANFD_MTU, out.frame);
+  return receive_batch(&out, 1U).status;
+}
 
-  // Kernel receive time (wall clock), moved into the monotonic time base by
-  // the offset between the two clocks, re-read every kOffsetRefresh frames
-  // (clock reads are system calls on some kernels; the offset moves only
-  // with NTP).
+void SocketCanPort::refresh_offset(std::uint32_t frames) {
+  // Kernel receive times are wall-clock; the offset between the two clocks
+  // moves only with NTP, so it is re-read every kOffsetRefresh frames, not
+  // per frame (clock reads are system calls on some kernels).
   if (frames_since_offset_ == 0U) {
+    calls_ += 2U;
     const std::uint64_t mono = MonotonicClock{}.now_us();
     const std::uint64_t real = epoch_now_us();
     real_minus_mono_us_ = static_cast<std::int64_t>(real) - static_cast<std::int64_t>(mono);
   }
-  frames_since_offset_ = (frames_since_offset_ + 1U) % kOffsetRefresh;
-  const RxControl rc = read_control(msg);
-  if (rc.counted) {
-    health_.rx_overflows = rc.dropped;  // the kernel's count, cumulative per socket
+  frames_since_offset_ += frames;
+  if (frames_since_offset_ >= kOffsetRefresh) {
+    frames_since_offset_ = 0U;
   }
-  if ((msg.msg_flags & MSG_CTRUNC) != 0) {
-    ++health_.rx_overflows;  // the count may have been cut off: take it as a loss
+}
+
+BatchResult SocketCanPort::receive_batch(RxFrame* out, std::size_t capacity) {
+  if (fd_ < 0) {
+    return BatchResult{0U, CanStatus::kNotOpen};
   }
-  const std::uint64_t stamp = rc.stamped ? rc.stamp_us : epoch_now_us();
-  out.rx_epoch_us = stamp;
-  const std::int64_t mono = static_cast<std::int64_t>(stamp) - real_minus_mono_us_;
-  out.rx_time_us = mono > 0 ? static_cast<std::uint64_t>(mono) : 0U;
-  if ((out.frame.flags & kFlagError) != 0U) {
-    note_error_frame(out.frame, health_);
+  BatchResult r{0U, CanStatus::kTimeout};
+  // Bounded: every pass but the last fills a whole chunk.
+  while (r.count < capacity) {
+    const std::size_t want = capacity - r.count < kMaxBatch ? capacity - r.count : kMaxBatch;
+    std::array<canfd_frame, kMaxBatch> in{};
+    std::array<iovec, kMaxBatch> iov{};
+    std::array<mmsghdr, kMaxBatch> msgs{};
+    alignas(cmsghdr) std::array<std::array<char, kRxControlBytes>, kMaxBatch> control{};
+    for (std::size_t i = 0U; i < want; ++i) {
+      iov[i] = iovec{&in[i], sizeof(canfd_frame)};
+      msgs[i].msg_hdr.msg_iov = &iov[i];
+      msgs[i].msg_hdr.msg_iovlen = 1U;
+      msgs[i].msg_hdr.msg_control = control[i].data();
+      msgs[i].msg_hdr.msg_controllen = control[i].size();
+    }
+    ++calls_;
+    const int n = ::recvmmsg(fd_, msgs.data(), static_cast<unsigned>(want), MSG_DONTWAIT, nullptr);
+    if (n <= 0) {
+      const int err = n < 0 ? errno : EAGAIN;
+      if (err == EAGAIN || err == EWOULDBLOCK) {
+        r.status = r.count > 0U ? CanStatus::kOk : CanStatus::kTimeout;
+      } else {
+        r.status = from_errno(err);
+      }
+      return r;
+    }
+    const auto got = static_cast<std::size_t>(n);
+    refresh_offset(static_cast<std::uint32_t>(got));
+    for (std::size_t i = 0U; i < got; ++i) {
+      RxFrame& rx = out[r.count];
+      const RxDecode d =
+          decode_rx_message(msgs[i].msg_hdr, msgs[i].msg_len, real_minus_mono_us_, rx, health_);
+      if (d == RxDecode::kBadSize) {
+        r.status = CanStatus::kIoError;  // the frames after it are lost with it: a doubt
+        return r;
+      }
+      if (d == RxDecode::kUnstamped) {
+        ++calls_;
+        rx.rx_epoch_us = epoch_now_us();
+        const std::int64_t mono = static_cast<std::int64_t>(rx.rx_epoch_us) - real_minus_mono_us_;
+        rx.rx_time_us = mono > 0 ? static_cast<std::uint64_t>(mono) : 0U;
+      }
+      ++r.count;
+    }
+    if (got < want) {
+      r.status = CanStatus::kOk;  // the queue is empty
+      return r;
+    }
   }
-  return CanStatus::kOk;
+  r.status = r.count > 0U ? CanStatus::kOk : CanStatus::kTimeout;
+  return r;
 }
 
 CanStatus SocketCanPort::set_filters(const CanFilter* filters, std::size_t count) {
@@ -301,6 +308,7 @@ CanStatus SocketCanPort::set_filters(const CanFilter* filters, std::size_t count
     count = 1U;
   }
   const auto bytes = static_cast<socklen_t>(count * sizeof(can_filter));
+  calls_ += 2U;
   if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, f.data(), bytes) != 0) {
     return from_errno(errno);
   }

@@ -2,15 +2,18 @@
  * @file socketcan_port.hpp
  * @brief CanPort on Linux SocketCAN raw sockets (vcan or a real controller).
  *
- * Raw CAN socket, CAN_RAW_FILTER for the ID filters, all error classes
- * received as error frames (bus-off included), kernel receive timestamps
- * (SO_TIMESTAMPNS, converted to the monotonic time base), the kernel's count
- * of frames the socket's full receive queue lost (SO_RXQ_OVFL, into
- * BusHealth::rx_overflows, learnt with the next frame received), poll-based waits
- * (receive with timeout 0 reads without polling),
- * non-blocking sends, optional CAN FD (CAN_RAW_FD_FRAMES). This is the only
- * file pair of the project that touches Linux socket headers, and only in
- * the .cpp.
+ * Raw CAN socket, CAN_RAW_FILTER for the ID filters (the kernel drops
+ * what the user does not consume: no wake-up, no read for it), all error
+ * classes received as error frames (bus-off included), kernel receive
+ * timestamps (SO_TIMESTAMPNS, converted to the monotonic time base: a frame's
+ * time is when it arrived, not when it was read), the kernel's count of
+ * frames the socket's full receive queue lost (SO_RXQ_OVFL, into
+ * BusHealth::rx_overflows, learnt with the next frame received), poll-based
+ * waits (receive with timeout 0 reads without polling), batched
+ * non-blocking receives and sends (recvmmsg, sendmmsg: one system call for
+ * a cycle's frames), optional CAN FD (CAN_RAW_FD_FRAMES). This pair and
+ * socketcan_rx.* are the only files of the project that touch Linux socket
+ * headers, and only in the .cpp.
  */
 #pragma once
 
@@ -43,21 +46,40 @@ class SocketCanPort final : public CanPort {
 
   [[nodiscard]] bool is_open() const { return fd_ >= 0; }
 
+  /// One frame: send_batch() of one.
   [[nodiscard]] CanStatus send(const CanFrame& frame) override;
+  /// Waits (ppoll) only when @p timeout_us > 0, then receive_batch() of one.
   [[nodiscard]] CanStatus receive(RxFrame& out, std::uint32_t timeout_us) override;
+  /// recvmmsg(2), up to kMaxBatch frames per call, non-blocking.
+  BatchResult receive_batch(RxFrame* out, std::size_t capacity) override;
+  /// sendmmsg(2), up to kMaxBatch frames per call, non-blocking.
+  BatchResult send_batch(const CanFrame* frames, std::size_t count) override;
   [[nodiscard]] CanStatus set_filters(const CanFilter* filters, std::size_t count) override;
   [[nodiscard]] BusHealth health() const override { return health_; }
 
   /// The socket's file descriptor (to wait on several ports with poll), or -1.
   [[nodiscard]] int native_handle() const { return fd_; }
 
+  /// System calls the port made since it was opened (its waits, receives,
+  /// sends, filter changes and clock reads): a front end's cost per cycle.
+  [[nodiscard]] std::uint64_t system_calls() const { return calls_; }
+
+  /// Frames one recvmmsg/sendmmsg call moves at most (the buffers live on
+  /// the caller's stack, a few KiB).
+  static constexpr std::size_t kMaxBatch = 32U;
+
  private:
+  /// Frames between two readings of the offset of the wall clock (the
+  /// kernel's stamps) from the monotonic one (the front end's time base).
   static constexpr std::uint32_t kOffsetRefresh = 256U;
+  /// Re-read the offset when it is due; @p frames are about to be stamped.
+  void refresh_offset(std::uint32_t frames);
   int fd_{-1};
   bool fd_frames_{false};
   BusHealth health_{};
   std::int64_t real_minus_mono_us_{0};
   std::uint32_t frames_since_offset_{0U};
+  std::uint64_t calls_{0U};
 };
 
 }  // namespace hal

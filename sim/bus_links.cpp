@@ -89,6 +89,11 @@ bool RealLink::send(const hal::CanFrame& f, std::uint64_t /*at_us*/) {
   return port_.send(f) == hal::CanStatus::kOk;
 }
 
+bool RealLink::send_cycle(const hal::CanFrame* frames, std::size_t count, std::uint64_t /*at_us*/,
+                          std::uint32_t /*spacing_us*/) {
+  return port_.send_batch(frames, count).status == hal::CanStatus::kOk;
+}
+
 std::uint64_t RealLink::log_sent_us(std::uint64_t /*at_us*/) const {
   return hal::epoch_now_us();
 }

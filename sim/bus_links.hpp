@@ -6,6 +6,7 @@
  */
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -38,6 +39,17 @@ class BusLink {
   virtual bool receive(hal::RxFrame& out) = 0;
   /// Send @p f (at @p at_us in virtual time; now in real time).
   virtual bool send(const hal::CanFrame& f, std::uint64_t at_us) = 0;
+  /// Send a cycle's @p count frames in order, the first at @p at_us and
+  /// each @p spacing_us after the one before in virtual time; in real time
+  /// all now, together (one system call). @return whether all went
+  virtual bool send_cycle(const hal::CanFrame* frames, std::size_t count, std::uint64_t at_us,
+                          std::uint32_t spacing_us) {
+    bool ok = true;
+    for (std::size_t i = 0U; i < count; ++i) {
+      ok = send(frames[i], at_us + i * spacing_us) && ok;
+    }
+    return ok;
+  }
   /// Timestamp for the bus log of a frame sent at @p at_us.
   [[nodiscard]] virtual std::uint64_t log_sent_us(std::uint64_t at_us) const = 0;
   /// Timestamp for the bus log of a received frame.
@@ -78,6 +90,8 @@ class RealLink final : public BusLink {
   bool wait_cycle(std::uint64_t planned_us, std::uint64_t& t_us) override;
   bool receive(hal::RxFrame& out) override;
   bool send(const hal::CanFrame& f, std::uint64_t at_us) override;
+  bool send_cycle(const hal::CanFrame* frames, std::size_t count, std::uint64_t at_us,
+                  std::uint32_t spacing_us) override;
   [[nodiscard]] std::uint64_t log_sent_us(std::uint64_t at_us) const override;
   [[nodiscard]] std::uint64_t log_received_us(const hal::RxFrame& rx) const override {
     return rx.rx_epoch_us;

@@ -199,14 +199,12 @@ void Simulation::step_plant(std::uint64_t t0_us, std::uint64_t t1_us, const Torq
 
 void Simulation::send_cycle(std::uint64_t t_us, const canp::HandleSample& h,
                             const std::array<canp::EncoderSample, kJoints>& enc) {
-  std::uint64_t at = t_us;
+  // The handle pair, then the encoder pairs of axes 1..6: sent together.
+  std::array<hal::CanFrame, 2U * (kJoints + 1U)> frames{};
+  std::size_t n = 0U;
   auto put = [&](const canp::FramePair& pair) {
-    (void)link_.send(pair.normal, at);
-    log_frame(pair.normal, link_.log_sent_us(at));
-    at += kFrameSpacingUs;
-    (void)link_.send(pair.inverted, at);
-    log_frame(pair.inverted, link_.log_sent_us(at));
-    at += kFrameSpacingUs;
+    frames[n++] = pair.normal;
+    frames[n++] = pair.inverted;
   };
   canp::FramePair pair;
   canp::encode_handle(h, pair);
@@ -215,6 +213,10 @@ void Simulation::send_cycle(std::uint64_t t_us, const canp::HandleSample& h,
     if (canp::encode_encoder(axis, enc[axis - 1U], pair)) {
       put(pair);
     }
+  }
+  (void)link_.send_cycle(frames.data(), n, t_us, kFrameSpacingUs);
+  for (std::size_t i = 0U; i < n; ++i) {
+    log_frame(frames[i], link_.log_sent_us(t_us + i * kFrameSpacingUs));
   }
 }
 

@@ -19,11 +19,13 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <limits>
 
 #include "firmware/adapt/channel_cores.hpp"
 #include "firmware/app/cli.hpp"
 #include "firmware/config/config_loader.hpp"
 #include "firmware/engine/cycle_engine.hpp"
+#include "firmware/linux/calls_per_cycle.hpp"
 #include "firmware/linux/json_events.hpp"
 #include "firmware/linux/realtime.hpp"
 #include "hal/linux_clock.hpp"
@@ -181,6 +183,27 @@ bool open_ports(const Options& opt, const plc::CellConfig& cell, hal::SocketCanP
 
 /// Frames taken from one port per wake-up, so that the other is not starved.
 constexpr std::size_t kMaxFramesPerWake = 256U;
+/// The longest wait with nothing due (the engine's watchdog is due within
+/// 1.5 T whenever it runs; signals end a wait at once).
+constexpr std::uint64_t kMaxWait_us = 1000000U;
+
+/// The system calls of the cyclic part, counted where they are made: the
+/// loop's own waits and clock reads, the ports' and the log's.
+struct LoopCalls {
+  std::uint64_t wait{0U};
+  std::uint64_t clock{0U};
+};
+
+/// Everything the process counts of its calls.
+struct CallSources {
+  const LoopCalls& loop;
+  const hal::SocketCanPort& field;
+  const hal::SocketCanPort& link;
+  const plc::JsonEventLog& log;
+  [[nodiscard]] std::uint64_t total() const {
+    return loop.wait + loop.clock + field.system_calls() + link.system_calls() + log.system_calls();
+  }
+};
 
 /// The file of the event log named by --events. @return its descriptor,
 /// -1 when there is none (a log that takes and drops everything), or -2 with
@@ -226,46 +249,103 @@ bool start_engine(const Options& opt, const plc::CellConfig& cell, plc::CycleEng
 
 /**
  * The cyclic part, until SIGINT or SIGTERM: wait for a frame or the
- * engine's next deadline, hand the frames over (the engine sends its link
- * verdict and STO half from there), let time pass, and only then the log.
- * Nothing is allocated here.
+ * engine's next deadline, take what the ready ports queued (a batch per
+ * system call; the engine sends its link verdict and STO half from there),
+ * read the clock once, let time pass, and only then the log. The frames
+ * carry the kernel's receive times, so SRVT and SCT are judged on when they
+ * arrived. A deadline's wake-up may come late by the previous wake-up's own
+ * work (the wait is computed from its clock read); the engine judges it on
+ * the fresh time. SIGINT and SIGTERM are blocked except inside the wait, so
+ * none is lost and none needs a periodic wake-up. Nothing is allocated here.
  */
 void run_cycles(plc::CycleEngine& engine, hal::SocketCanPort& field, hal::SocketCanPort& link,
-                plc::JsonEventLog& log, const hal::MonotonicClock& clock) {
+                plc::JsonEventLog& log, const hal::MonotonicClock& clock, const sigset_t& wait_mask,
+                LoopCalls& calls, const CallSources& sources, plc::CallsPerCycle& per_cycle) {
   pollfd fds[2] = {{field.native_handle(), POLLIN, 0}, {link.native_handle(), POLLIN, 0}};
+  ++calls.clock;
+  std::uint64_t now = clock.now_us();
   while (g_stop == 0) {
-    const std::uint64_t now = clock.now_us();
     const std::uint64_t due = engine.next_deadline_us();
-    // Wake at the engine's next deadline (frames wake it earlier), at the
-    // latest after 10 ms to notice signals.
-    const std::uint64_t wait_us = due > now ? (due - now > 10000U ? 10000U : due - now) : 0U;
-    const timespec timeout{0, static_cast<long>(wait_us * 1000U)};
-    const int ready = ::ppoll(fds, 2U, &timeout, nullptr);
-    if (ready < 0 && g_stop == 0) {
-      continue;  // EINTR by an unrelated signal
+    const std::uint64_t wait_us =
+        due > now ? (due - now > kMaxWait_us ? kMaxWait_us : due - now) : 0U;
+    const timespec timeout{static_cast<time_t>(wait_us / 1000000U),
+                           static_cast<long>((wait_us % 1000000U) * 1000U)};
+    ++calls.wait;
+    const int ready = ::ppoll(fds, 2U, &timeout, &wait_mask);
+    if (ready > 0 && fds[0].revents != 0) {
+      (void)hal::receive_queued(field, kMaxFramesPerWake,
+                                [&engine](const hal::RxFrame& rx) { engine.on_field_frame(rx); });
     }
-    (void)hal::receive_queued(field, kMaxFramesPerWake,
-                              [&engine](const hal::RxFrame& rx) { engine.on_field_frame(rx); });
-    (void)hal::receive_queued(link, kMaxFramesPerWake,
-                              [&engine](const hal::RxFrame& rx) { engine.on_link_frame(rx); });
-    engine.poll(clock.now_us());
+    if (ready > 0 && fds[1].revents != 0) {
+      (void)hal::receive_queued(link, kMaxFramesPerWake,
+                                [&engine](const hal::RxFrame& rx) { engine.on_link_frame(rx); });
+    }
+    ++calls.clock;
+    now = clock.now_us();
+    engine.poll(now);
+    per_cycle.note(engine.cycles_voted(), sources.total());
     // The cycle's verdict and STO half are out: now the log, which never waits.
     (void)engine.drain_events(log);
   }
 }
 
-/// Safe torque off, then the rest of the log: now it may wait for its
-/// reader, about a second in all. @return whether every event was written
-bool shut_down(plc::CycleEngine& engine, plc::JsonEventLog& log, std::uint64_t now_us) {
+/// A health record for the exit: the calls per cycle (@p detail: which figure).
+plc::EngineEvent calls_event(std::uint64_t now_us, const char* check, const char* detail,
+                             double value, std::uint64_t number) {
+  plc::EngineEvent e;
+  e.time_us = now_us;
+  e.kind = plc::EventKind::kHealth;
+  e.check = check;
+  e.value = value;
+  e.bound = std::numeric_limits<double>::quiet_NaN();
+  e.detail = detail;
+  e.number = number < UINT32_MAX ? static_cast<std::uint32_t>(number) : UINT32_MAX;
+  return e;
+}
+
+/// The exit's health records: the system calls per cycle (median, p99, max,
+/// mean; number: the cycles counted) and the calls in all by source (value:
+/// per voted cycle; number: the count).
+std::array<plc::EngineEvent, 9> exit_health(const plc::CallsPerCycle& per_cycle,
+                                            const LoopCalls& calls, const CallSources& sources,
+                                            std::uint32_t voted, std::uint64_t now_us) {
+  const double cycles = voted > 0U ? static_cast<double>(voted) : 1.0;
+  const std::uint64_t n = per_cycle.cycles();
+  const auto per = [cycles](std::uint64_t count) { return static_cast<double>(count) / cycles; };
+  return {
+      calls_event(now_us, "syscalls_per_cycle", "median", per_cycle.percentile(50U), n),
+      calls_event(now_us, "syscalls_per_cycle", "p99", per_cycle.percentile(99U), n),
+      calls_event(now_us, "syscalls_per_cycle", "max", per_cycle.max(), n),
+      calls_event(now_us, "syscalls_per_cycle", "mean", per_cycle.mean(), n),
+      calls_event(now_us, "syscalls_by_source", "wait", per(calls.wait), calls.wait),
+      calls_event(now_us, "syscalls_by_source", "clock", per(calls.clock), calls.clock),
+      calls_event(now_us, "syscalls_by_source", "field", per(sources.field.system_calls()),
+                  sources.field.system_calls()),
+      calls_event(now_us, "syscalls_by_source", "link", per(sources.link.system_calls()),
+                  sources.link.system_calls()),
+      calls_event(now_us, "syscalls_by_source", "log", per(sources.log.system_calls()),
+                  sources.log.system_calls()),
+  };
+}
+
+/// Safe torque off, then the rest of the log and the exit's health records:
+/// now it may wait for its reader, about a second in all. @return whether
+/// every event was written
+bool shut_down(plc::CycleEngine& engine, plc::JsonEventLog& log, std::uint64_t now_us,
+               const std::array<plc::EngineEvent, 9>& health) {
   engine.send_safe_stop(now_us);
+  std::size_t written = 0U;
   for (int round = 0; round < 100; ++round) {
     (void)engine.drain_events(log);
-    if (log.finish() && engine.events().size() == 0U) {
+    while (engine.events().size() == 0U && written < health.size() && log.emit(health[written])) {
+      ++written;
+    }
+    if (log.finish() && engine.events().size() == 0U && written == health.size()) {
       return true;
     }
   }
   (void)std::fprintf(stderr, "plc: the event log's reader is stalled: %zu events not written\n",
-                     engine.events().size());
+                     engine.events().size() + health.size() - written);
   return false;
 }
 
@@ -309,7 +389,14 @@ int main(int argc, char** argv) {
   struct sigaction ignore {};
   ignore.sa_handler = SIG_IGN;
   (void)sigemptyset(&ignore.sa_mask);
-  if (sigaction(SIGINT, &sa, nullptr) != 0 || sigaction(SIGTERM, &sa, nullptr) != 0 ||
+  // SIGINT and SIGTERM arrive only inside the cyclic part's wait.
+  sigset_t stop_signals;
+  sigset_t wait_mask;
+  if (sigemptyset(&stop_signals) != 0 || sigaddset(&stop_signals, SIGINT) != 0 ||
+      sigaddset(&stop_signals, SIGTERM) != 0 ||
+      sigprocmask(SIG_BLOCK, &stop_signals, &wait_mask) != 0 ||
+      sigdelset(&wait_mask, SIGINT) != 0 || sigdelset(&wait_mask, SIGTERM) != 0 ||
+      sigaction(SIGINT, &sa, nullptr) != 0 || sigaction(SIGTERM, &sa, nullptr) != 0 ||
       sigaction(SIGPIPE, &ignore, nullptr) != 0) {
     (void)std::fprintf(stderr, "plc: cannot install the signal handlers: %s\n",
                        std::strerror(errno));
@@ -317,8 +404,14 @@ int main(int argc, char** argv) {
   }
   (void)plc::enter_realtime(80, "plc");  // warns by itself when not permitted
 
-  run_cycles(engine, field, link, log, clock);
-  const bool complete = shut_down(engine, log, clock.now_us());
+  LoopCalls calls;
+  const CallSources sources{calls, field, link, log};
+  static plc::CallsPerCycle per_cycle;
+  run_cycles(engine, field, link, log, clock, wait_mask, calls, sources, per_cycle);
+  const std::uint64_t stop_us = clock.now_us();
+  const std::array<plc::EngineEvent, 9> health =
+      exit_health(per_cycle, calls, sources, engine.cycles_voted(), stop_us);
+  const bool complete = shut_down(engine, log, stop_us, health);
   if (events >= 0) {
     (void)::close(events);
   }

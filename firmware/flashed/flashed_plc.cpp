@@ -64,10 +64,12 @@ void FlashedPlc::step(hal::CanPort& field, hal::CanPort& link, std::uint64_t now
   if (!running_) {
     return;  // safe torque off: nothing is sent
   }
-  (void)hal::receive_queued(field, kMaxFramesPerPass,
-                            [this](const hal::RxFrame& rx) { engine_.on_field_frame(rx); });
-  (void)hal::receive_queued(link, kMaxFramesPerPass,
-                            [this](const hal::RxFrame& rx) { engine_.on_link_frame(rx); });
+  // A controller's FIFO is read frame by frame with no system call to
+  // save: batches of one keep the cycle task's stack small.
+  (void)hal::receive_queued<1U>(field, kMaxFramesPerPass,
+                                [this](const hal::RxFrame& rx) { engine_.on_field_frame(rx); });
+  (void)hal::receive_queued<1U>(link, kMaxFramesPerPass,
+                                [this](const hal::RxFrame& rx) { engine_.on_link_frame(rx); });
   engine_.poll(now_us);
 }
 

@@ -22,6 +22,7 @@ bool JsonEventLog::make_non_blocking() const {
 
 long JsonEventLog::FdWriter::try_write(const char* data, std::size_t size) {
   for (int attempt = 0; attempt < 8; ++attempt) {  // a signal may interrupt a write
+    ++calls_;
     const ssize_t n = ::write(fd_, data, size);
     if (n > 0) {
       return static_cast<long>(n);

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 
 #include "firmware/engine/events.hpp"
 #include "firmware/engine/line_log.hpp"
@@ -32,6 +33,8 @@ class JsonEventLog final : public EventSink {
   [[nodiscard]] bool finish();
   /// False once a write has failed for a reason other than a full pipe.
   [[nodiscard]] bool good() const { return line_.good(); }
+  /// System calls the log made (its writes).
+  [[nodiscard]] std::uint64_t system_calls() const { return out_.calls(); }
 
  private:
   /// The descriptor as a byte stream that never waits.
@@ -40,9 +43,11 @@ class JsonEventLog final : public EventSink {
     explicit FdWriter(int fd) : fd_{fd} {}
     [[nodiscard]] long try_write(const char* data, std::size_t size) override;
     [[nodiscard]] int fd() const { return fd_; }
+    [[nodiscard]] std::uint64_t calls() const { return calls_; }
 
    private:
     int fd_;
+    std::uint64_t calls_{0U};
   };
 
   FdWriter out_;

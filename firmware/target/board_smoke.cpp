@@ -185,7 +185,7 @@ void target_main() {
   const std::uint64_t polls = kEchoDurationUs / kPollPeriodUs;
   for (std::uint64_t poll = 0U; poll < polls; ++poll) {
     const std::size_t n =
-        hal::receive_queued(field, kMaxFramesPerPoll, [&](const hal::RxFrame& rx) {
+        hal::receive_queued<1U>(field, kMaxFramesPerPoll, [&](const hal::RxFrame& rx) {
           ++received;
           put("rx core0 ");
           put_frame(rx.frame);
@@ -209,7 +209,7 @@ void target_main() {
         });
     static_cast<void>(n);
     link_received += static_cast<std::uint32_t>(
-        hal::receive_queued(link, kMaxFramesPerPoll, [](const hal::RxFrame&) {}));
+        hal::receive_queued<1U>(link, kMaxFramesPerPoll, [](const hal::RxFrame&) {}));
     next_us += kPollPeriodUs;
     static_cast<void>(clock.wait_until(next_us));
   }

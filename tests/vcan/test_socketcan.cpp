@@ -6,6 +6,7 @@
  */
 #include <unistd.h>
 
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -302,6 +303,123 @@ void frames_lost_before_the_filters_are_set_are_the_starting_count_not_a_new_los
   assert_int_equal(before, sent - queued);
 }
 
+/// Frames 0x300 + i, payload byte i, i < @p n, sent with one send_batch.
+void send_numbered(hal::SocketCanPort& tx, std::size_t n) {
+  std::array<hal::CanFrame, 100> frames{};
+  assert_true(n <= frames.size());
+  for (std::size_t i = 0U; i < n; ++i) {
+    frames[i] = frame(0x300U + static_cast<std::uint32_t>(i % 0x100U), "00");
+    frames[i].data[0] = static_cast<std::uint8_t>(i);
+  }
+  const std::uint64_t calls = tx.system_calls();
+  const hal::BatchResult sent = tx.send_batch(frames.data(), n);
+  assert_int_equal(sent.count, n);
+  assert_int_equal(static_cast<int>(sent.status), 0);
+  // sendmmsg moves up to kMaxBatch frames per call
+  assert_int_equal(tx.system_calls() - calls,
+                   (n + hal::SocketCanPort::kMaxBatch - 1U) / hal::SocketCanPort::kMaxBatch);
+}
+
+void a_batch_receive_takes_every_queued_frame_in_order_across_its_chunks(void** /*state*/) {
+  hal::SocketCanPort tx;
+  hal::SocketCanPort rxp;
+  open_port(tx, "vcan0");
+  open_port(rxp, "vcan0");
+  send_numbered(tx, 70U);  // 32 + 32 + 6 per recvmmsg
+  std::array<hal::RxFrame, 100> out{};
+  const std::uint64_t calls = rxp.system_calls();
+  const hal::BatchResult got = rxp.receive_batch(out.data(), out.size());
+  assert_int_equal(got.count, 70U);
+  assert_int_equal(static_cast<int>(got.status), 0);
+  for (std::size_t i = 0U; i < got.count; ++i) {
+    assert_int_equal(out[i].frame.data[0], i);
+  }
+  // Three receives (the third came back short: the queue is empty), and the
+  // two clock reads of the first stamp conversion.
+  assert_int_equal(rxp.system_calls() - calls, 3U + 2U);
+}
+
+void a_batch_receive_on_an_empty_queue_says_timeout(void** /*state*/) {
+  hal::SocketCanPort rxp;
+  open_port(rxp, "vcan0");
+  std::array<hal::RxFrame, 4> out{};
+  const hal::BatchResult got = rxp.receive_batch(out.data(), out.size());
+  assert_int_equal(got.count, 0U);
+  assert_int_equal(static_cast<int>(got.status), static_cast<int>(hal::CanStatus::kTimeout));
+}
+
+void a_batch_receive_stops_at_its_capacity_and_leaves_the_rest_queued(void** /*state*/) {
+  hal::SocketCanPort tx;
+  hal::SocketCanPort rxp;
+  open_port(tx, "vcan0");
+  open_port(rxp, "vcan0");
+  send_numbered(tx, 20U);
+  std::array<hal::RxFrame, 20> out{};
+  assert_int_equal(rxp.receive_batch(out.data(), 14U).count, 14U);
+  const hal::BatchResult rest = rxp.receive_batch(out.data(), out.size());
+  assert_int_equal(rest.count, 6U);
+  assert_int_equal(out[0].frame.data[0], 14U);
+}
+
+void filters_keep_foreign_frames_out_of_a_batch(void** /*state*/) {
+  hal::SocketCanPort tx;
+  hal::SocketCanPort rxp;
+  open_port(tx, "vcan0");
+  open_port(rxp, "vcan0");
+  const hal::CanFilter f{0x305U, 0x7FFU};
+  assert_int_equal(static_cast<int>(rxp.set_filters(&f, 1U)), 0);
+  send_numbered(tx, 20U);
+  std::array<hal::RxFrame, 20> out{};
+  const hal::BatchResult got = rxp.receive_batch(out.data(), out.size());
+  assert_int_equal(got.count, 1U);
+  assert_int_equal(out[0].frame.id, 0x305U);
+}
+
+void a_frames_time_is_when_it_arrived_not_when_it_was_read(void** /*state*/) {
+  hal::SocketCanPort tx;
+  hal::SocketCanPort rxp;
+  open_port(tx, "vcan0");
+  open_port(rxp, "vcan0");
+  hal::MonotonicClock clock;
+  const std::uint64_t sent_us = clock.now_us();
+  send_numbered(tx, 3U);
+  ::usleep(200000U);
+  const std::uint64_t read_us = clock.now_us();
+  std::array<hal::RxFrame, 4> out{};
+  assert_int_equal(rxp.receive_batch(out.data(), out.size()).count, 3U);
+  for (std::size_t i = 0U; i < 3U; ++i) {
+    // Within 1 ms of the send (the clock conversion's error), long before the read.
+    assert_true(out[i].rx_time_us + 1000U >= sent_us);
+    assert_true(out[i].rx_time_us + 150000U < read_us);
+  }
+}
+
+void frames_a_full_queue_lost_are_counted_when_read_in_batches(void** /*state*/) {
+  hal::SocketCanPort tx;
+  hal::SocketCanPort rxp;
+  open_port(tx, "vcan0");
+  open_port(rxp, "vcan0");
+  std::array<hal::CanFrame, 32> burst{};
+  burst.fill(frame(0x120U, "0102030405060708"));
+  std::size_t sent = 0U;
+  for (int i = 0; i < 600; ++i) {
+    sent += tx.send_batch(burst.data(), burst.size()).count;
+  }
+  assert_true(sent > 5000U);
+  std::array<hal::RxFrame, 64> out{};
+  std::size_t queued = 0U;
+  for (int i = 0; i < 1000; ++i) {
+    const hal::BatchResult got = rxp.receive_batch(out.data(), out.size());
+    queued += got.count;
+    if (got.count < out.size()) {
+      break;
+    }
+  }
+  assert_int_equal(static_cast<int>(tx.send(burst[0])), 0);
+  assert_int_equal(rxp.receive_batch(out.data(), out.size()).count, 1U);
+  assert_int_equal(rxp.health().rx_overflows, sent - queued);
+}
+
 void a_can_fd_frame_round_trips_on_an_fd_capable_vcan(void** /*state*/) {
   sh("ip link set vcan1 down && ip link set vcan1 mtu 72 && ip link set vcan1 up");
   hal::SocketCanPort tx;
@@ -346,6 +464,12 @@ int main() {
       cmocka_unit_test(frames_a_full_receive_queue_lost_are_counted_in_the_ports_health),
       cmocka_unit_test(
           frames_lost_before_the_filters_are_set_are_the_starting_count_not_a_new_loss),
+      cmocka_unit_test(a_batch_receive_takes_every_queued_frame_in_order_across_its_chunks),
+      cmocka_unit_test(a_batch_receive_on_an_empty_queue_says_timeout),
+      cmocka_unit_test(a_batch_receive_stops_at_its_capacity_and_leaves_the_rest_queued),
+      cmocka_unit_test(filters_keep_foreign_frames_out_of_a_batch),
+      cmocka_unit_test(a_frames_time_is_when_it_arrived_not_when_it_was_read),
+      cmocka_unit_test(frames_a_full_queue_lost_are_counted_when_read_in_batches),
       cmocka_unit_test(a_can_fd_frame_round_trips_on_an_fd_capable_vcan),
       cmocka_unit_test(an_fd_frame_on_a_classic_port_is_refused),
   };
