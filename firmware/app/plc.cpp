@@ -284,8 +284,10 @@ void run_cycles(plc::CycleEngine& engine, hal::SocketCanPort& field, hal::Socket
     now = clock.now_us();
     engine.poll(now);
     per_cycle.note(engine.cycles_voted(), sources.total());
-    // The cycle's verdict and STO half are out: now the log, which never waits.
+    // The cycle's verdict and STO half are out: now the log, which never
+    // waits, with one write for all its lines.
     (void)engine.drain_events(log);
+    (void)log.commit();
   }
 }
 

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -368,6 +369,7 @@ void the_json_log_writes_one_line_per_event_with_null_for_no_value(void** /*stat
   e.detail = "own";
   e.number = 2U;
   assert_true(log.emit(e));
+  assert_true(log.commit());
   char buf[512] = {};
   const ssize_t n = ::read(fds[0], buf, sizeof buf - 1U);
   assert_true(n > 0);
@@ -392,6 +394,7 @@ void a_full_pipe_makes_the_json_log_refuse_instead_of_waiting(void** /*state*/) 
   for (std::size_t i = 0U; i < 10000U && !refused; ++i) {
     refused = !log.emit(e);
     taken += refused ? 0U : 1U;
+    (void)log.commit();
   }
   assert_true(refused);
   assert_true(taken > 100U);
@@ -400,8 +403,45 @@ void a_full_pipe_makes_the_json_log_refuse_instead_of_waiting(void** /*state*/) 
   char buf[4096];
   while (::read(fds[0], buf, sizeof buf) == static_cast<ssize_t>(sizeof buf)) {
   }
+  (void)log.commit();
   assert_true(log.emit(e));
   (void)::close(fds[0]);
+  (void)::close(fds[1]);
+}
+
+void the_lines_of_one_drain_go_out_with_one_write(void** /*state*/) {
+  int fds[2];
+  assert_int_equal(::pipe(fds), 0);
+  plc::JsonEventLog log{fds[1], 'a'};
+  for (std::uint32_t i = 0U; i < 5U; ++i) {
+    assert_true(log.emit(numbered(i)));
+  }
+  assert_int_equal(log.system_calls(), 0U);  // gathered, not yet written
+  assert_true(log.commit());
+  assert_int_equal(log.system_calls(), 1U);
+  char buf[4096] = {};
+  const ssize_t n = ::read(fds[0], buf, sizeof buf - 1U);
+  assert_true(n > 0);
+  int lines = 0;
+  for (ssize_t i = 0; i < n; ++i) {
+    lines += buf[i] == '\n' ? 1 : 0;
+  }
+  assert_int_equal(lines, 5);
+  assert_true(log.commit());  // nothing gathered: no write
+  assert_int_equal(log.system_calls(), 1U);
+  (void)::close(fds[0]);
+  (void)::close(fds[1]);
+}
+
+void a_write_error_loses_the_gathered_lines_and_says_so(void** /*state*/) {
+  int fds[2];
+  assert_int_equal(::pipe(fds), 0);
+  (void)::close(fds[0]);  // nobody will ever read: EPIPE
+  plc::JsonEventLog log{fds[1], 'a'};
+  std::signal(SIGPIPE, SIG_IGN);
+  assert_true(log.emit(numbered(1U)));
+  (void)log.commit();
+  assert_false(log.good());
   (void)::close(fds[1]);
 }
 
@@ -421,6 +461,8 @@ int main() {
       cmocka_unit_test(events_a_stalled_sink_missed_are_counted_and_reported_when_it_resumes),
       cmocka_unit_test(the_json_log_writes_one_line_per_event_with_null_for_no_value),
       cmocka_unit_test(a_full_pipe_makes_the_json_log_refuse_instead_of_waiting),
+      cmocka_unit_test(the_lines_of_one_drain_go_out_with_one_write),
+      cmocka_unit_test(a_write_error_loses_the_gathered_lines_and_says_so),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
