@@ -6,7 +6,9 @@
  * Reads the field bus and the internal link, runs the channel's cycle engine
  * (firmware/engine/cycle_engine.hpp), sends this channel's STO half every
  * cycle. SCHED_FIFO and mlockall when permitted (a warning when not).
- * SIGINT/SIGTERM: sends safe torque off and exits 0. Refuses to start (exit 2)
+ * SIGINT/SIGTERM: sends safe torque off, logs the system calls it made per
+ * cycle (kHealth records "syscalls_per_cycle" and "syscalls_by_source") and
+ * exits 0. Refuses to start (exit 2)
  * on a bad configuration, a missing interface or a kernel without CAN.
  */
 #include <fcntl.h>
@@ -63,7 +65,8 @@ constexpr const char* kUsage =
     "One channel of the safety PLC as a Linux process on SocketCAN: reads the\n"
     "field bus and the internal link, runs the channel's cycle engine and sends\n"
     "this channel's STO half every cycle (SCHED_FIFO 80 and mlockall when\n"
-    "permitted). SIGINT or SIGTERM: sends safe torque off and exits.\n"
+    "permitted). SIGINT or SIGTERM: sends safe torque off and exits; the event\n"
+    "log then ends with the system calls made per cycle (\"syscalls_per_cycle\").\n"
     "\n"
     "Options:\n"
     "  --channel a|b    the channel to run: a or b (two diverse implementations)\n"

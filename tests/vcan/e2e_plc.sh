@@ -467,6 +467,14 @@ failed=$((failed + f))
 
 [ "$rc_b" -eq 137 ] && pass "channel B died of kill -9 (status 137)" || fail "channel B exit status $rc_b, not 137"
 [ "$rc_a" -eq 0 ] && pass "channel A exited 0 on SIGTERM" || { fail "channel A exit status $rc_a on SIGTERM"; tailof "$tmp/a.err"; }
+if [ "$kind_a" = linux ]; then
+  # Its exit records: the system calls per cycle it counted itself.
+  if grep -q '"event":"health","check":"syscalls_per_cycle","value":[0-9.]*,"bound":null,"detail":"median","number":[1-9]' "$tmp/a.jsonl"; then
+    pass "channel A logged its system calls per cycle at exit ($(grep -o '"syscalls_per_cycle","value":[0-9.]*,"bound":null,"detail":"median"' "$tmp/a.jsonl" | grep -o 'value":[0-9.]*' | cut -d: -f2) median)"
+  else
+    fail "channel A's event log has no syscalls_per_cycle median record at exit"
+  fi
+fi
 for ch in a b; do
   echo "  channel $ch events: $(wc -l <"$tmp/$ch.jsonl" 2>/dev/null || echo 0) lines; stderr: $(wc -l <"$tmp/$ch.err") lines"
 done
