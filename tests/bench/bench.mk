@@ -6,12 +6,21 @@
 #                     harness (pinned, mlockall, >= 1,000,000 cycles per
 #                     channel) with allocations per cycle and state sizes,
 #                     then bench-e2e (below).
-#   make bench-build  only build them (and build/bench/e2e_reaction).
-#   make bench-e2e    build `all` and build/bench/e2e_reaction and run the
-#                     end-to-end reaction benchmark on vcan: both PLC processes
-#                     and the drives/handle player, E2E_BENCH_TRIPS trips
-#                     (default 1000), inside scripts/with-vcan
-#                     (tests/bench/e2e_reaction.sh; results in out/bench-e2e).
+#   make bench-build  only build them (and build/bench/e2e_reaction and
+#                     build/bench/e2e_echo).
+#   make bench-e2e    build `all`, build/bench/e2e_reaction and
+#                     build/bench/e2e_echo and run the end-to-end reaction
+#                     benchmark on vcan inside scripts/with-vcan
+#                     (tests/bench/e2e_reaction.sh; results in out/bench-e2e):
+#                     first its floor (e2e_echo answers each cycle's last
+#                     frame with one frame, `e2e_reaction --floor`,
+#                     E2E_FLOOR_TRIPS trips, default E2E_BENCH_TRIPS; in
+#                     out/bench-e2e/floor), then both PLC processes (E2E_PLC,
+#                     default build/bin/plc) and the drives/handle player,
+#                     E2E_BENCH_TRIPS trips (default 1000); the summary gives
+#                     the reaction over the floor (p50 and p99). E2E_STRACE=1
+#                     adds a short run per channel under strace -c
+#                     (E2E_STRACE_TRIPS trips, default 100): syscalls per cycle.
 #                     E2E_BENCH_PERIOD: the cycle the cell is re-timed to, in
 #                     ms (default 20, for the user-mode-linux guest), or
 #                     `cell` for the cell's own 4 ms on a host with native vcan.
@@ -23,7 +32,8 @@
 
 BENCH_DIR := $(BUILD)/bench
 BENCH_SUPPORT_OBJ := $(OBJ)/tests/bench/bench_pool.o
-BENCH_BINS := $(BENCH_DIR)/bench_channels $(BENCH_DIR)/worst_case $(BENCH_DIR)/e2e_reaction
+BENCH_E2E_BINS := $(BENCH_DIR)/e2e_reaction $(BENCH_DIR)/e2e_echo
+BENCH_BINS := $(BENCH_DIR)/bench_channels $(BENCH_DIR)/worst_case $(BENCH_E2E_BINS)
 
 .PHONY: bench-build bench-e2e bench-e2e-flashed
 
@@ -44,12 +54,18 @@ $(BENCH_DIR)/e2e_reaction: $(OBJ)/tests/bench/e2e_reaction.o $(PROJECT_LIBS)
 	@echo "  LD    $@"
 	$(Q)$(CXX_A) $(LDFLAGS) $< $(PROJECT_LIBS) $(LDLIBS) -o $@
 
+# The floor's echo: hal's SocketCanPort, as the PLC opens the bus.
+$(BENCH_DIR)/e2e_echo: $(OBJ)/tests/bench/e2e_echo.o $(PROJECT_LIBS)
+	@mkdir -p $(@D)
+	@echo "  LD    $@"
+	$(Q)$(CXX_A) $(LDFLAGS) $< $(PROJECT_LIBS) $(LDLIBS) -o $@
+
 bench-build: $(BENCH_BINS)
 
 # The guest boots in ~3 s; 1000 trips at 20 ms (about 6 cycles each) take
 # about 2 minutes.
 bench-e2e: deps
-	@$(MAKE) --no-print-directory all $(BENCH_DIR)/e2e_reaction
+	@$(MAKE) --no-print-directory all $(BENCH_E2E_BINS)
 	@echo "== e2e_reaction (vcan, E2E_BENCH_PERIOD=$${E2E_BENCH_PERIOD:-20})"
 	@WITH_VCAN_TIMEOUT=$${WITH_VCAN_TIMEOUT:-900} \
 	  scripts/with-vcan bash tests/bench/e2e_reaction.sh $(BUILD) out/bench-e2e
@@ -66,8 +82,9 @@ bench: deps
 # other in one guest (E2E_BENCH_TRIPS each, default 1000): out/bench-e2e-linux,
 # out/bench-e2e-flashed. Not part of `make bench`.
 bench-e2e-flashed: deps
-	@$(MAKE) --no-print-directory all $(BENCH_DIR)/e2e_reaction
+	@$(MAKE) --no-print-directory all $(BENCH_E2E_BINS)
 	@WITH_VCAN_TIMEOUT=$${WITH_VCAN_TIMEOUT:-1800} WITH_VCAN_MEM=$${WITH_VCAN_MEM:-768M} \
 	  scripts/with-vcan bash -c 'bash tests/bench/e2e_reaction.sh $(BUILD) out/bench-e2e-linux; \
 	    a=$$?; PLC_FLASHED=1 bash tests/bench/e2e_reaction.sh $(BUILD) out/bench-e2e-flashed; \
 	    b=$$?; exit $$(( a != 0 ? a : b ))'
+

@@ -8,7 +8,7 @@
  *                [--summary FILE] [--rt-priority P] [--velocity-deg-s V]
  *                [--joint J] [--rest-cycles N] [--reset-cycles N]
  *                [--confirm-cycles N] [--rearm-timeout-cycles N]
- *                [--decide-timeout-cycles N] [--max-failures N]
+ *                [--decide-timeout-cycles N] [--max-failures N] [--floor]
  *
  * One process plays the six drives and the handle on the field bus (frames
  * per can_protocol/ICD.md, built by can_protocol's encoders), one cycle per
@@ -64,6 +64,22 @@
  * go to FAULT; 1 otherwise; 2 on bad usage, a cell whose limits the
  * violation does not fit, or when the sockets cannot be opened.
  *
+ * --floor: the same player (the same cycles, frames and timing, the same
+ * trip loop) against build/bench/e2e_echo in place of the PLC: the echo
+ * answers every 0x10E at once with one frame 0x7E5 carrying the same bytes
+ * (one hop: one receive and one send on the PLC's socket set-up, no
+ * computation, no link exchange). The observer also takes 0x7E5 (in both
+ * modes, so that the instrument is the same); the inverted counter of byte
+ * 6 names the cycle answered. The re-arm is satisfied by --confirm-cycles
+ * consecutive answered cycles from the reset on (no STO pairs); t1 = the
+ * observer timestamp of the answer carrying cycle k's counter, reaction =
+ * t1 - t0; the same voiding rules (late producer, t1 not after t0); no
+ * answer within --decide-timeout-cycles is a missed trip. The CSV has the
+ * same columns (a_us and b_us: the answer's, as reaction_us; the deciding
+ * counter is k) and the summary the same reaction line, so that
+ * tests/bench/e2e_reaction.sh reads both runs alike and reports the PLC's
+ * reaction as a multiple of this floor, measured in the same guest.
+ *
  * A test tool: exceptions and the heap are allowed here (not in the firmware).
  */
 #include <linux/can.h>
@@ -101,6 +117,7 @@ namespace {
 constexpr std::uint32_t kStoA = 0x101U;
 constexpr std::uint32_t kStoB = 0x102U;
 constexpr std::uint32_t kLastFrameId = 0x10EU;  // inverted encoder frame of axis 6
+constexpr std::uint32_t kEchoId = 0x7E5U;       // e2e_echo's answer to kLastFrameId
 constexpr std::size_t kFramesPerCycle = 14U;
 constexpr std::size_t kRing = 1024U;   // cycles remembered
 constexpr std::int64_t kMaxAge = 128;  // a counter maps to a cycle at most this old
@@ -121,6 +138,7 @@ struct Options {
   long rearm_timeout_cycles{25};
   long decide_timeout_cycles{10};
   long max_failures{100};
+  bool floor{false};
 };
 
 constexpr const char* kUsage =
@@ -128,11 +146,13 @@ constexpr const char* kUsage =
     "                    [--summary FILE] [--rt-priority P] [--velocity-deg-s V]\n"
     "                    [--joint J] [--rest-cycles N] [--reset-cycles N]\n"
     "                    [--confirm-cycles N] [--rearm-timeout-cycles N]\n"
-    "                    [--decide-timeout-cycles N] [--max-failures N]\n"
+    "                    [--decide-timeout-cycles N] [--max-failures N] [--floor]\n"
     "End-to-end reaction of the two PLC processes on SocketCAN: plays the six\n"
     "drives and the handle, makes joint J violate its acceleration bound once\n"
     "per trip, and measures from the kernel receive time of the violating\n"
     "cycle's last frame to that of the STO pair that turns torque off.\n"
+    "With --floor, the same against e2e_echo instead of the PLC: to the echo's\n"
+    "answer 0x7E5 carrying the violating cycle's counter (one hop, the floor).\n"
     "\n"
     "Options:\n"
     "  --config CELL              the cell the PLC runs (TOML, docs/CONFIG.md)\n"
@@ -156,11 +176,16 @@ constexpr const char* kUsage =
     "                             2..100000 (default 10)\n"
     "  --max-failures N           failed re-arms and voided trips before giving\n"
     "                             up, 0..1000000 (default 100)\n"
+    "  --floor                    measure the floor: no PLC, build/bench/e2e_echo\n"
+    "                             answers each 0x10E with 0x7E5 (same bytes);\n"
+    "                             the re-arm waits for --confirm-cycles answered\n"
+    "                             cycles, t1 = the answer to the violating cycle\n"
     "  -h, --help                 print this text and exit\n"
     "\n"
     "Exit status: 0 when all N trips were measured, every decision was on the\n"
     "violating cycle, in state 1, no trip lacked t0, the observer dropped no\n"
-    "frame and the PLC did not go to FAULT; 1 otherwise; 2 for a bad command\n"
+    "frame and the PLC did not go to FAULT (--floor: all N trips answered, no\n"
+    "trip lacked t0, no frame dropped); 1 otherwise; 2 for a bad command\n"
     "line, a cell whose limits the violation does not fit, or sockets that\n"
     "cannot be opened.\n";
 
@@ -179,6 +204,7 @@ enum : int {
   kOptRearmTimeout,
   kOptDecideTimeout,
   kOptMaxFailures,
+  kOptFloor,
 };
 
 constexpr option kOptions[] = {
@@ -196,6 +222,7 @@ constexpr option kOptions[] = {
     {"rearm-timeout-cycles", required_argument, nullptr, kOptRearmTimeout},
     {"decide-timeout-cycles", required_argument, nullptr, kOptDecideTimeout},
     {"max-failures", required_argument, nullptr, kOptMaxFailures},
+    {"floor", no_argument, nullptr, kOptFloor},
     {"help", no_argument, nullptr, 'h'},
     {nullptr, 0, nullptr, 0},
 };
@@ -263,6 +290,9 @@ int on_option(Options& o, int c, const char* value) {
       return plc::cli::kProceed;
     case kOptSummary:
       o.summary = value;
+      return plc::cli::kProceed;
+    case kOptFloor:
+      o.floor = true;
       return plc::cli::kProceed;
     case kOptRtPriority:
       if (!to_long(c, value, 0, 99, priority)) {
@@ -344,8 +374,9 @@ struct Cycle {
   std::int64_t t_last_ns{0};     ///< observer time of 0x10E of this cycle (0: not seen)
   std::int64_t wake_late_ns{0};  ///< how late the producer woke for this cycle
   int frames_seen{0};
-  Half a;  ///< 0x101 deciding on this cycle
-  Half b;  ///< 0x102 deciding on this cycle
+  std::int64_t t_echo_ns{0};  ///< observer time of e2e_echo's answer to this cycle (0: none)
+  Half a;                     ///< 0x101 deciding on this cycle
+  Half b;                     ///< 0x102 deciding on this cycle
 };
 
 /// A decided STO pair of one cycle.
@@ -410,10 +441,12 @@ class Bench {
       throw std::runtime_error(std::string("CAN_RAW_FILTER: ") + std::strerror(errno));
     }
     rx_ = open_raw(o.iface);
-    const can_filter f{0x100U, CAN_EFF_FLAG | CAN_RTR_FLAG | 0x7E0U};  // 0x100..0x11F, data frames
+    // 0x100..0x11F and the echo's answer, data frames only.
+    const std::array<can_filter, 2> f{can_filter{0x100U, CAN_EFF_FLAG | CAN_RTR_FLAG | 0x7E0U},
+                                      can_filter{kEchoId, CAN_EFF_FLAG | CAN_RTR_FLAG | 0x7FFU}};
     const int on = 1;
     const int buf = 4 * 1024 * 1024;
-    if (::setsockopt(rx_, SOL_CAN_RAW, CAN_RAW_FILTER, &f, sizeof f) != 0 ||
+    if (::setsockopt(rx_, SOL_CAN_RAW, CAN_RAW_FILTER, f.data(), sizeof f) != 0 ||
         ::setsockopt(rx_, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on) != 0 ||
         ::setsockopt(rx_, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) != 0) {
       throw std::runtime_error(std::string("observer socket options: ") + std::strerror(errno));
@@ -452,11 +485,14 @@ class Bench {
   }
   void drain(std::int64_t now_cycle);
   void send_cycle(std::int64_t n, bool reset, bool violate, std::int64_t late_ns);
-  /// Is cycle @p c decided (both halves in) or given up (too old)?
+  /// Is cycle @p c decided (both halves in; --floor: answered) or given up (too old)?
   bool settled(std::int64_t c, std::int64_t n) {
     const Cycle& cy = at(c);
-    return (cy.a.have && cy.b.have) || n - c > 4;
+    const bool decided = opt_.floor ? cy.t_echo_ns != 0 : (cy.a.have && cy.b.have);
+    return decided || n - c > 4;
   }
+  /// --floor: the violating cycle's answer, once it is in. @return the trip is done
+  bool floor_trip(std::int64_t period_ns);
   void begin_reset(std::int64_t n);
   /// Did the producer wake more than T/2 late for the violating cycle @p v
   /// or the one @p before it?
@@ -572,7 +608,16 @@ void Bench::drain(std::int64_t now_cycle) {
       }
       const can_frame& f = frames[i];
       const std::uint32_t id = f.can_id & CAN_SFF_MASK;
-      if (id == kStoA || id == kStoB) {
+      if (id == kEchoId) {
+        if (f.len <= 6U) {
+          continue;
+        }
+        // The echo copied 0x10E's bytes: the counter is byte 6, inverted.
+        const std::int64_t c = cycle_of(static_cast<std::uint8_t>(~f.data[6]), now_cycle);
+        if (c >= 0 && at(c).t_echo_ns == 0) {
+          at(c).t_echo_ns = t_ns;  // the first answer counts
+        }
+      } else if (id == kStoA || id == kStoB) {
         if (f.len < 3U) {
           continue;  // no counter: cannot be attributed (and is no valid half)
         }
@@ -737,10 +782,17 @@ void Bench::write_summary(double wall_s) {
                 vio_.qdot_ub_rad_s, vio_.qd_rad_s, vio_.step_rad, vio_.step_max_rad,
                 vio_.acc_rad_s2, vio_.qddot_ub_rad_s2);
   lines.emplace_back(buf);
-  lines.emplace_back(
-      "t0 = kernel rx timestamp (observer socket) of 0x10E of the violating cycle; t1 = the later "
-      "half of the first valid STO pair (halves at most SRVT apart) with byte 0 != 0xA5 (torque "
-      "off; the PLC sends 0x00) deciding on that counter or later");
+  if (opt_.floor) {
+    lines.emplace_back(
+        "floor (--floor): no PLC; e2e_echo answers each 0x10E with one 0x7E5 (same bytes); "
+        "t0 = kernel rx timestamp (observer socket) of 0x10E of the violating cycle; t1 = that "
+        "of the answer carrying its counter; re-arm: --confirm-cycles answered cycles");
+  } else {
+    lines.emplace_back(
+        "t0 = kernel rx timestamp (observer socket) of 0x10E of the violating cycle; t1 = the "
+        "later half of the first valid STO pair (halves at most SRVT apart) with byte 0 != 0xA5 "
+        "(torque off; the PLC sends 0x00) deciding on that counter or later");
+  }
   std::snprintf(buf, sizeof buf,
                 "trips measured: %zu of %ld asked (%ld attempts); failed re-arms: %ld (re-arm "
                 "timeouts %ld, tripped before the violation %ld); late decisions: %ld; missed "
@@ -754,8 +806,10 @@ void Bench::write_summary(double wall_s) {
                 voided_late_ + voided_t0_, voided_late_, voided_t0_);
   lines.emplace_back(buf);
   lines.push_back(stats_line("reaction t1 - t0 (us):", r));
-  lines.push_back(stats_line("channel A 0x101 - t0 (us):", a));
-  lines.push_back(stats_line("channel B 0x102 - t0 (us):", b));
+  if (!opt_.floor) {
+    lines.push_back(stats_line("channel A 0x101 - t0 (us):", a));
+    lines.push_back(stats_line("channel B 0x102 - t0 (us):", b));
+  }
   std::snprintf(buf, sizeof buf,
                 "STO pairs rejected for halves more than SRVT apart (a drive rejects them; not "
                 "measured): %ld; deciding pairs not in state 1 (tripped): %ld; torque-off byte 0 "
@@ -802,6 +856,33 @@ void Bench::write_summary(double wall_s) {
       throw std::runtime_error(opt_.csv + ": " + std::strerror(errno));
     }
   }
+}
+
+bool Bench::floor_trip(std::int64_t period_ns) {
+  const Cycle& v = at(violating_);
+  if (v.t_echo_ns == 0) {
+    return false;
+  }
+  const std::int64_t t0 = v.t_last_ns;
+  if (producer_late(v, at(violating_ - 1), period_ns)) {
+    ++voided_late_;  // as in the PLC mode, so that both count the same trips
+  } else if (t0 == 0) {
+    ++no_t0_;
+  } else if (v.t_echo_ns <= t0) {
+    ++voided_t0_;
+  } else {
+    Trip t{};
+    t.trip = static_cast<long>(trips_.size()) + 1;
+    t.counter = v.counter;
+    t.reaction_us = static_cast<double>(v.t_echo_ns - t0) / 1000.0;
+    t.a_us = t.reaction_us;
+    t.b_us = t.reaction_us;
+    t.deciding = v.counter;
+    t.late_cycles = 0;
+    t.state = canp::state_byte(canp::PlcState::kTripped);
+    trips_.push_back(t);
+  }
+  return true;
 }
 
 int Bench::run() {
@@ -870,6 +951,11 @@ int Bench::run() {
         [[fallthrough]];
       case Phase::kWaitArm: {
         while (scan_ < n && settled(scan_, n)) {
+          if (opt_.floor) {
+            consecutive_ = at(scan_).t_echo_ns != 0 ? consecutive_ + 1 : 0;
+            ++scan_;
+            continue;
+          }
           const Pair p = pair_of(at(scan_), srvt_ns);
           srvt_apart_ += p.srvt_apart ? 1 : 0;
           if (p.valid && p.state == canp::state_byte(canp::PlcState::kFault)) {
@@ -900,8 +986,8 @@ int Bench::run() {
         break;
       }
       case Phase::kWaitTrip: {
-        bool done = false;
-        while (!done && scan_ < n && settled(scan_, n)) {
+        bool done = opt_.floor && floor_trip(period_ns);
+        while (!opt_.floor && !done && scan_ < n && settled(scan_, n)) {
           const Cycle& cy = at(scan_);
           const Pair p = pair_of(cy, srvt_ns);
           srvt_apart_ += p.srvt_apart ? 1 : 0;

@@ -221,6 +221,15 @@ else
   echo "  skipped: not built (make bench-build)"
 fi
 
+if program e2e_echo "$build/bench/e2e_echo"; then
+  check_help e2e_echo
+  check_unknown e2e_echo
+  check_no_argument e2e_echo --iface
+  check_no_argument e2e_echo --rt-priority
+else
+  echo "  skipped: not built (make bench-build)"
+fi
+
 if program worst_case "$build/bench/worst_case"; then
   check_help worst_case
   check_unknown worst_case
