@@ -25,6 +25,13 @@
 #                     ms (default 20, for the user-mode-linux guest), or
 #                     `cell` for the cell's own 4 ms on a host with native vcan.
 #                     `make bench` runs it last.
+#   make bench-e2e-baseline BASELINE=REV
+#                     before and after on one machine: builds the plc of
+#                     git revision REV from its own tree under
+#                     build/baseline/REV, then in one guest runs bench-e2e
+#                     for that plc (out/bench-e2e-baseline) and for this
+#                     build's (out/bench-e2e), each with its floor, and prints
+#                     both side by side with the new/old ratios.
 #
 # Not part of `make all`: the benchmarks need Google Benchmark and FCL, and
 # `make test` must not wait for them. Objects come from the generic
@@ -35,7 +42,7 @@ BENCH_SUPPORT_OBJ := $(OBJ)/tests/bench/bench_pool.o
 BENCH_E2E_BINS := $(BENCH_DIR)/e2e_reaction $(BENCH_DIR)/e2e_echo
 BENCH_BINS := $(BENCH_DIR)/bench_channels $(BENCH_DIR)/worst_case $(BENCH_E2E_BINS)
 
-.PHONY: bench-build bench-e2e bench-e2e-flashed
+.PHONY: bench-build bench-e2e bench-e2e-flashed bench-e2e-baseline
 
 $(BENCH_DIR)/bench_channels: $(OBJ)/tests/bench/bench_channels.o $(BENCH_SUPPORT_OBJ) $(TEST_SUPPORT_OBJ) $(PROJECT_LIBS)
 	@mkdir -p $(@D)
@@ -88,3 +95,17 @@ bench-e2e-flashed: deps
 	    a=$$?; PLC_FLASHED=1 bash tests/bench/e2e_reaction.sh $(BUILD) out/bench-e2e-flashed; \
 	    b=$$?; exit $$(( a != 0 ? a : b ))'
 
+# Before and after on one machine: the plc of BASELINE (a commit, branch or
+# tag) built from its own tree under build/baseline/BASELINE
+# (tests/bench/baseline_build.sh), then in ONE guest e2e_reaction.sh for it
+# (out/bench-e2e-baseline) and for this build (out/bench-e2e), each with its
+# floor, and the table side by side (tests/bench/e2e_baseline.sh). The
+# player and the echo are this build's for both. Not part of `make bench`.
+bench-e2e-baseline: deps
+	@if [ -z "$(BASELINE)" ]; then echo "usage: make bench-e2e-baseline BASELINE=REV" >&2; exit 2; fi
+	@$(MAKE) --no-print-directory all $(BENCH_E2E_BINS)
+	+@set -o pipefail; old=$$(MAKE="$(MAKE)" bash tests/bench/baseline_build.sh "$(BASELINE)" | tail -n 1) && \
+	  new=$$(git rev-parse --short HEAD)$$(git diff --quiet HEAD -- . 2>/dev/null || echo -dirty) && \
+	  echo "== e2e_reaction, baseline $(BASELINE) and $$new (vcan, E2E_BENCH_PERIOD=$${E2E_BENCH_PERIOD:-20})" && \
+	  WITH_VCAN_TIMEOUT=$${WITH_VCAN_TIMEOUT:-1800} \
+	  scripts/with-vcan bash tests/bench/e2e_baseline.sh $(BUILD) "$$old" "$(BASELINE)" "$$new"
