@@ -117,13 +117,14 @@ std::string raise_priority(int priority) {
   sp.sched_priority = priority;
   if (::sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
     const int err = errno;
-    std::fprintf(stderr, "e2e_echo: warning: SCHED_FIFO %d not permitted (%s): normal priority\n",
-                 priority, std::strerror(err));
+    (void)std::fprintf(stderr,
+                       "e2e_echo: warning: SCHED_FIFO %d not permitted (%s): normal priority\n",
+                       priority, std::strerror(err));
     return "normal priority";
   }
   if (::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
     const int err = errno;
-    std::fprintf(stderr, "e2e_echo: warning: mlockall: %s\n", std::strerror(err));
+    (void)std::fprintf(stderr, "e2e_echo: warning: mlockall: %s\n", std::strerror(err));
   }
   return "SCHED_FIFO " + std::to_string(priority);
 }
@@ -182,21 +183,22 @@ int run(const Options& opt) {
   hal::SocketCanPort port;
   const hal::CanStatus opened = port.open(opt.iface.c_str());
   if (opened != hal::CanStatus::kOk) {
-    std::fprintf(stderr, "e2e_echo: %s: %s\n", opt.iface.c_str(), hal::can_status_name(opened));
+    (void)std::fprintf(stderr, "e2e_echo: %s: %s\n", opt.iface.c_str(),
+                       hal::can_status_name(opened));
     return 2;
   }
   const hal::CanFilter only_last{kLastFrameId, 0x7FFU};
   const hal::CanStatus filtered = port.set_filters(&only_last, 1U);
   if (filtered != hal::CanStatus::kOk) {
-    std::fprintf(stderr, "e2e_echo: %s: filter: %s\n", opt.iface.c_str(),
-                 hal::can_status_name(filtered));
+    (void)std::fprintf(stderr, "e2e_echo: %s: filter: %s\n", opt.iface.c_str(),
+                       hal::can_status_name(filtered));
     return 2;
   }
   const std::string priority = raise_priority(opt.rt_priority);
-  std::printf("e2e_echo: listening on %s for 0x%03X, answering 0x%03X (%s)\n", opt.iface.c_str(),
-              static_cast<unsigned>(kLastFrameId), static_cast<unsigned>(kAnswerId),
-              priority.c_str());
-  std::fflush(stdout);
+  (void)std::printf("e2e_echo: listening on %s for 0x%03X, answering 0x%03X (%s)\n",
+                    opt.iface.c_str(), static_cast<unsigned>(kLastFrameId),
+                    static_cast<unsigned>(kAnswerId), priority.c_str());
+  (void)std::fflush(stdout);
 
   sigset_t none;
   sigemptyset(&none);
@@ -213,17 +215,18 @@ int run(const Options& opt) {
       return 2;
     }
     if ((pfd.revents & (POLLERR | POLLHUP | POLLNVAL)) != 0) {
-      std::fprintf(stderr, "e2e_echo: %s: socket error (poll revents 0x%x)\n", opt.iface.c_str(),
-                   static_cast<unsigned>(pfd.revents));
+      (void)std::fprintf(stderr, "e2e_echo: %s: socket error (poll revents 0x%x)\n",
+                         opt.iface.c_str(), static_cast<unsigned>(pfd.revents));
       return 2;
     }
     status = answer_queued(port, counts);
     if (status != hal::CanStatus::kTimeout) {
-      std::fprintf(stderr, "e2e_echo: %s: %s\n", opt.iface.c_str(), hal::can_status_name(status));
+      (void)std::fprintf(stderr, "e2e_echo: %s: %s\n", opt.iface.c_str(),
+                         hal::can_status_name(status));
       return 2;
     }
   }
-  std::printf(
+  (void)std::printf(
       "e2e_echo: %lu frames answered, %lu answers refused (transmit queue full), %u "
       "frames lost by the receive queue (SO_RXQ_OVFL)\n",
       counts.answered, counts.tx_full, port.health().rx_overflows);
