@@ -11,9 +11,10 @@
  * SO_RXQ_OVFL), accepts only 0x10E (the inverted encoder frame of axis 6,
  * which e2e_reaction's player sends last in each cycle), runs at SCHED_FIFO
  * P (default 80, the PLC's priority; a warning when not permitted) with its
- * memory locked, and sleeps in ppoll(2) on the socket. For each 0x10E it
- * reads it sends one frame 0x7E5, DLC 8, with the same eight bytes (the
- * player's counter is byte 6, inverted). `e2e_reaction --floor` measures
+ * memory locked, sleeps in ppoll(2) on the socket and takes what is queued
+ * with receive_batch (recvmmsg, as the PLC). For each 0x10E it sends one
+ * frame 0x7E5, DLC 8, with the same eight bytes (the player's counter is
+ * byte 6, inverted). `e2e_reaction --floor` measures
  * from the observer's timestamp of 0x10E to that of 0x7E5: one receive and
  * one send on the PLC's receive path, the least any reaction on this bus
  * and this kernel can take, so the PLC's reaction is read as a multiple of
@@ -135,29 +136,44 @@ struct Counts {
   unsigned long tx_full{0U};  ///< answers the full transmit queue refused
 };
 
-/// Answer what is queued. @return kOk or kTimeout when all was read, else the error.
+/// The answer to one received frame, when it is a 0x10E data frame.
+/// @return kOk (answered, refused for a full queue, or not ours), else the send's error
+hal::CanStatus answer(hal::SocketCanPort& port, const hal::CanFrame& in, Counts& counts) {
+  if (in.id != kLastFrameId || in.flags != 0U) {
+    return hal::CanStatus::kOk;  // an error frame (always delivered) or a remote frame
+  }
+  hal::CanFrame out{};
+  out.id = kAnswerId;
+  out.len = kAnswerDlc;
+  std::memcpy(out.data.data(), in.data.data(), in.len < kAnswerDlc ? in.len : kAnswerDlc);
+  const hal::CanStatus sent = port.send(out);
+  if (sent == hal::CanStatus::kTxFull) {
+    ++counts.tx_full;
+    return hal::CanStatus::kOk;
+  }
+  if (sent == hal::CanStatus::kOk) {
+    ++counts.answered;
+  }
+  return sent;
+}
+
+/// Answer what is queued, taken as the PLC takes it (receive_batch: one
+/// recvmmsg per batch). @return kTimeout when all was read, else the error.
 hal::CanStatus answer_queued(hal::SocketCanPort& port, Counts& counts) {
-  hal::RxFrame rx;
+  std::array<hal::RxFrame, hal::kRxBatchFrames> batch{};
   for (;;) {
-    const hal::CanStatus got = port.receive(rx, 0U);
-    if (got != hal::CanStatus::kOk) {
-      return got;
+    const hal::BatchResult got = port.receive_batch(batch.data(), batch.size());
+    for (std::size_t i = 0U; i < got.count; ++i) {
+      const hal::CanStatus s = answer(port, batch[i].frame, counts);
+      if (s != hal::CanStatus::kOk) {
+        return s;
+      }
     }
-    const hal::CanFrame& in = rx.frame;
-    if (in.id != kLastFrameId || in.flags != 0U) {
-      continue;  // an error frame (always delivered) or a remote frame
+    if (got.status != hal::CanStatus::kOk) {
+      return got.status;  // kTimeout: nothing was queued
     }
-    hal::CanFrame out{};
-    out.id = kAnswerId;
-    out.len = kAnswerDlc;
-    std::memcpy(out.data.data(), in.data.data(), in.len < kAnswerDlc ? in.len : kAnswerDlc);
-    const hal::CanStatus sent = port.send(out);
-    if (sent == hal::CanStatus::kOk) {
-      ++counts.answered;
-    } else if (sent == hal::CanStatus::kTxFull) {
-      ++counts.tx_full;
-    } else {
-      return sent;
+    if (got.count < batch.size()) {
+      return hal::CanStatus::kTimeout;  // a short batch: the queue is empty
     }
   }
 }
@@ -228,8 +244,9 @@ int run(const Options& opt) {
   }
   (void)std::printf(
       "e2e_echo: %lu frames answered, %lu answers refused (transmit queue full), %u "
-      "frames lost by the receive queue (SO_RXQ_OVFL)\n",
-      counts.answered, counts.tx_full, port.health().rx_overflows);
+      "frames lost by the receive queue (SO_RXQ_OVFL), %llu system calls of the port\n",
+      counts.answered, counts.tx_full, port.health().rx_overflows,
+      static_cast<unsigned long long>(port.system_calls()));
   return 0;
 }
 
