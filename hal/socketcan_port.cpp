@@ -19,6 +19,7 @@
 #include <sys/uio.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cstring>
@@ -233,6 +234,52 @@ void SocketCanPort::refresh_offset(std::uint32_t frames) {
   }
 }
 
+bool SocketCanPort::take_message(msghdr& msg, std::size_t bytes, RxFrame& out) {
+  const RxDecode d = decode_rx_message(msg, bytes, real_minus_mono_us_, out, health_);
+  if (d == RxDecode::kBadSize) {
+    return false;
+  }
+  if (d == RxDecode::kUnstamped) {
+    ++calls_;
+    out.rx_epoch_us = epoch_now_us();
+    const std::int64_t mono = static_cast<std::int64_t>(out.rx_epoch_us) - real_minus_mono_us_;
+    out.rx_time_us = mono > 0 ? static_cast<std::uint64_t>(mono) : 0U;
+  }
+  return true;
+}
+
+BatchResult SocketCanPort::receive_chunk(RxFrame* out, std::size_t want) {
+  std::array<canfd_frame, kMaxBatch> in{};
+  std::array<iovec, kMaxBatch> iov{};
+  std::array<mmsghdr, kMaxBatch> msgs{};
+  alignas(cmsghdr) std::array<std::array<char, kRxControlBytes>, kMaxBatch> control{};
+  const std::size_t n = std::min(want, kMaxBatch);
+  for (std::size_t i = 0U; i < n; ++i) {
+    iov[i] = iovec{&in[i], sizeof(canfd_frame)};
+    msgs[i].msg_hdr.msg_iov = &iov[i];
+    msgs[i].msg_hdr.msg_iovlen = 1U;
+    msgs[i].msg_hdr.msg_control = control[i].data();
+    msgs[i].msg_hdr.msg_controllen = control[i].size();
+  }
+  ++calls_;
+  const int got = ::recvmmsg(fd_, msgs.data(), static_cast<unsigned>(n), MSG_DONTWAIT, nullptr);
+  if (got <= 0) {
+    const int err = got < 0 ? errno : EAGAIN;
+    return BatchResult{0U,
+                       err == EAGAIN || err == EWOULDBLOCK ? CanStatus::kTimeout : from_errno(err)};
+  }
+  BatchResult r{0U, CanStatus::kOk};
+  refresh_offset(static_cast<std::uint32_t>(got));
+  while (r.count < static_cast<std::size_t>(got)) {
+    if (!take_message(msgs[r.count].msg_hdr, msgs[r.count].msg_len, out[r.count])) {
+      r.status = CanStatus::kIoError;  // the frames after it are lost with it: a doubt
+      return r;
+    }
+    ++r.count;
+  }
+  return r;
+}
+
 BatchResult SocketCanPort::receive_batch(RxFrame* out, std::size_t capacity) {
   if (fd_ < 0) {
     return BatchResult{0U, CanStatus::kNotOpen};
@@ -240,49 +287,13 @@ BatchResult SocketCanPort::receive_batch(RxFrame* out, std::size_t capacity) {
   BatchResult r{0U, CanStatus::kTimeout};
   // Bounded: every pass but the last fills a whole chunk.
   while (r.count < capacity) {
-    const std::size_t want = capacity - r.count < kMaxBatch ? capacity - r.count : kMaxBatch;
-    std::array<canfd_frame, kMaxBatch> in{};
-    std::array<iovec, kMaxBatch> iov{};
-    std::array<mmsghdr, kMaxBatch> msgs{};
-    alignas(cmsghdr) std::array<std::array<char, kRxControlBytes>, kMaxBatch> control{};
-    for (std::size_t i = 0U; i < want; ++i) {
-      iov[i] = iovec{&in[i], sizeof(canfd_frame)};
-      msgs[i].msg_hdr.msg_iov = &iov[i];
-      msgs[i].msg_hdr.msg_iovlen = 1U;
-      msgs[i].msg_hdr.msg_control = control[i].data();
-      msgs[i].msg_hdr.msg_controllen = control[i].size();
-    }
-    ++calls_;
-    const int n = ::recvmmsg(fd_, msgs.data(), static_cast<unsigned>(want), MSG_DONTWAIT, nullptr);
-    if (n <= 0) {
-      const int err = n < 0 ? errno : EAGAIN;
-      if (err == EAGAIN || err == EWOULDBLOCK) {
-        r.status = r.count > 0U ? CanStatus::kOk : CanStatus::kTimeout;
-      } else {
-        r.status = from_errno(err);
-      }
-      return r;
-    }
-    const auto got = static_cast<std::size_t>(n);
-    refresh_offset(static_cast<std::uint32_t>(got));
-    for (std::size_t i = 0U; i < got; ++i) {
-      RxFrame& rx = out[r.count];
-      const RxDecode d =
-          decode_rx_message(msgs[i].msg_hdr, msgs[i].msg_len, real_minus_mono_us_, rx, health_);
-      if (d == RxDecode::kBadSize) {
-        r.status = CanStatus::kIoError;  // the frames after it are lost with it: a doubt
-        return r;
-      }
-      if (d == RxDecode::kUnstamped) {
-        ++calls_;
-        rx.rx_epoch_us = epoch_now_us();
-        const std::int64_t mono = static_cast<std::int64_t>(rx.rx_epoch_us) - real_minus_mono_us_;
-        rx.rx_time_us = mono > 0 ? static_cast<std::uint64_t>(mono) : 0U;
-      }
-      ++r.count;
-    }
-    if (got < want) {
-      r.status = CanStatus::kOk;  // the queue is empty
+    const std::size_t want = std::min(capacity - r.count, kMaxBatch);
+    const BatchResult chunk = receive_chunk(out + r.count, want);
+    r.count += chunk.count;
+    if (chunk.status != CanStatus::kOk || chunk.count < want) {
+      // A short chunk: the queue is empty; nothing at all: kTimeout.
+      r.status =
+          chunk.status == CanStatus::kTimeout && r.count > 0U ? CanStatus::kOk : chunk.status;
       return r;
     }
   }

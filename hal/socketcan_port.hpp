@@ -21,6 +21,8 @@
 
 #include "hal/can_port.hpp"
 
+struct msghdr;  // the kernel's message header (<sys/socket.h>)
+
 namespace hal {
 
 /// A SocketCAN raw socket bound to one interface.
@@ -74,6 +76,11 @@ class SocketCanPort final : public CanPort {
   static constexpr std::uint32_t kOffsetRefresh = 256U;
   /// Re-read the offset when it is due; @p frames are about to be stamped.
   void refresh_offset(std::uint32_t frames);
+  /// One recvmmsg of up to @p want (<= kMaxBatch) frames.
+  [[nodiscard]] BatchResult receive_chunk(RxFrame* out, std::size_t want);
+  /// Decode one received message, stamping it now when the kernel did not.
+  /// @return false when it held no frame
+  [[nodiscard]] bool take_message(msghdr& msg, std::size_t bytes, RxFrame& out);
   int fd_{-1};
   bool fd_frames_{false};
   BusHealth health_{};

@@ -18,16 +18,16 @@ void CallsPerCycle::note(std::uint32_t voted, std::uint64_t calls) {
     last_calls_ = calls;
     return;
   }
-  const std::uint32_t cycles = voted - last_voted_;  // wraps like the engine's count
-  if (cycles == 0U) {
+  const std::uint32_t voted_now = voted - last_voted_;  // wraps like the engine's count
+  if (voted_now == 0U) {
     return;  // this wake-up's calls belong to the cycle being made
   }
   const std::uint64_t spent = calls >= last_calls_ ? calls - last_calls_ : 0U;
-  const std::uint64_t each = spent / cycles;
-  bins_[each < kBins ? each : kBins - 1U] += cycles;
+  const std::uint64_t each = spent / voted_now;
+  bins_[each < kBins ? each : kBins - 1U] += voted_now;
   const std::uint32_t per = each < UINT32_MAX ? static_cast<std::uint32_t>(each) : UINT32_MAX;
   max_ = per > max_ ? per : max_;
-  cycles_ += cycles;
+  cycles_ += voted_now;
   calls_ += spent;
   last_voted_ = voted;
   last_calls_ = calls;
