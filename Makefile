@@ -218,7 +218,8 @@ include firmware/target/libs.mk
 include firmware/target/board.mk
 include firmware/target/images.mk
 
-include $(wildcard tests/inject/inject.mk tests/fuzz/fuzz.mk tests/availability/availability.mk tests/faults/faults.mk tests/bench/bench.mk)
+include $(wildcard tests/inject/inject.mk tests/fuzz/fuzz.mk tests/availability/availability.mk tests/faults/faults.mk tests/bench/bench.mk \
+  sim/view/view.mk tests/dbc/dbc.mk)
 
 # ---------------------------------------------------------------- entry points
 deps:
