@@ -158,6 +158,20 @@ else
   fail "plc-param: $build/bin/plc-param not built (make all)"
 fi
 
+if program plc-dbc "$build/bin/plc-dbc"; then
+  check_help plc-dbc
+  check_unknown plc-dbc --samples
+  check_no_argument plc-dbc --decode
+  check_no_argument plc-dbc --output
+  check_missing plc-dbc log --decode "$missing.log"
+  check_missing plc-dbc "output folder" --output "$missing/plc.dbc"
+  run --decode "$missing.log" --samples
+  check "plc-dbc: --decode with --samples exits 2 saying they exclude each other" "$tmp/err" \
+    bash -c "[ $rc -eq 2 ] && head -n 1 '$tmp/err' | grep -q -- '--decode and --samples exclude'"
+else
+  fail "plc-dbc: $build/bin/plc-dbc not built (make all)"
+fi
+
 if program can-budget "$build/bin/can-budget"; then
   check_help can-budget
   check_unknown can-budget --config "$cell"
