@@ -90,8 +90,8 @@ int parse(int argc, char** argv, Options& o) {
   if (status != plc::cli::kProceed) {
     return status;
   }
-  const int modes = (o.output != nullptr ? 1 : 0) + (o.decode != nullptr ? 1 : 0) +
-                    (o.samples ? 1 : 0);
+  const int modes =
+      (o.output != nullptr ? 1 : 0) + (o.decode != nullptr ? 1 : 0) + (o.samples ? 1 : 0);
   if (modes > 1) {
     return plc::cli::bad_usage(kProgram, "--output, --decode and --samples exclude each other");
   }
@@ -138,8 +138,8 @@ class Rows {
   void scaled(const char* signal, std::int64_t value, int decimals) const {
     const std::int64_t raw = inverted_ ? -1 - value : value;  // NOT in two's complement
     const double physical = static_cast<double>(value) / std::pow(10.0, decimals);
-    (void)std::printf("%" PRIu32 ",0x%03" PRIX32 ",%s,%s,%" PRId64 ",%.*f\n", line_, id_,
-                      message_, name(signal).c_str(), raw, decimals, physical);
+    (void)std::printf("%" PRIu32 ",0x%03" PRIX32 ",%s,%s,%" PRId64 ",%.*f\n", line_, id_, message_,
+                      name(signal).c_str(), raw, decimals, physical);
   }
 
   void refused(const char* why) const {
@@ -180,15 +180,15 @@ void decode_encoder(std::size_t axis, const Rows& rows, const std::uint8_t* p) {
   rows.scaled((prefix + "_Position").c_str(), s.position_urad, kMicro);
   rows.scaled((prefix + "_Velocity").c_str(), s.velocity_mrad_s, kMilli);
   rows.plain((prefix + "_Counter").c_str(), s.counter, 8U);
-  rows.plain((prefix + "_CRC").c_str(),
-             crc_of(canp::encoder_cob_id(axis), p, canp::kEncoderDlc), 8U);
+  rows.plain((prefix + "_CRC").c_str(), crc_of(canp::encoder_cob_id(axis), p, canp::kEncoderDlc),
+             8U);
 }
 
 void decode_handle(const Rows& rows, const std::uint8_t* p) {
   const hal::Expected<canp::HandleSample, canp::HandleFault> s = canp::decode_handle(p);
   if (!s) {
     rows.refused(s.error() == canp::HandleFault::kUndefinedEnabling ? "undefined enabling value"
-                                                                     : "reserved bit set");
+                                                                    : "reserved bit set");
     return;
   }
   rows.plain("Handle_Enabling", static_cast<std::uint8_t>(s.value().enabling), 8U);
@@ -224,8 +224,7 @@ const char* link_fault_text(canp::LinkFault f) {
 }
 
 void decode_link(const hal::CanFrame& f, const Rows& rows, bool from_a) {
-  const hal::Expected<canp::LinkVerdict, canp::LinkFault> v =
-      canp::decode_link_verdict(from_a, f);
+  const hal::Expected<canp::LinkVerdict, canp::LinkFault> v = canp::decode_link_verdict(from_a, f);
   if (!v) {
     rows.refused(link_fault_text(v.error()));
     return;
@@ -246,8 +245,8 @@ void decode_link(const hal::CanFrame& f, const Rows& rows, bool from_a) {
   rows.plain((p + "_OwnChecksOk").c_str(), d.wants_torque ? 1U : 0U, 1U);
   rows.plain((p + "_StateReserved").c_str(), 0U, 5U);
   rows.plain((p + "_Signature").c_str(), d.signature, 32U);
-  rows.plain((p + "_CRC").c_str(), crc_of(static_cast<std::uint16_t>(f.id), f.data.data(), canp::kLinkDlc),
-             8U);
+  rows.plain((p + "_CRC").c_str(),
+             crc_of(static_cast<std::uint16_t>(f.id), f.data.data(), canp::kLinkDlc), 8U);
 }
 
 /// The SRDO a COB-ID belongs to: its normal COB-ID, DLC, message name; false if none.
@@ -287,8 +286,8 @@ bool decode_frame(std::uint32_t line, const hal::CanFrame& f) {
   }
   Srdo srdo;
   if (!srdo_of(f.id, srdo) || f.flags != 0U) {
-    Rows(line, f.id, "-", false).refused(f.flags != 0U ? "not a classic data frame"
-                                                       : "not an ICD COB-ID");
+    Rows(line, f.id, "-", false)
+        .refused(f.flags != 0U ? "not a classic data frame" : "not an ICD COB-ID");
     return false;
   }
   const bool inverted = f.id != srdo.normal_id;
@@ -394,9 +393,8 @@ void handle_samples(SampleLog& log) {
   for (const canp::Enabling e : enablings) {
     for (unsigned buttons = 0U; buttons < 4U; ++buttons) {
       canp::FramePair p;
-      canp::encode_handle(canp::HandleSample{e, (buttons & 1U) != 0U, (buttons & 2U) != 0U,
-                                             counter},
-                          p);
+      canp::encode_handle(
+          canp::HandleSample{e, (buttons & 1U) != 0U, (buttons & 2U) != 0U, counter}, p);
       log.pair(p);
       ++counter;
     }

@@ -95,16 +95,16 @@ std::vector<Signal> encoder_signals(const std::string& p) {
 }
 
 std::vector<Signal> handle_signals() {
-  Signal enabling = ranged("Handle_Enabling", 0U, 8U, 0, static_cast<std::uint8_t>(Enabling::kPanic),
-                           "Enabling device (byte 0); any other value is invalid_content.");
+  Signal enabling =
+      ranged("Handle_Enabling", 0U, 8U, 0, static_cast<std::uint8_t>(Enabling::kPanic),
+             "Enabling device (byte 0); any other value is invalid_content.");
   enabling.values = {{static_cast<std::uint8_t>(Enabling::kReleased), "Released"},
                      {static_cast<std::uint8_t>(Enabling::kEnabled), "Enabled"},
                      {static_cast<std::uint8_t>(Enabling::kPanic), "Panic"}};
   Signal estop = plain("Handle_EstopHealthy", 8U, 1U,
                        "Emergency stop healthy (byte 1 bit 0): 1 = not pressed.");
   estop.values = {{0U, "Pressed"}, {1U, "Healthy"}};
-  Signal reset =
-      plain("Handle_ResetPressed", 9U, 1U, "Reset button (byte 1 bit 1): 1 = pressed.");
+  Signal reset = plain("Handle_ResetPressed", 9U, 1U, "Reset button (byte 1 bit 1): 1 = pressed.");
   reset.values = {{0U, "Released"}, {1U, "Pressed"}};
   return {
       enabling,
@@ -153,9 +153,9 @@ void add_verdict_bits(const std::string& p, std::vector<Signal>& out) {
   };
   for (const Bit& b : bits) {
     const auto bit = static_cast<std::uint8_t>(std::countr_zero(b.mask));
-    Signal s = plain(p + b.name, static_cast<std::uint8_t>(kBitsPerByte + bit), 1U,
-                     std::string("Verdict bit ") + std::to_string(bit) + " of byte 1, 1 = ok: " +
-                         b.what + ".");
+    Signal s = plain(
+        p + b.name, static_cast<std::uint8_t>(kBitsPerByte + bit), 1U,
+        std::string("Verdict bit ") + std::to_string(bit) + " of byte 1, 1 = ok: " + b.what + ".");
     s.values = {{0U, "NotOk"}, {1U, "Ok"}};
     out.push_back(s);
   }
@@ -167,8 +167,8 @@ void add_verdict_bits(const std::string& p, std::vector<Signal>& out) {
 
 std::vector<Signal> link_signals(const std::string& p) {
   std::vector<Signal> out;
-  out.push_back(plain(p + "_Counter", 0U, 8U,
-                      "The encoder cycle counter k the verdict is for (byte 0)."));
+  out.push_back(
+      plain(p + "_Counter", 0U, 8U, "The encoder cycle counter k the verdict is for (byte 0)."));
   add_verdict_bits(p, out);
   Signal state = plain(p + "_PlcState", 16U, 2U, "The sender's PLC state (byte 2 bits 0-1).");
   state.values = plc_state_values();
@@ -236,8 +236,8 @@ Message normal_message(std::uint16_t id, std::string name, std::uint8_t dlc, con
   m.dlc = dlc;
   m.sender = sender;
   m.receivers = std::move(receivers);
-  m.partner_id = id == kLinkVerdictA || id == kLinkVerdictB ? std::uint16_t{0U}
-                                                             : inverted_cob_id(id);
+  m.partner_id =
+      id == kLinkVerdictA || id == kLinkVerdictB ? std::uint16_t{0U} : inverted_cob_id(id);
   m.comment = std::move(comment);
   m.signals = std::move(signals);
   return m;
@@ -383,6 +383,9 @@ std::uint64_t raw_mask(const Signal& s) {
 }
 
 std::int64_t extract_raw(const Signal& s, const std::uint8_t* data) {
+  if (s.length_bits == 0U || s.length_bits > 64U) {
+    return 0;  // no signal of the ICD; keeps the sign bit's shift defined
+  }
   std::uint64_t raw = 0U;
   for (std::uint8_t i = 0U; i < s.length_bits; ++i) {
     const auto bit = static_cast<std::uint32_t>(s.start_bit + i);
@@ -401,10 +404,11 @@ std::int64_t physical_units(const Signal& s, std::int64_t raw) {
 }
 
 std::string decimal_text(std::int64_t units, std::uint8_t decimals) {
-  const bool negative = units < 0;
-  // Magnitude as unsigned: -INT64_MIN does not fit an int64.
-  const std::uint64_t magnitude =
-      negative ? std::uint64_t{0} - static_cast<std::uint64_t>(units) : static_cast<std::uint64_t>(units);
+  // The magnitude as unsigned, two's complement: -INT64_MIN does not fit an int64.
+  std::uint64_t magnitude = static_cast<std::uint64_t>(units);
+  if (units < 0) {
+    magnitude = ~magnitude + 1U;
+  }
   std::string digits = std::to_string(magnitude);
   if (digits.size() <= decimals) {
     digits.insert(0U, decimals + 1U - digits.size(), '0');
@@ -417,7 +421,7 @@ std::string decimal_text(std::int64_t units, std::uint8_t decimals) {
   if (!fraction.empty()) {
     text += "." + fraction;
   }
-  return (negative ? "-" : "") + text;
+  return (units < 0 ? "-" : "") + text;
 }
 
 std::string dbc_text(const std::vector<Message>& all) {
@@ -426,7 +430,8 @@ std::string dbc_text(const std::vector<Message>& all) {
   out +=
       "NS_ :\n\tNS_DESC_\n\tCM_\n\tBA_DEF_\n\tBA_\n\tVAL_\n\tCAT_DEF_\n\tCAT_\n\tFILTER\n"
       "\tBA_DEF_DEF_\n\tEV_DATA_\n\tENVVAR_DATA_\n\tSGTYPE_\n\tSGTYPE_VAL_\n\tBA_DEF_SGTYPE_\n"
-      "\tBA_SGTYPE_\n\tSIG_TYPE_REF_\n\tVAL_TABLE_\n\tSIG_GROUP_\n\tSIG_VALTYPE_\n\tSIGTYPE_VALTYPE_\n"
+      "\tBA_SGTYPE_\n\tSIG_TYPE_REF_\n\tVAL_TABLE_\n\tSIG_GROUP_\n\tSIG_VALTYPE_\n\tSIGTYPE_"
+      "VALTYPE_\n"
       "\tBO_TX_BU_\n\tBA_DEF_REL_\n\tBA_REL_\n\tBA_DEF_DEF_REL_\n\tBU_SG_REL_\n\tBU_EV_REL_\n"
       "\tBU_BO_REL_\n\tSG_MUL_VAL_\n\n";
   out += "BS_:\n\n";

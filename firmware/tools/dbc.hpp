@@ -66,7 +66,7 @@ struct Message {
   std::uint8_t dlc{0U};
   const char* sender{""};
   std::vector<const char*> receivers;
-  bool inverted{false};  ///< the inverted half of an SRDO pair
+  bool inverted{false};          ///< the inverted half of an SRDO pair
   std::uint16_t partner_id{0U};  ///< the other half of its pair; 0 for a link frame
   std::string comment;
   std::vector<Signal> signals;

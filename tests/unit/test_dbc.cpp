@@ -128,16 +128,16 @@ void the_icd_encoder_example_reads_1_570796_rad_and_minus_1_234_rad_s(void** /*s
   const Signal& vel = m.signals.at(1);
   assert_string_equal(pos.unit, "rad");
   assert_string_equal(vel.unit, "rad/s");
-  assert_string_equal(canp::dbc::decimal_text(
-                          canp::dbc::physical_units(pos, canp::dbc::extract_raw(pos, f.data.data())),
-                          pos.decimals)
-                          .c_str(),
-                      "1.570796");
-  assert_string_equal(canp::dbc::decimal_text(
-                          canp::dbc::physical_units(vel, canp::dbc::extract_raw(vel, f.data.data())),
-                          vel.decimals)
-                          .c_str(),
-                      "-1.234");
+  assert_string_equal(
+      canp::dbc::decimal_text(
+          canp::dbc::physical_units(pos, canp::dbc::extract_raw(pos, f.data.data())), pos.decimals)
+          .c_str(),
+      "1.570796");
+  assert_string_equal(
+      canp::dbc::decimal_text(
+          canp::dbc::physical_units(vel, canp::dbc::extract_raw(vel, f.data.data())), vel.decimals)
+          .c_str(),
+      "-1.234");
 }
 
 void handle_signals_extract_what_decode_handle_decodes(void** /*state*/) {
@@ -165,8 +165,7 @@ void handle_signals_extract_what_decode_handle_decodes(void** /*state*/) {
   }
 }
 
-void a_reserved_handle_bit_is_refused_by_the_codec_and_read_by_handle_reserved(
-    void** /*state*/) {
+void a_reserved_handle_bit_is_refused_by_the_codec_and_read_by_handle_reserved(void** /*state*/) {
   const Message& m = message_of(canp::dbc::messages(), canp::kHandleCobId);
   for (unsigned bit = 2U; bit < 8U; ++bit) {
     const std::uint8_t p[] = {0x01U, static_cast<std::uint8_t>(0x01U | (1U << bit)), 0U, 0U};
@@ -180,10 +179,10 @@ void sto_signals_extract_what_decode_sto_decodes(void** /*state*/) {
   for (unsigned command = 0U; command < 256U; ++command) {
     for (unsigned state = 0U; state < 256U; state += 17U) {
       canp::FramePair pair;
-      canp::encode_sto(canp::StoSample{static_cast<std::uint8_t>(command),
-                                       static_cast<std::uint8_t>(state),
-                                       static_cast<std::uint8_t>(command ^ state)},
-                       pair);
+      canp::encode_sto(
+          canp::StoSample{static_cast<std::uint8_t>(command), static_cast<std::uint8_t>(state),
+                          static_cast<std::uint8_t>(command ^ state)},
+          pair);
       const canp::StoSample d = canp::decode_sto(pair.normal.data.data());
       assert_fields(message_of(all, pair.normal.id), pair.normal,
                     {{"_Command", d.command},
@@ -251,8 +250,10 @@ void an_inverted_signal_reads_its_normal_signals_physical_value(void** /*state*/
         const Signal& is = inv.signals[k];
         assert_string_equal(is.name.c_str(), (ns.name + "_inv").c_str());
         assert_int_equal(is.decimals, ns.decimals);
-        const std::int64_t want = canp::dbc::physical_units(ns, canp::dbc::extract_raw(ns, f.data.data()));
-        const std::int64_t got = canp::dbc::physical_units(is, canp::dbc::extract_raw(is, g.data.data()));
+        const std::int64_t want =
+            canp::dbc::physical_units(ns, canp::dbc::extract_raw(ns, f.data.data()));
+        const std::int64_t got =
+            canp::dbc::physical_units(is, canp::dbc::extract_raw(is, g.data.data()));
         if (got != want) {
           fail_msg("%s: %lld on the inverted frame, %lld on the normal", is.name.c_str(),
                    static_cast<long long>(got), static_cast<long long>(want));
