@@ -1,7 +1,8 @@
 /**
  * @file app_main.cpp
  * @brief `sim --config FILE --scenario FILE [--field IF] [--record LOG]
- * [--csv FILE] [--program FILE] [--fast] [--latency-us N] [--truth]`: the plant
+ * [--record-link LOG] [--csv FILE] [--program FILE] [--fast] [--latency-us N]
+ * [--truth]`: the plant
  * simulator.
  *
  * Plays the robot's six drives and the hand-guiding handle for the PLC over
@@ -12,7 +13,8 @@
  * simulator at SCHED_FIFO 90 (--rt-priority, 0: unchanged) when permitted,
  * above the channels); --fast runs
  * both PLC channels in-process in virtual time instead. --csv writes one row
- * per cycle (runner.hpp), --record a candump log of the field bus, --program
+ * per cycle (runner.hpp), --record a candump log of the field bus,
+ * --record-link (--fast) one of the internal link's verdict frames, --program
  * the taught program. --config may be left out when the scenario names its
  * cell. Prints a one-line summary (with --truth, first a line with the
  * simulator's own truth: the first check that failed in its computation and
@@ -59,7 +61,8 @@ constexpr int kDefaultPriority = 90;
 
 constexpr const char* kUsage =
     "Usage: sim [--config FILE] --scenario FILE [--field IF] [--record LOG]\n"
-    "           [--csv FILE] [--program FILE] [--fast] [--latency-us N]\n"
+    "           [--record-link LOG] [--csv FILE] [--program FILE] [--fast]\n"
+    "           [--latency-us N]\n"
     "           [--rt-priority P] [--truth]\n"
     "The plant simulator: plays the robot's six drives and the hand-guiding\n"
     "handle for the PLC over the field bus, obeys the STO pairs like a drive\n"
@@ -74,6 +77,8 @@ constexpr const char* kUsage =
     "  --field IF         real time: the field-bus interface (default: the cell's\n"
     "                     bus.field)\n"
     "  --record LOG       write a candump log of the field bus to LOG\n"
+    "  --record-link LOG  --fast: write a candump log of the internal link's\n"
+    "                     verdict frames (the cell's bus.link) to LOG\n"
     "  --csv FILE         write one row per cycle to FILE (sim/runner.hpp)\n"
     "  --program FILE     write the taught program to FILE (CSV)\n"
     "  --fast             both PLC channels in-process, in virtual time\n"
@@ -94,6 +99,7 @@ enum : int {
   kOptScenario,
   kOptField,
   kOptRecord,
+  kOptRecordLink,
   kOptCsv,
   kOptProgram,
   kOptFast,
@@ -107,6 +113,7 @@ constexpr option kOptions[] = {
     {"scenario", required_argument, nullptr, kOptScenario},
     {"field", required_argument, nullptr, kOptField},
     {"record", required_argument, nullptr, kOptRecord},
+    {"record-link", required_argument, nullptr, kOptRecordLink},
     {"csv", required_argument, nullptr, kOptCsv},
     {"program", required_argument, nullptr, kOptProgram},
     {"fast", no_argument, nullptr, kOptFast},
@@ -143,6 +150,9 @@ int on_option(Options& o, int c, const char* arg) {
       break;
     case kOptRecord:
       o.run.record_path = arg;
+      break;
+    case kOptRecordLink:
+      o.run.record_link_path = arg;
       break;
     case kOptCsv:
       o.run.csv_path = arg;
@@ -185,6 +195,10 @@ int main(int argc, char** argv) {
   }
   if (o.scenario_path.empty()) {
     return plc::cli::bad_usage(kProgram, "--scenario FILE is required");
+  }
+  if (!o.run.record_link_path.empty() && !o.fast) {
+    // In real time the link is the PLC processes' bus: record it with candump.
+    return plc::cli::bad_usage(kProgram, "--record-link needs --fast (in real time: candump)");
   }
   sim::Scenario scenario;
   std::string error;

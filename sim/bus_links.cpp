@@ -5,6 +5,7 @@
 #include "sim/bus_links.hpp"
 
 #include "can_protocol/icd.hpp"
+#include "can_protocol/link.hpp"
 
 namespace sim {
 namespace {
@@ -14,6 +15,8 @@ constexpr std::uint64_t kRealtimeLeadUs = 20000U;    ///< first release after st
 
 const hal::CanFilter kStoFilters[] = {{canp::kStoCobId, 0x7FFU},
                                       {canp::inverted_cob_id(canp::kStoCobId), 0x7FFU}};
+const hal::CanFilter kVerdictFilters[] = {{canp::kLinkVerdictA, 0x7FFU},
+                                          {canp::kLinkVerdictB, 0x7FFU}};
 
 }  // namespace
 
@@ -47,6 +50,21 @@ bool FastLink::receive(hal::RxFrame& out) {
 
 bool FastLink::send(const hal::CanFrame& f, std::uint64_t at_us) {
   return plc_->inject(f, at_us);
+}
+
+bool FastLink::tap_link(std::string& error) {
+  // One more receiver on the virtual link: the channels' deliveries to each
+  // other do not change (every port gets its own copy; nothing is sent).
+  link_tap_ = plc_ ? plc_->link_bus().attach() : nullptr;
+  if (link_tap_ == nullptr || link_tap_->set_filters(kVerdictFilters, 2U) != hal::CanStatus::kOk) {
+    error = "cannot listen to the virtual internal link";
+    return false;
+  }
+  return true;
+}
+
+bool FastLink::receive_link(hal::RxFrame& out) {
+  return link_tap_ != nullptr && link_tap_->receive(out, 0U) == hal::CanStatus::kOk;
 }
 
 bool RealLink::open(std::string& error) {

@@ -56,6 +56,17 @@ class BusLink {
   [[nodiscard]] virtual std::uint64_t log_received_us(const hal::RxFrame& rx) const = 0;
   /// Cycles the timer could not release on time (real time only).
   [[nodiscard]] virtual std::uint32_t missed() const { return 0U; }
+  /**
+   * @brief Listen to the internal link too (its verdict frames), for the
+   * record only: the simulator never sends there. After open().
+   * @return false with @p error when the link cannot be listened to
+   */
+  virtual bool tap_link(std::string& error) {
+    error = "this link cannot listen to the internal link";
+    return false;
+  }
+  /// One internal-link frame received so far (after tap_link()); false when none is left.
+  virtual bool receive_link(hal::RxFrame& /*out*/) { return false; }
 };
 
 /// Both channels in-process on a virtual bus (plc::VirtualPlc), virtual time.
@@ -72,12 +83,15 @@ class FastLink final : public BusLink {
   [[nodiscard]] std::uint64_t log_received_us(const hal::RxFrame& rx) const override {
     return rx.rx_time_us;
   }
+  bool tap_link(std::string& error) override;
+  bool receive_link(hal::RxFrame& out) override;
 
  private:
   const plc::CellConfig& cell_;
   std::uint32_t latency_us_;
   std::unique_ptr<plc::VirtualPlc> plc_;
   hal::VirtualPort* port_{nullptr};
+  hal::VirtualPort* link_tap_{nullptr};  ///< a listener on the virtual link; it never sends
 };
 
 /// SocketCAN and CLOCK_MONOTONIC: against the PLC processes.

@@ -5,6 +5,8 @@
 #include "sim/plant_geometry.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cstddef>
 #include <limits>
 
 namespace sim {
@@ -34,6 +36,11 @@ Vec3 closest_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
 }
 
 double segment_distance_m(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1) {
+  return segment_closest_points(p0, p1, q0, q1).distance_m;
+}
+
+SegmentClosest segment_closest_points(const Vec3& p0, const Vec3& p1, const Vec3& q0,
+                                      const Vec3& q1) {
   // f(s) = dist(p0 + s (p1 - p0), [q0, q1]) is convex: the distance to a
   // convex set composed with an affine map. Golden-section search keeps a
   // bracket around its minimum; the ends are candidates too.
@@ -59,8 +66,24 @@ double segment_distance_m(const Vec3& p0, const Vec3& p1, const Vec3& q0, const 
       f2 = distance_at(x2, p0, p1, q0, q1);
     }
   }
-  return std::min({f1, f2, distance_at(0.5 * (lo + hi), p0, p1, q0, q1),
-                   distance_at(0.0, p0, p1, q0, q1), distance_at(1.0, p0, p1, q0, q1)});
+  // The candidates in the order std::min took them, the first of equal
+  // values kept: the distance is the one the search always reported.
+  const double mid = 0.5 * (lo + hi);
+  const std::array<double, 5> s{x1, x2, mid, 0.0, 1.0};
+  const std::array<double, 5> f{f1, f2, distance_at(mid, p0, p1, q0, q1),
+                                distance_at(0.0, p0, p1, q0, q1),
+                                distance_at(1.0, p0, p1, q0, q1)};
+  std::size_t best = 0U;
+  for (std::size_t i = 1U; i < f.size(); ++i) {
+    if (f[i] < f[best]) {
+      best = i;
+    }
+  }
+  SegmentClosest out;
+  out.on_first_m = p0 + s[best] * (p1 - p0);
+  out.on_second_m = closest_on_segment(out.on_first_m, q0, q1);
+  out.distance_m = f[best];
+  return out;
 }
 
 OperatorCapsule operator_capsule(const plc::OperatorConfig& op, const PlantPose& pose) {

@@ -26,6 +26,17 @@ namespace sim {
 [[nodiscard]] double segment_distance_m(const Vec3& p0, const Vec3& p1, const Vec3& q0,
                                         const Vec3& q1);
 
+/// Where two segments come closest: a point of each, and their distance.
+struct SegmentClosest {
+  Vec3 on_first_m{};   ///< on [p0, p1]
+  Vec3 on_second_m{};  ///< on [q0, q1]: the closest point to on_first_m
+  double distance_m{0.0};  ///< exactly segment_distance_m() of the same segments
+};
+
+/// The closest points of [p0, p1] and [q0, q1], by segment_distance_m()'s search.
+[[nodiscard]] SegmentClosest segment_closest_points(const Vec3& p0, const Vec3& p1, const Vec3& q0,
+                                                    const Vec3& q1);
+
 /// The operator: a vertical capsule from the floor to height_m through the handle.
 struct OperatorCapsule {
   Vec3 handle_m{};  ///< the handle point h

@@ -116,6 +116,16 @@ bool Simulation::set_up(std::string& error) {
   if (!link_.open(error)) {
     return false;
   }
+  if (!opt_.record_link_path.empty()) {
+    if (!link_log_.open(opt_.record_link_path.c_str())) {
+      error = link_log_.error().message.data();
+      return false;
+    }
+    link_log_open_ = true;
+    if (!link_.tap_link(error)) {
+      return false;
+    }
+  }
   t0_us_ = link_.start_us();
   if (!drive_.configure(cell_.cycle.srvt_us, cell_.cycle.sct_us, t0_us_)) {
     error = "the drives refuse the cell's SRVT / SCT";
@@ -143,7 +153,29 @@ void Simulation::log_frame(const hal::CanFrame& f, std::uint64_t log_us) {
   log_ok_ = log_.write(rec);
 }
 
+void Simulation::log_link_frames() {
+  canp::LogRecord rec;
+  const char* name = cell_.bus.link.data();
+  const std::size_t n = std::min(std::strlen(name), canp::kMaxInterfaceChars);
+  std::copy_n(name, n, rec.iface.begin());
+  rec.iface[n] = '\0';
+  hal::RxFrame rx;
+  for (std::size_t i = 0U; i < 4096U && link_.receive_link(rx); ++i) {
+    if (!link_log_ok_) {
+      continue;
+    }
+    const std::uint64_t log_us = link_.log_received_us(rx);
+    rec.seconds = log_us / 1000000U;
+    rec.nanoseconds = static_cast<std::uint32_t>((log_us % 1000000U) * 1000U);
+    rec.frame = rx.frame;
+    link_log_ok_ = link_log_.write(rec);
+  }
+}
+
 void Simulation::take_frames() {
+  if (link_log_open_) {
+    log_link_frames();
+  }
   hal::RxFrame rx;
   for (std::size_t n = 0U; n < 4096U && link_.receive(rx); ++n) {
     if ((rx.frame.flags & hal::kFlagError) != 0U) {
@@ -301,6 +333,14 @@ RunResult Simulation::run() {
     if (!log_ok_ && out_.ran) {
       out_.ran = false;
       out_.error = opt_.record_path + ": write failed";
+    }
+  }
+  if (link_log_open_) {
+    log_link_frames();
+    link_log_ok_ = link_log_.close() && link_log_ok_;
+    if (!link_log_ok_ && out_.ran) {
+      out_.ran = false;
+      out_.error = opt_.record_link_path + ": write failed";
     }
   }
   if (csv_) {

@@ -46,6 +46,9 @@ struct RunOptions {
   std::uint32_t latency_us{100U};  ///< run_fast: delivery time of every frame on the virtual buses
   std::string csv_path;            ///< per-cycle CSV ("" for none)
   std::string record_path;         ///< candump log of the field bus ("" for none)
+  /// candump log of the internal link's verdict frames, under the cell's
+  /// bus.link ("" for none; run_fast only)
+  std::string record_link_path;
   std::string program_out;         ///< write the taught program here ("" for none)
   std::string field_if;            ///< run_realtime: interface ("" for the cell's bus.field)
   bool keep_rows{false};           ///< fill RunResult::rows

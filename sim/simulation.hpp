@@ -109,6 +109,7 @@ class Simulation {
   void attribute_trip(std::uint32_t trip_cycle);
   void write_row(double t_s, const CheckValues& v);
   void log_frame(const hal::CanFrame& f, std::uint64_t log_us);
+  void log_link_frames();
 
   const plc::CellConfig& cell_;
   const Scenario& sc_;
@@ -166,6 +167,9 @@ class Simulation {
   canp::LogWriter log_;
   bool log_open_{false};
   bool log_ok_{true};
+  canp::LogWriter link_log_;  ///< RunOptions::record_link_path: the internal link's verdicts
+  bool link_log_open_{false};
+  bool link_log_ok_{true};
 };
 
 }  // namespace sim::detail

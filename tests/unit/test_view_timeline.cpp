@@ -1,0 +1,288 @@
+/**
+ * @file test_view_timeline.cpp
+ * @brief plc-view's data model (docs/VIEW.md) on recordings the simulator
+ * makes in virtual time (the field bus with --record, the link with
+ * --record-link): the torque and the trip cause of each sample, the
+ * simulator's distance, the closest points, a log without the link, a
+ * malformed line, the JSON.
+ */
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <utility>
+#include <string>
+#include <vector>
+
+#include "sim/plant_geometry.hpp"
+#include "sim/runner.hpp"
+#include "sim/view/recording.hpp"
+#include "sim/view/timeline.hpp"
+#include "sim/view/view_json.hpp"
+#include "tests/support/cmocka.hpp"
+#include "tests/support/sim_fixtures.hpp"
+
+namespace {
+
+/// One scenario recorded in virtual time, and what the view makes of it.
+struct Recorded {
+  plc::CellConfig cell{};
+  sim::RunResult run{};
+  std::string field_log;
+  std::string link_log;
+  std::vector<view::Sample> samples;  ///< from both logs
+};
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("test_view_" + std::to_string(::getpid()) + "_" + name))
+      .string();
+}
+
+std::vector<view::Sample> load(const plc::CellConfig& cell, const std::vector<std::string>& logs,
+                               bool& link_seen) {
+  std::vector<view::Sample> samples;
+  std::string error;
+  if (!view::load_recording(cell, logs, samples, link_seen, error)) {
+    print_error("%s\n", error.c_str());
+    fail();
+  }
+  return samples;
+}
+
+/// Run @p name with both recordings (once per test binary and scenario).
+const Recorded& recorded(const std::string& name) {
+  static std::vector<std::pair<std::string, Recorded>> cache;
+  for (const auto& [n, r] : cache) {
+    if (n == name) {
+      return r;
+    }
+  }
+  Recorded r;
+  const sim::Scenario s = simtest::scenario(name);
+  r.cell = simtest::cell_of(s);
+  r.field_log = temp_path(name + ".log");
+  r.link_log = temp_path(name + ".link.log");
+  sim::RunOptions opt;
+  opt.keep_rows = true;
+  opt.record_path = r.field_log;
+  opt.record_link_path = r.link_log;
+  r.run = sim::run_fast(r.cell, s, opt);
+  if (!r.run.ran) {
+    print_error("%s\n", r.run.error.c_str());
+    fail();
+  }
+  bool link_seen = false;
+  r.samples = load(r.cell, {r.field_log, r.link_log}, link_seen);
+  assert_true(link_seen);
+  cache.emplace_back(name, std::move(r));
+  return cache.back().second;
+}
+
+/// The simulator's cycle of every sample: one sample per decided cycle, in order.
+void expect_one_sample_per_cycle(const Recorded& r) {
+  assert_int_equal(r.samples.size(), r.run.rows.size());
+  for (std::size_t i = 0U; i < r.samples.size(); ++i) {
+    assert_int_equal(r.samples[i].counter, r.run.rows[i].counter);
+  }
+}
+
+/// Sample i shows the STO pair of cycle i - 1 (it comes after the cycle's
+/// encoder frames): the trip shows from trip_cycle + 1 on.
+void expect_permitted_until_the_trip_then_off_with(const Recorded& r, const char* cause) {
+  const sim::Observed& o = r.run.observed;
+  assert_true(o.tripped);
+  assert_string_equal(o.trip_check.c_str(), cause);
+  std::size_t first_permitted = r.samples.size();
+  for (std::size_t i = 0U; i < r.samples.size(); ++i) {
+    if (r.samples[i].torque_permitted) {
+      first_permitted = i;
+      break;
+    }
+  }
+  assert_true(first_permitted < o.trip_cycle);
+  for (std::size_t i = first_permitted; i <= o.trip_cycle; ++i) {
+    const view::Sample& s = r.samples[i];
+    assert_true(s.torque_permitted);
+    assert_string_equal(s.state, "run");
+    assert_null(s.cause);
+    assert_int_equal(s.sto_a, view::StoHalf::kPermitted);
+    assert_int_equal(s.sto_b, view::StoHalf::kPermitted);
+  }
+  for (std::size_t i = o.trip_cycle + 1U; i < r.samples.size(); ++i) {
+    const view::Sample& s = r.samples[i];
+    assert_false(s.torque_permitted);
+    assert_string_equal(s.state, "tripped");
+    assert_non_null(s.cause);
+    assert_string_equal(s.cause, cause);
+    assert_int_equal(s.sto_a, view::StoHalf::kOff);
+    assert_int_equal(s.sto_b, view::StoHalf::kOff);
+  }
+}
+
+void a_tcp_over_speed_log_shows_permitted_until_the_trip_then_off_for_tcp_speed(
+    void** /*state*/) {
+  const Recorded& r = recorded("tcp_overspeed");
+  expect_one_sample_per_cycle(r);
+  expect_permitted_until_the_trip_then_off_with(r, "tcp_speed");
+}
+
+void an_estop_log_shows_off_for_estop(void** /*state*/) {
+  const Recorded& r = recorded("estop");
+  expect_one_sample_per_cycle(r);
+  expect_permitted_until_the_trip_then_off_with(r, "estop");
+}
+
+void the_figures_of_a_sample_are_the_simulators_within_1_mm_and_1_mm_s(void** /*state*/) {
+  const Recorded& r = recorded("tcp_overspeed");
+  expect_one_sample_per_cycle(r);
+  for (std::size_t i = 0U; i < r.samples.size(); ++i) {
+    assert_near(r.samples[i].min_distance_m, r.run.rows[i].min_distance_m, 1e-3);
+    assert_near(r.samples[i].tcp_speed_m_s, r.run.rows[i].tcp_speed_m_s, 1e-3);
+    assert_near(r.samples[i].approach_m_s, r.run.rows[i].max_approach_m_s, 1e-3);
+  }
+}
+
+void the_closest_points_lie_on_their_axes_at_the_distance_plus_the_radii(void** /*state*/) {
+  const Recorded& r = recorded("tcp_overspeed");
+  assert_true(!r.samples.empty());
+  for (const view::Sample& s : r.samples) {
+    const std::uint32_t c = s.closest_capsule;
+    assert_true(c >= 1U && c <= plc::kCapsuleCount);
+    assert_true((r.cell.op.monitored_mask & (1U << (c - 1U))) != 0U);
+    const sim::Vec3& a = s.points_m[c - 1U];
+    const sim::Vec3& b = s.points_m[c];
+    assert_near(sim::norm(s.closest_robot_m - sim::closest_on_segment(s.closest_robot_m, a, b)),
+                0.0, 1e-9);
+    assert_near(sim::norm(s.closest_operator_m - sim::closest_on_segment(
+                                                     s.closest_operator_m, s.operator_bottom_m,
+                                                     s.operator_top_m)),
+                0.0, 1e-9);
+    const double radii = r.cell.robot.capsule_radius_m[c - 1U] + r.cell.op.radius_m;
+    assert_near(sim::norm(s.closest_robot_m - s.closest_operator_m), s.min_distance_m + radii,
+                1e-9);
+  }
+}
+
+void a_log_without_link_frames_gives_the_cause_unknown(void** /*state*/) {
+  const Recorded& r = recorded("tcp_overspeed");
+  bool link_seen = true;
+  const std::vector<view::Sample> field_only = load(r.cell, {r.field_log}, link_seen);
+  assert_false(link_seen);
+  assert_int_equal(field_only.size(), r.samples.size());
+  for (std::size_t i = r.run.observed.trip_cycle + 1U; i < field_only.size(); ++i) {
+    assert_false(field_only[i].torque_permitted);
+    assert_non_null(field_only[i].cause);
+    assert_string_equal(field_only[i].cause, "unknown");
+  }
+  for (std::size_t i = 0U; i <= r.run.observed.trip_cycle; ++i) {
+    if (field_only[i].torque_permitted) {
+      assert_null(field_only[i].cause);
+    }
+  }
+}
+
+void a_log_with_a_garbage_line_is_refused_naming_the_file_and_the_line(void** /*state*/) {
+  const Recorded& r = recorded("tcp_overspeed");
+  const std::string bad = temp_path("garbage.log");
+  {
+    std::ifstream in(r.field_log);
+    std::ofstream out(bad);
+    std::string line;
+    for (int n = 1; std::getline(in, line) && n <= 20; ++n) {
+      out << (n == 7 ? std::string{"(1000000.004000) vcan0 10Z#00"} : line) << '\n';
+    }
+  }
+  std::vector<view::Sample> samples;
+  bool link_seen = false;
+  std::string error;
+  assert_false(view::load_recording(r.cell, {bad}, samples, link_seen, error));
+  std::printf("%s\n", error.c_str());
+  assert_true(error.find(bad) != std::string::npos);
+  assert_true(error.find("line 7") != std::string::npos);
+  std::filesystem::remove(bad);
+}
+
+void a_recording_with_the_link_leaves_the_field_log_as_without(void** /*state*/) {
+  // --record-link only adds a listener: the field bus log is the same bytes.
+  const Recorded& r = recorded("tcp_overspeed");
+  const std::string plain = temp_path("plain.log");
+  const sim::Scenario s = simtest::scenario("tcp_overspeed");
+  sim::RunOptions opt;
+  opt.record_path = plain;
+  const sim::RunResult again = sim::run_fast(r.cell, s, opt);
+  assert_true(again.ran);
+  std::ifstream a(plain);
+  std::ifstream b(r.field_log);
+  const std::string ta{std::istreambuf_iterator<char>(a), std::istreambuf_iterator<char>()};
+  const std::string tb{std::istreambuf_iterator<char>(b), std::istreambuf_iterator<char>()};
+  assert_true(!ta.empty());
+  assert_true(ta == tb);
+  assert_string_equal(again.summary.c_str(), r.run.summary.c_str());
+  std::filesystem::remove(plain);
+}
+
+void the_json_of_a_sample_has_the_fields_of_the_data_model(void** /*state*/) {
+  const Recorded& r = recorded("tcp_overspeed");
+  std::string json;
+  view::append_sample_json(json, r.samples.back());
+  for (const char* key :
+       {"\"t_s\":", "\"counter\":", "\"q_rad\":[", "\"capsules\":[[", "\"operator\":[",
+        "\"closest\":{\"capsule\":", "\"robot_m\":[", "\"operator_m\":[", "\"tcp_speed_m_s\":",
+        "\"min_distance_m\":", "\"approach_m_s\":", "\"sto_a\":\"off\"", "\"sto_b\":\"off\"",
+        "\"torque_permitted\":false", "\"state\":\"tripped\"", "\"cause\":\"tcp_speed\""}) {
+    if (json.find(key) == std::string::npos) {
+      print_error("%s not in %s\n", key, json.c_str());
+      fail();
+    }
+  }
+  const std::string timeline = view::timeline_json(r.samples);
+  assert_true(timeline.rfind("{\"samples\":[{", 0U) == 0U);
+}
+
+void a_value_that_is_not_finite_is_written_as_null(void** /*state*/) {
+  view::Sample s;
+  s.min_distance_m = std::numeric_limits<double>::infinity();
+  s.approach_m_s = std::nan("");
+  std::string json;
+  view::append_sample_json(json, s);
+  assert_true(json.find("\"min_distance_m\":null") != std::string::npos);
+  assert_true(json.find("\"approach_m_s\":null") != std::string::npos);
+  assert_true(json.find("\"closest\":null") != std::string::npos);
+  assert_true(json.find("\"cause\":null") != std::string::npos);
+}
+
+void the_data_inlined_in_a_page_cannot_end_its_script(void** /*state*/) {
+  assert_string_equal(view::script_safe("{\"name\":\"</script><b>\"}").c_str(),
+                      "{\"name\":\"<\\/script><b>\"}");
+}
+
+int remove_logs(void** /*state*/) {
+  for (const char* name : {"tcp_overspeed", "estop"}) {
+    std::filesystem::remove(temp_path(std::string{name} + ".log"));
+    std::filesystem::remove(temp_path(std::string{name} + ".link.log"));
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main() {
+  const CMUnitTest tests[] = {
+      cmocka_unit_test(a_tcp_over_speed_log_shows_permitted_until_the_trip_then_off_for_tcp_speed),
+      cmocka_unit_test(an_estop_log_shows_off_for_estop),
+      cmocka_unit_test(the_figures_of_a_sample_are_the_simulators_within_1_mm_and_1_mm_s),
+      cmocka_unit_test(the_closest_points_lie_on_their_axes_at_the_distance_plus_the_radii),
+      cmocka_unit_test(a_log_without_link_frames_gives_the_cause_unknown),
+      cmocka_unit_test(a_log_with_a_garbage_line_is_refused_naming_the_file_and_the_line),
+      cmocka_unit_test(a_recording_with_the_link_leaves_the_field_log_as_without),
+      cmocka_unit_test(the_json_of_a_sample_has_the_fields_of_the_data_model),
+      cmocka_unit_test(a_value_that_is_not_finite_is_written_as_null),
+      cmocka_unit_test(the_data_inlined_in_a_page_cannot_end_its_script),
+  };
+  return cmocka_run_group_tests(tests, nullptr, remove_logs);
+}
