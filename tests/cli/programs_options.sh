@@ -183,6 +183,22 @@ else
   fail "sim: $build/bin/sim not built (make all)"
 fi
 
+if program plc-view "$build/bin/plc-view"; then
+  check_help plc-view
+  check_unknown plc-view --config "$cell" --log "$missing.log"
+  check_no_argument plc-view --log --config "$cell"
+  check_missing plc-view "cell file" --config "$missing" --log "$missing.log"
+  check_missing plc-view log --config "$cell" --log "$missing.log"
+  run --config "$cell" --log "$missing.log" --port 0
+  check "plc-view: a bad --port value exits 2 naming it" "$tmp/err" \
+    bash -c "[ $rc -eq 2 ] && head -n 1 '$tmp/err' | grep -q -- \"--port '0'\""
+  run --config "$cell" --export "$tmp/page.html"
+  check "plc-view: --export without --log exits 2 naming both" "$tmp/err" \
+    bash -c "[ $rc -eq 2 ] && head -n 1 '$tmp/err' | grep -q -- '--export needs --log'"
+else
+  fail "plc-view: $build/bin/plc-view not built (make all)"
+fi
+
 # can-inject reads no file, and opens its log only after both interfaces,
 # which need CAN (tests/inject/smoke_vcan.sh checks those on vcan).
 if program can-inject "$build/bin/can-inject"; then
