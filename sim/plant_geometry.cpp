@@ -71,8 +71,7 @@ SegmentClosest segment_closest_points(const Vec3& p0, const Vec3& p1, const Vec3
   const double mid = 0.5 * (lo + hi);
   const std::array<double, 5> s{x1, x2, mid, 0.0, 1.0};
   const std::array<double, 5> f{f1, f2, distance_at(mid, p0, p1, q0, q1),
-                                distance_at(0.0, p0, p1, q0, q1),
-                                distance_at(1.0, p0, p1, q0, q1)};
+                                distance_at(0.0, p0, p1, q0, q1), distance_at(1.0, p0, p1, q0, q1)};
   std::size_t best = 0U;
   for (std::size_t i = 1U; i < f.size(); ++i) {
     if (f[i] < f[best]) {

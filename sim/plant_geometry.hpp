@@ -28,8 +28,8 @@ namespace sim {
 
 /// Where two segments come closest: a point of each, and their distance.
 struct SegmentClosest {
-  Vec3 on_first_m{};   ///< on [p0, p1]
-  Vec3 on_second_m{};  ///< on [q0, q1]: the closest point to on_first_m
+  Vec3 on_first_m{};       ///< on [p0, p1]
+  Vec3 on_second_m{};      ///< on [q0, q1]: the closest point to on_first_m
   double distance_m{0.0};  ///< exactly segment_distance_m() of the same segments
 };
 

@@ -116,15 +116,8 @@ bool Simulation::set_up(std::string& error) {
   if (!link_.open(error)) {
     return false;
   }
-  if (!opt_.record_link_path.empty()) {
-    if (!link_log_.open(opt_.record_link_path.c_str())) {
-      error = link_log_.error().message.data();
-      return false;
-    }
-    link_log_open_ = true;
-    if (!link_.tap_link(error)) {
-      return false;
-    }
+  if (!opt_.record_link_path.empty() && !open_link_log(error)) {
+    return false;
   }
   t0_us_ = link_.start_us();
   if (!drive_.configure(cell_.cycle.srvt_us, cell_.cycle.sct_us, t0_us_)) {
@@ -151,6 +144,15 @@ void Simulation::log_frame(const hal::CanFrame& f, std::uint64_t log_us) {
   rec.iface[n] = '\0';
   rec.frame = f;
   log_ok_ = log_.write(rec);
+}
+
+bool Simulation::open_link_log(std::string& error) {
+  if (!link_log_.open(opt_.record_link_path.c_str())) {
+    error = link_log_.error().message.data();
+    return false;
+  }
+  link_log_open_ = true;
+  return link_.tap_link(error);
 }
 
 void Simulation::log_link_frames() {

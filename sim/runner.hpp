@@ -49,9 +49,9 @@ struct RunOptions {
   /// candump log of the internal link's verdict frames, under the cell's
   /// bus.link ("" for none; run_fast only)
   std::string record_link_path;
-  std::string program_out;         ///< write the taught program here ("" for none)
-  std::string field_if;            ///< run_realtime: interface ("" for the cell's bus.field)
-  bool keep_rows{false};           ///< fill RunResult::rows
+  std::string program_out;  ///< write the taught program here ("" for none)
+  std::string field_if;     ///< run_realtime: interface ("" for the cell's bus.field)
+  bool keep_rows{false};    ///< fill RunResult::rows
 };
 
 /// One cycle as the CSV has it.

@@ -109,6 +109,8 @@ class Simulation {
   void attribute_trip(std::uint32_t trip_cycle);
   void write_row(double t_s, const CheckValues& v);
   void log_frame(const hal::CanFrame& f, std::uint64_t log_us);
+  /// RunOptions::record_link_path: the log, and a listener on the link.
+  bool open_link_log(std::string& error);
   void log_link_frames();
 
   const plc::CellConfig& cell_;

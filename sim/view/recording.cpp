@@ -48,10 +48,9 @@ bool read_all(const std::string& path, std::vector<Stamped>& out, std::string& e
 bool load_recording(const plc::CellConfig& cell, const std::vector<std::string>& paths,
                     std::vector<Sample>& samples, bool& link_seen, std::string& error) {
   std::vector<Stamped> frames;
-  for (const std::string& path : paths) {
-    if (!read_all(path, frames, error)) {
-      return false;
-    }
+  if (!std::all_of(paths.begin(), paths.end(),
+                   [&](const std::string& path) { return read_all(path, frames, error); })) {
+    return false;
   }
   std::stable_sort(frames.begin(), frames.end(),
                    [](const Stamped& a, const Stamped& b) { return a.t_us < b.t_us; });

@@ -10,9 +10,11 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
-#include <httplib.h>
 #include <mutex>
 #include <utility>
+
+// Debian's compiled cpp-httplib (libcpp-httplib-dev); its flags: view.mk.
+#include <httplib.h>
 
 namespace view {
 namespace {

@@ -276,8 +276,8 @@ const char* Timeline::cause_of(std::uint8_t counter, std::uint64_t t_us) const {
       return verdict_bit_name(bit);
     }
     const HandleSeen& h = handle_of_[counter];
-    const bool pressed = h.valid && t_us >= h.at_us && t_us - h.at_us <= verdict_age_us_ &&
-                         !h.estop_healthy;
+    const bool pressed =
+        h.valid && t_us >= h.at_us && t_us - h.at_us <= verdict_age_us_ && !h.estop_healthy;
     return pressed ? "estop" : "enabling";
   }
   return "unknown";

@@ -37,7 +37,8 @@ enum class StoHalf : std::uint8_t { kMissing, kPermitted, kOff };
 
 /// One decided cycle (docs/VIEW.md, "sample").
 struct Sample {
-  double t_s{0.0};  ///< receive time of the cycle's last encoder frame, from the source's first frame
+  double t_s{
+      0.0};  ///< receive time of the cycle's last encoder frame, from the source's first frame
   std::uint8_t counter{0U};
   sim::Joints q_rad{};
   std::array<sim::Vec3, sim::kPoints> points_m{};  ///< P_0..P_7: capsule k is P_(k-1)..P_k
@@ -139,7 +140,7 @@ class Timeline {
   std::uint8_t cycle_mask_{0U};  ///< axes of cycle_counter_ accepted (bit axis - 1)
   bool cycle_emitted_{false};
 
-  std::array<HandleSeen, 256U> handle_of_{};  ///< by counter
+  std::array<HandleSeen, 256U> handle_of_{};                    ///< by counter
   std::array<std::array<VerdictSeen, 256U>, 2U> verdict_of_{};  ///< [A, B][counter]
   bool link_seen_{false};
 

@@ -11,12 +11,13 @@
  */
 #include <poll.h>
 #include <pthread.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
-#include <cstddef>
 #include <cerrno>
 #include <csignal>
+#include <cstddef>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -261,10 +262,9 @@ void listen_buses(hal::SocketCanPort& field, hal::SocketCanPort& link, view::Tim
     std::size_t n = 0U;
     n += field.receive_batch(batch.data(), hal::SocketCanPort::kMaxBatch).count;
     n += link.receive_batch(batch.data() + n, hal::SocketCanPort::kMaxBatch).count;
-    std::stable_sort(batch.begin(), batch.begin() + static_cast<std::ptrdiff_t>(n),
-                     [](const hal::RxFrame& a, const hal::RxFrame& b) {
-                       return a.rx_time_us < b.rx_time_us;
-                     });
+    std::stable_sort(
+        batch.begin(), batch.begin() + static_cast<std::ptrdiff_t>(n),
+        [](const hal::RxFrame& a, const hal::RxFrame& b) { return a.rx_time_us < b.rx_time_us; });
     for (std::size_t i = 0U; i < n; ++i) {
       if (timeline.on_frame(batch[i].frame, batch[i].rx_time_us, sample)) {
         json.clear();
@@ -293,7 +293,8 @@ int serve(view::Server& server, const Options& o, Work work) {
   (void)std::fprintf(stderr, "plc-view: serving http://127.0.0.1:%d/ (Ctrl-C stops)\n", o.port);
   const bool served = server.run();
   if (!stopping.load()) {
-    (void)pthread_kill(waiter.native_handle(), SIGTERM);  // ends the waiter, then the worker
+    // Blocked in every thread, so only the waiter takes it: it ends, then the worker.
+    (void)::kill(::getpid(), SIGTERM);
   }
   waiter.join();
   worker.join();
@@ -327,8 +328,8 @@ int run_log(const Options& o, const plc::CellConfig& cell) {
   }
   server.set_scene(scene);
   server.set_timeline(std::move(timeline));
-  (void)std::fprintf(stderr, "plc-view: %zu samples from %s%s\n", samples.size(),
-                     o.logs[0].c_str(), link_seen ? "" : " (no link frames: cause unknown)");
+  (void)std::fprintf(stderr, "plc-view: %zu samples from %s%s\n", samples.size(), o.logs[0].c_str(),
+                     link_seen ? "" : " (no link frames: cause unknown)");
   return serve(server, o, [](const std::atomic<bool>& /*stopping*/) {});
 }
 

@@ -14,8 +14,8 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sim/plant_geometry.hpp"
@@ -124,8 +124,7 @@ void expect_permitted_until_the_trip_then_off_with(const Recorded& r, const char
   }
 }
 
-void a_tcp_over_speed_log_shows_permitted_until_the_trip_then_off_for_tcp_speed(
-    void** /*state*/) {
+void a_tcp_over_speed_log_shows_permitted_until_the_trip_then_off_for_tcp_speed(void** /*state*/) {
   const Recorded& r = recorded("tcp_overspeed");
   expect_one_sample_per_cycle(r);
   expect_permitted_until_the_trip_then_off_with(r, "tcp_speed");
@@ -158,9 +157,9 @@ void the_closest_points_lie_on_their_axes_at_the_distance_plus_the_radii(void** 
     const sim::Vec3& b = s.points_m[c];
     assert_near(sim::norm(s.closest_robot_m - sim::closest_on_segment(s.closest_robot_m, a, b)),
                 0.0, 1e-9);
-    assert_near(sim::norm(s.closest_operator_m - sim::closest_on_segment(
-                                                     s.closest_operator_m, s.operator_bottom_m,
-                                                     s.operator_top_m)),
+    assert_near(sim::norm(s.closest_operator_m - sim::closest_on_segment(s.closest_operator_m,
+                                                                         s.operator_bottom_m,
+                                                                         s.operator_top_m)),
                 0.0, 1e-9);
     const double radii = r.cell.robot.capsule_radius_m[c - 1U] + r.cell.op.radius_m;
     assert_near(sim::norm(s.closest_robot_m - s.closest_operator_m), s.min_distance_m + radii,
