@@ -73,6 +73,10 @@ if wait_listening "$port"; then
   curl -sf "http://127.0.0.1:$port/api/timeline" >"$tmp/timeline" 2>&1
   check "/api/timeline has the samples, the trip's cause among them" "$tmp/timeline" \
     bash -c "grep -q '^{\"samples\":\\[{\"t_s\":' '$tmp/timeline' && grep -q '\"cause\":\"tcp_speed\"' '$tmp/timeline'"
+  timeout 5 "$view" --config "$cell" --log "$tmp/trip.log" --www "$tmp/www" --port "$port" \
+    >"$tmp/second.out" 2>"$tmp/second.err"; rc=$?
+  check "a second plc-view on the same port is refused (no SO_REUSEPORT)" "$tmp/second.err" \
+    bash -c "[ $rc -ne 0 ] && [ $rc -ne 124 ] && grep -q 'cannot listen on 127.0.0.1:$port' '$tmp/second.err'"
   code=$(curl -s --path-as-is -o /dev/null -w '%{http_code}' "http://127.0.0.1:$port/../../etc/passwd")
   check "nothing outside the page's folder is served" /dev/null test "$code" != 200
 else
