@@ -35,8 +35,7 @@ listening() {  # listening PORT: something accepts connections on 127.0.0.1:PORT
   (exec 3<>"/dev/tcp/127.0.0.1/$1") 2>/dev/null
 }
 wait_listening() {  # wait_listening PORT: up to 10 s
-  local i
-  for i in $(seq 100); do listening "$1" && return 0; sleep 0.1; done
+  for _ in $(seq 100); do listening "$1" && return 0; sleep 0.1; done
   return 1
 }
 
