@@ -136,6 +136,57 @@ void an_estop_log_shows_off_for_estop(void** /*state*/) {
   expect_permitted_until_the_trip_then_off_with(r, "estop");
 }
 
+void a_released_enabling_device_shows_off_for_enabling_in_run_then_permitted_again(
+    void** /*state*/) {
+  const Recorded& r = recorded("enabling_released");
+  expect_one_sample_per_cycle(r);
+  const sim::Observed& o = r.run.observed;
+  assert_true(o.torque_off_without_trip);
+  assert_false(o.tripped);
+  const std::size_t off = o.off_cycle + 1U;  // the decision of off_cycle, seen after it
+  assert_true(off < r.samples.size());
+  assert_true(r.samples[o.off_cycle].torque_permitted);
+  std::size_t i = off;
+  for (; i < r.samples.size() && !r.samples[i].torque_permitted; ++i) {
+    assert_string_equal(r.samples[i].state, "run");
+    assert_non_null(r.samples[i].cause);
+    assert_string_equal(r.samples[i].cause, "enabling");
+  }
+  assert_true(i > off);
+  assert_true(i < r.samples.size());  // back without a reset
+  for (; i < r.samples.size(); ++i) {
+    assert_true(r.samples[i].torque_permitted);
+    assert_null(r.samples[i].cause);
+  }
+}
+
+void a_trip_whose_verdict_of_one_channel_never_came_gives_peer_missing(void** /*state*/) {
+  const Recorded& r = recorded("tcp_overspeed");
+  // Channel B's verdicts for the trip cycle's counter taken out of the link log.
+  char dropped[16];
+  (void)std::snprintf(dropped, sizeof dropped, " 182#%02X", r.run.observed.trip_counter);
+  const std::string link = temp_path("no_b.link.log");
+  {
+    std::ifstream in(r.link_log);
+    std::ofstream out(link);
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.find(dropped) == std::string::npos) {
+        out << line << '\n';
+      }
+    }
+  }
+  bool link_seen = false;
+  const std::vector<view::Sample> samples = load(r.cell, {r.field_log, link}, link_seen);
+  assert_true(link_seen);
+  const std::size_t after = r.run.observed.trip_cycle + 1U;
+  assert_true(after < samples.size());
+  assert_false(samples[after].torque_permitted);
+  assert_non_null(samples[after].cause);
+  assert_string_equal(samples[after].cause, "peer_missing");
+  std::filesystem::remove(link);
+}
+
 void the_figures_of_a_sample_are_the_simulators_within_1_mm_and_1_mm_s(void** /*state*/) {
   const Recorded& r = recorded("tcp_overspeed");
   expect_one_sample_per_cycle(r);
@@ -261,7 +312,7 @@ void the_data_inlined_in_a_page_cannot_end_its_script(void** /*state*/) {
 }
 
 int remove_logs(void** /*state*/) {
-  for (const char* name : {"tcp_overspeed", "estop"}) {
+  for (const char* name : {"tcp_overspeed", "estop", "enabling_released"}) {
     std::filesystem::remove(temp_path(std::string{name} + ".log"));
     std::filesystem::remove(temp_path(std::string{name} + ".link.log"));
   }
@@ -274,6 +325,9 @@ int main() {
   const CMUnitTest tests[] = {
       cmocka_unit_test(a_tcp_over_speed_log_shows_permitted_until_the_trip_then_off_for_tcp_speed),
       cmocka_unit_test(an_estop_log_shows_off_for_estop),
+      cmocka_unit_test(
+          a_released_enabling_device_shows_off_for_enabling_in_run_then_permitted_again),
+      cmocka_unit_test(a_trip_whose_verdict_of_one_channel_never_came_gives_peer_missing),
       cmocka_unit_test(the_figures_of_a_sample_are_the_simulators_within_1_mm_and_1_mm_s),
       cmocka_unit_test(the_closest_points_lie_on_their_axes_at_the_distance_plus_the_radii),
       cmocka_unit_test(a_log_without_link_frames_gives_the_cause_unknown),
