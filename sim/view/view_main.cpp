@@ -30,6 +30,7 @@
 #include "can_protocol/link.hpp"
 #include "firmware/app/cli.hpp"
 #include "hal/socketcan_port.hpp"
+#include "sim/plant_kinematics.hpp"
 #include "sim/view/recording.hpp"
 #include "sim/view/server.hpp"
 #include "sim/view/timeline.hpp"
@@ -312,12 +313,12 @@ int run_log(const Options& o, const plc::CellConfig& cell) {
   if (!view::load_recording(cell, o.logs, samples, link_seen, error)) {
     return fail(error);
   }
-  view::Timeline probe;
-  if (!probe.init(cell, error)) {
-    return fail(error);
+  sim::PlantKinematics kin;
+  if (!kin.init(cell.robot)) {
+    return fail("the cell's DH table is not usable");
   }
   const std::string scene =
-      view::scene_json(view::make_scene(cell, probe.kinematics(), "log", base_name(o.logs[0])));
+      view::scene_json(view::make_scene(cell, kin, "log", base_name(o.logs[0])));
   std::string timeline = view::timeline_json(samples);
   if (!o.export_path.empty()) {
     return export_page(o, scene, timeline);
