@@ -179,6 +179,9 @@ if program sim "$build/bin/sim"; then
   run --fast --scenario "$scenario" --latency-us x
   check "sim: a bad --latency-us value exits 2 naming it" "$tmp/err" \
     bash -c "[ $rc -eq 2 ] && head -n 1 '$tmp/err' | grep -q -- \"--latency-us 'x'\""
+  run --scenario "$scenario" --record-link "$tmp/link.log"
+  check "sim: --record-link without --fast exits 2 naming it" "$tmp/err" \
+    bash -c "[ $rc -eq 2 ] && head -n 1 '$tmp/err' | grep -q -- '--record-link needs --fast'"
 else
   fail "sim: $build/bin/sim not built (make all)"
 fi
