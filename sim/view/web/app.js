@@ -357,7 +357,7 @@ class StripChart {
     ctx.fillStyle = '#5c6773';
     ctx.textAlign = 'center';
     ctx.textBaseline = 'bottom';
-    for (let s = Math.ceil(tStart); s <= tEnd + 1e-9; s += 1) {
+    for (let s = Math.ceil(tStart - 0.01); s <= tEnd + 1e-9; s += 1) {
       ctx.fillText(`${s}`, x(s), height - 2);
     }
     ctx.textAlign = 'right';
@@ -573,7 +573,11 @@ class Player {
 function followStream(display) {
   const samples = display.samples;
   let scheduled = false;
-  setStatus('waiting for the first sample');
+  if (samples.length > 0) {
+    display.show(samples.length - 1);
+  } else {
+    setStatus('waiting for the first sample');
+  }
   const source = new EventSource(new URL('api/stream', document.baseURI));
   source.onmessage = (event) => {
     let sample;
@@ -581,6 +585,10 @@ function followStream(display) {
       sample = checkSample(JSON.parse(event.data));
     } catch (err) {
       setStatus(`error: stream: ${err.message}`);
+      return;
+    }
+    // The stream may repeat the end of the timeline fetched before it.
+    if (samples.length > 0 && sample.t_s <= samples[samples.length - 1].t_s) {
       return;
     }
     samples.push(sample);
@@ -601,12 +609,12 @@ function followStream(display) {
   source.onerror = () => setStatus('error: stream: connection lost, retrying');
 }
 
-function timelineSamples(timeline) {
+function timelineSamples(timeline, mayBeEmpty) {
   const samples = Array.isArray(timeline) ? timeline : timeline && timeline.samples;
   if (!Array.isArray(samples)) {
     throw new Error('timeline: expected {"samples": [...]}');
   }
-  if (samples.length === 0) {
+  if (samples.length === 0 && !mayBeEmpty) {
     throw new Error('timeline: no samples (no decided cycle in the recording)');
   }
   return samples.map(checkSample);
@@ -616,23 +624,21 @@ async function main() {
   const params = new URLSearchParams(window.location.search);
   const exported = window.PLC_VIEW_SCENE !== undefined;
   const scene = checkScene(exported ? window.PLC_VIEW_SCENE : await fetchJson('api/scene'));
-  let samples = null;
-  if (exported) {
-    samples = timelineSamples(window.PLC_VIEW_TIMELINE);
-  } else if (scene.source === 'log') {
-    samples = timelineSamples(await fetchJson('api/timeline'));
-  }
+  const live = !exported && scene.source === 'bus';
+  // A bus's timeline is its last 10 s, possibly none yet; a recording's is
+  // the whole recording and must hold a sample.
+  const samples = timelineSamples(exported ? window.PLC_VIEW_TIMELINE : await fetchJson('api/timeline'), live);
   let display;
   try {
     display = new Display(scene);
   } catch (err) {
     throw new Error(`3D view: ${err.message}`);
   }
-  if (samples) {
-    display.samples = samples;
-    new Player(display, params);
-  } else {
+  display.samples = samples;
+  if (live) {
     followStream(display);
+  } else {
+    new Player(display, params);
   }
 }
 

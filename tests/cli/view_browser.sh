@@ -1,0 +1,207 @@
+#!/usr/bin/env bash
+# plc-view's page in a real browser: Debian's headless Chromium, WebGL on
+# SwiftShader (no GPU). Run from the repository root:
+#   bash tests/cli/view_browser.sh [BUILD_DIR]      (default: build)
+#
+# A recording with a trip (sim's joint_velocity scenario in virtual time,
+# the field bus and the internal link) is served by plc-view --log, and the
+# page is loaded at a moment (?t=SECONDS, paused) and read from the DOM
+# Chromium dumps (docs/VIEW.md's ids, tests/view/page_dom.py):
+#  - before the trip it shows torque permitted, state run, no cause;
+#  - after it, torque off with the cause the simulator names for the trip
+#    (its summary line: "observed trip CHECK at T s"), state tripped;
+#  - its minimum distance is the recording's (the simulator's CSV
+#    min_distance_m at the shown counter) within 1 mm;
+#  - its screenshot (out/view-browser/trip.png) is not blank
+#    (tests/view/not_blank.py), the 3D view drawn;
+# the same for the exported page (plc-view --export) opened from file://
+# (out/view-browser/export.png); and a page whose scene cannot be loaded
+# shows status "error: ...".
+# Ends with "view_browser.sh: N passed, M failed"; exit status 0 only if M = 0.
+set -uo pipefail
+export PATH=/usr/bin:$PATH
+
+build=${1:-build}
+view="$build/bin/plc-view"
+sim="$build/bin/sim"
+www="$build/view/www"
+scenario=sim/scenarios/joint_velocity.toml
+cell=config/ga_ol.toml
+shots=out/view-browser
+
+for f in "$view" "$sim"; do
+  [ -x "$f" ] || { echo "view_browser.sh: $f not found (make all)" >&2; exit 2; }
+done
+[ -f "$www/index.html" ] && [ -f "$www/standalone.html" ] ||
+  { echo "view_browser.sh: $www: the page is not built (make all)" >&2; exit 2; }
+command -v chromium >/dev/null || { echo "view_browser.sh: chromium not found (make deps)" >&2; exit 2; }
+
+# shellcheck source=tests/cli/lib.bash
+source "$(dirname "$0")/lib.bash"
+
+tmp=$(mktemp -d)
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null; wait "$p" 2>/dev/null; done
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+mkdir -p "$shots"
+
+# browse URL NAME [SCREENSHOT]: load URL in headless Chromium, the DOM's
+# ids into $tmp/NAME.ids (page_dom.py), the screenshot to SCREENSHOT.
+# Virtual time: the budget runs only while the page has work to do (a paused
+# page has none), network fetches stop it; so it costs nothing once the page
+# is ready, and gives a slow host the time it needs.
+browse() {
+  local url=$1 name=$2 shot=${3:-} start=$SECONDS
+  local args=(--headless --no-sandbox --user-data-dir="$tmp/profile-$name"
+    --use-angle=swiftshader --enable-unsafe-swiftshader
+    --window-size=1280,900 --hide-scrollbars --virtual-time-budget=20000)
+  [ -n "$shot" ] && args+=(--screenshot="$shot")
+  timeout 120 chromium "${args[@]}" --dump-dom "$url" >"$tmp/$name.html" 2>"$tmp/$name.err"
+  python3 tests/view/page_dom.py <"$tmp/$name.html" >"$tmp/$name.ids"
+  echo "  $name: $url ($((SECONDS - start)) s): $(grep -E '^(status|torque|cause|time|counter)=' "$tmp/$name.ids" | tr '\n' ' ')"
+}
+id_of() { sed -n "s/^$2=//p" "$tmp/$1.ids"; }
+
+# expect NAME ID VALUE DESCRIPTION
+expect() {
+  local got
+  got=$(id_of "$1" "$2")
+  if [ "$got" = "$3" ]; then
+    pass
+  else
+    echo "$2 is \"$got\", expected \"$3\"" >"$tmp/why"
+    cat "$tmp/$1.ids" >>"$tmp/why"
+    fail "$4" "$tmp/why"
+  fi
+}
+
+# expect_min_distance NAME DESCRIPTION: the page's min-distance against the
+# CSV row of the shown counter (the counter wraps at 256: the row nearest the
+# shown time among those of that counter).
+expect_min_distance() {
+  local out
+  if out=$(python3 - "$tmp/sim.csv" "$(id_of "$1" counter)" "$(id_of "$1" time)" "$(id_of "$1" min-distance)" 2>&1 <<'EOF'
+import csv, sys
+path, counter, shown_s, page = sys.argv[1], int(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4])
+rows = [r for r in csv.DictReader(open(path)) if int(r["counter"]) == counter]
+row = min(rows, key=lambda r: abs(float(r["time_s"]) - shown_s))
+want = float(row["min_distance_m"])
+print(f"page {page:.3f} m, recording {want:.6f} m (counter {counter}, t {row['time_s']} s)")
+sys.exit(0 if abs(page - want) <= 0.001 else 1)
+EOF
+  ); then
+    pass
+  else
+    echo "$out" >"$tmp/why"
+    fail "$2" "$tmp/why"
+  fi
+  echo "  $1: min-distance: $out"
+}
+
+expect_not_blank() {
+  if python3 tests/view/not_blank.py "$1" >"$tmp/why" 2>&1; then pass; else fail "$2" "$tmp/why"; fi
+  sed 's/^/  /' "$tmp/why"
+}
+
+free_port() {
+  python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
+}
+
+# wait_http PORT PID: until the server answers (10 s), or it has exited.
+wait_http() {
+  for _ in $(seq 100); do
+    kill -0 "$2" 2>/dev/null || return 1
+    python3 -c 'import sys, urllib.request; urllib.request.urlopen(f"http://127.0.0.1:{sys.argv[1]}/", timeout=1)' "$1" \
+      2>/dev/null && return 0
+    sleep 0.1
+  done
+  return 1
+}
+
+# --- the recording -----------------------------------------------------------
+"$sim" --fast --scenario "$scenario" --record "$tmp/bus.log" --record-link "$tmp/link.log" \
+  --csv "$tmp/sim.csv" >"$tmp/sim.out" 2>&1
+summary_line=$(tail -n 1 "$tmp/sim.out")
+echo "recording: $summary_line"
+if [[ $summary_line =~ observed\ trip\ ([a-z_]+)\ at\ ([0-9.]+)\ s ]]; then
+  cause=${BASH_REMATCH[1]}
+  trip_s=${BASH_REMATCH[2]}
+else
+  echo "view_browser.sh: the simulator's summary names no trip:" >&2
+  cat "$tmp/sim.out" >&2
+  exit 2
+fi
+before_s=$(python3 -c "print(f'{$trip_s - 0.3:.3f}')")
+after_s=$(python3 -c "print(f'{$trip_s + 0.1:.3f}')")
+
+# --- the page served by plc-view ----------------------------------------------
+port=$(free_port)
+"$view" --config "$cell" --log "$tmp/bus.log" --log "$tmp/link.log" --port "$port" --www "$www" \
+  >"$tmp/view.out" 2>&1 &
+pids+=($!)
+if ! wait_http "$port" "${pids[-1]}"; then
+  fail "plc-view serves the recording" "$tmp/view.out"
+  summary view_browser.sh
+  exit 1
+fi
+url="http://127.0.0.1:$port/"
+
+echo "served page, the trip ($cause) at $trip_s s"
+browse "$url?t=$before_s" before
+expect before status ready "the served page is ready at $before_s s, before the trip"
+expect before torque permitted "the served page shows torque permitted before the trip"
+expect before state run "the served page shows state run before the trip"
+expect before cause - "the served page shows no cause before the trip"
+expect before notice "Monitor only: not a safety function." "the served page says it is a monitor, not a safety function"
+expect_min_distance before "the served page shows the recording's minimum distance before the trip, within 1 mm"
+
+browse "$url?t=$after_s" after "$shots/trip.png"
+expect after status ready "the served page is ready at $after_s s, after the trip"
+expect after torque off "the served page shows torque off after the trip"
+expect after state tripped "the served page shows state tripped after the trip"
+expect after cause "$cause" "the served page shows the trip's cause, $cause, after the trip"
+expect_min_distance after "the served page shows the recording's minimum distance after the trip, within 1 mm"
+expect_not_blank "$shots/trip.png" "the served page's screenshot after the trip is not blank"
+
+# --- the exported page, from file:// ------------------------------------------
+export_html="$tmp/export.html"
+if "$view" --config "$cell" --log "$tmp/bus.log" --log "$tmp/link.log" --www "$www" --export "$export_html" \
+  >"$tmp/export.out" 2>&1; then
+  pass
+else
+  fail "plc-view --export writes the page" "$tmp/export.out"
+fi
+echo "exported page"
+browse "file://$(realpath "$export_html")?t=$before_s" export-before
+expect export-before status ready "the exported page is ready from file:// at $before_s s"
+expect export-before torque permitted "the exported page shows torque permitted before the trip"
+browse "file://$(realpath "$export_html")?t=$after_s" export-after "$shots/export.png"
+expect export-after status ready "the exported page is ready from file:// at $after_s s"
+expect export-after torque off "the exported page shows torque off after the trip"
+expect export-after cause "$cause" "the exported page shows the trip's cause, $cause, after the trip"
+expect_min_distance export-after "the exported page shows the recording's minimum distance after the trip, within 1 mm"
+expect_not_blank "$shots/export.png" "the exported page's screenshot after the trip is not blank"
+
+# --- a scene that cannot be loaded ----------------------------------------------
+# The page's own files with no api/ beside them: /api/scene answers 404.
+port=$(free_port)
+python3 -m http.server "$port" --bind 127.0.0.1 --directory "$www" >"$tmp/http.out" 2>&1 &
+pids+=($!)
+if wait_http "$port" "${pids[-1]}"; then
+  echo "a server without the scene"
+  browse "http://127.0.0.1:$port/index.html" noscene
+  status=$(id_of noscene status)
+  if [[ $status == "error: "*scene* ]]; then
+    pass
+  else
+    echo "status is \"$status\"" >"$tmp/why"
+    fail "a page whose scene cannot be loaded shows status error: and names the scene" "$tmp/why"
+  fi
+else
+  fail "python3 -m http.server serves the page's files" "$tmp/http.out"
+fi
+
+summary view_browser.sh
