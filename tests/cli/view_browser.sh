@@ -32,8 +32,10 @@ shots=out/view-browser
 for f in "$view" "$sim"; do
   [ -x "$f" ] || { echo "view_browser.sh: $f not found (make all)" >&2; exit 2; }
 done
-[ -f "$www/index.html" ] && [ -f "$www/standalone.html" ] ||
-  { echo "view_browser.sh: $www: the page is not built (make all)" >&2; exit 2; }
+if [ ! -f "$www/index.html" ] || [ ! -f "$www/standalone.html" ]; then
+  echo "view_browser.sh: $www: the page is not built (make all)" >&2
+  exit 2
+fi
 command -v chromium >/dev/null || { echo "view_browser.sh: chromium not found (make deps)" >&2; exit 2; }
 
 # shellcheck source=tests/cli/lib.bash
@@ -55,6 +57,7 @@ mkdir -p "$shots"
 # is ready, and gives a slow host the time it needs.
 browse() {
   local url=$1 name=$2 shot=${3:-} start=$SECONDS
+  # shellcheck disable=SC2054 # the comma is Chromium's: --window-size=W,H
   local args=(--headless --no-sandbox --user-data-dir="$tmp/profile-$name"
     --use-angle=swiftshader --enable-unsafe-swiftshader
     --window-size=1280,900 --hide-scrollbars --virtual-time-budget=20000)
