@@ -5,8 +5,8 @@
 #
 # A recording with a trip (sim's joint_velocity scenario in virtual time,
 # the field bus and the internal link) is served by plc-view --log, and the
-# page is loaded at a moment (?t=SECONDS, paused) and read from the DOM
-# Chromium dumps (docs/VIEW.md's ids, tests/view/page_dom.py):
+# page is loaded at a moment (?t=SECONDS, paused) and read from its DOM
+# (docs/VIEW.md's ids), every page in one browser (tests/view/browse.py):
 #  - before the trip it shows torque permitted, state run, no cause;
 #  - after it, torque off with the cause the simulator names for the trip
 #    (its summary line: "observed trip CHECK at T s"), state tripped;
@@ -50,22 +50,6 @@ cleanup() {
 trap cleanup EXIT
 mkdir -p "$shots"
 
-# browse URL NAME [SCREENSHOT]: load URL in headless Chromium, the DOM's
-# ids into $tmp/NAME.ids (page_dom.py), the screenshot to SCREENSHOT.
-# Virtual time: the budget runs only while the page has work to do (a paused
-# page has none), network fetches stop it; so it costs nothing once the page
-# is ready, and gives a slow host the time it needs.
-browse() {
-  local url=$1 name=$2 shot=${3:-} start=$SECONDS
-  # shellcheck disable=SC2054 # the comma is Chromium's: --window-size=W,H
-  local args=(--headless --no-sandbox --user-data-dir="$tmp/profile-$name"
-    --use-angle=swiftshader --enable-unsafe-swiftshader
-    --window-size=1280,900 --hide-scrollbars --virtual-time-budget=20000)
-  [ -n "$shot" ] && args+=(--screenshot="$shot")
-  timeout 120 chromium "${args[@]}" --dump-dom "$url" >"$tmp/$name.html" 2>"$tmp/$name.err"
-  python3 tests/view/page_dom.py <"$tmp/$name.html" >"$tmp/$name.ids"
-  echo "  $name: $url ($((SECONDS - start)) s): $(grep -E '^(status|torque|cause|time|counter)=' "$tmp/$name.ids" | tr '\n' ' ')"
-}
 id_of() { sed -n "s/^$2=//p" "$tmp/$1.ids"; }
 
 # expect NAME ID VALUE DESCRIPTION
@@ -152,24 +136,6 @@ if ! wait_http "$port" "${pids[-1]}"; then
 fi
 url="http://127.0.0.1:$port/"
 
-echo "served page, the trip ($cause) at $trip_s s"
-browse "$url?t=$before_s" before
-expect before status ready "the served page is ready at $before_s s, before the trip"
-expect before torque permitted "the served page shows torque permitted before the trip"
-expect before state run "the served page shows state run before the trip"
-expect before cause - "the served page shows no cause before the trip"
-expect before notice "Monitor only: not a safety function." "the served page says it is a monitor, not a safety function"
-expect_min_distance before "the served page shows the recording's minimum distance before the trip, within 1 mm"
-
-browse "$url?t=$after_s" after "$shots/trip.png"
-expect after status ready "the served page is ready at $after_s s, after the trip"
-expect after torque off "the served page shows torque off after the trip"
-expect after state tripped "the served page shows state tripped after the trip"
-expect after cause "$cause" "the served page shows the trip's cause, $cause, after the trip"
-expect_min_distance after "the served page shows the recording's minimum distance after the trip, within 1 mm"
-expect_not_blank "$shots/trip.png" "the served page's screenshot after the trip is not blank"
-
-# --- the exported page, from file:// ------------------------------------------
 export_html="$tmp/export.html"
 if "$view" --config "$cell" --log "$tmp/bus.log" --log "$tmp/link.log" --www "$www" --export "$export_html" \
   >"$tmp/export.out" 2>&1; then
@@ -177,34 +143,58 @@ if "$view" --config "$cell" --log "$tmp/bus.log" --log "$tmp/link.log" --www "$w
 else
   fail "plc-view --export writes the page" "$tmp/export.out"
 fi
-echo "exported page"
-browse "file://$(realpath "$export_html")?t=$before_s" export-before
-expect export-before status ready "the exported page is ready from file:// at $before_s s"
+export_url="file://$(realpath "$export_html")"
+
+# The page's own files with no api/ beside them: /api/scene answers 404.
+bare_port=$(free_port)
+python3 -m http.server "$bare_port" --bind 127.0.0.1 --directory "$www" >"$tmp/http.out" 2>&1 &
+pids+=($!)
+wait_http "$bare_port" "${pids[-1]}" || fail "python3 -m http.server serves the page's files" "$tmp/http.out"
+
+# All the pages in one browser: its start-up is most of a page's cost here.
+start=$SECONDS
+timeout 300 python3 tests/view/browse.py "$tmp" \
+  "before=$url?t=$before_s" "after=$url?t=$after_s,$shots/trip.png" \
+  "export-before=$export_url?t=$before_s" "export-after=$export_url?t=$after_s,$shots/export.png" \
+  "noscene=http://127.0.0.1:$bare_port/index.html" 2>"$tmp/browse.err" ||
+  fail "headless Chromium loads the five pages" "$tmp/browse.err"
+echo "five pages in one headless Chromium: $((SECONDS - start)) s"
+for name in before after export-before export-after noscene; do
+  touch "$tmp/$name.ids"
+  echo "  $name: $(grep -E '^(status|torque|cause|time|counter|load_ms)=' "$tmp/$name.ids" | tr '\n' ' ')"
+done
+
+echo "served page, the trip ($cause) at $trip_s s; before at $before_s s, after at $after_s s"
+expect before status ready "the served page is ready before the trip"
+expect before torque permitted "the served page shows torque permitted before the trip"
+expect before state run "the served page shows state run before the trip"
+expect before cause - "the served page shows no cause before the trip"
+expect before notice "Monitor only: not a safety function." "the served page says it is a monitor, not a safety function"
+expect_min_distance before "the served page shows the recording's minimum distance before the trip, within 1 mm"
+expect after status ready "the served page is ready after the trip"
+expect after torque off "the served page shows torque off after the trip"
+expect after state tripped "the served page shows state tripped after the trip"
+expect after cause "$cause" "the served page shows the trip's cause, $cause, after the trip"
+expect_min_distance after "the served page shows the recording's minimum distance after the trip, within 1 mm"
+expect_not_blank "$shots/trip.png" "the served page's screenshot after the trip is not blank"
+
+echo "exported page, from file://"
+expect export-before status ready "the exported page is ready from file:// before the trip"
 expect export-before torque permitted "the exported page shows torque permitted before the trip"
-browse "file://$(realpath "$export_html")?t=$after_s" export-after "$shots/export.png"
-expect export-after status ready "the exported page is ready from file:// at $after_s s"
+expect export-after status ready "the exported page is ready from file:// after the trip"
 expect export-after torque off "the exported page shows torque off after the trip"
 expect export-after cause "$cause" "the exported page shows the trip's cause, $cause, after the trip"
+expect export-after notice "Monitor only: not a safety function." "the exported page says it is a monitor, not a safety function"
 expect_min_distance export-after "the exported page shows the recording's minimum distance after the trip, within 1 mm"
 expect_not_blank "$shots/export.png" "the exported page's screenshot after the trip is not blank"
 
-# --- a scene that cannot be loaded ----------------------------------------------
-# The page's own files with no api/ beside them: /api/scene answers 404.
-port=$(free_port)
-python3 -m http.server "$port" --bind 127.0.0.1 --directory "$www" >"$tmp/http.out" 2>&1 &
-pids+=($!)
-if wait_http "$port" "${pids[-1]}"; then
-  echo "a server without the scene"
-  browse "http://127.0.0.1:$port/index.html" noscene
-  status=$(id_of noscene status)
-  if [[ $status == "error: "*scene* ]]; then
-    pass
-  else
-    echo "status is \"$status\"" >"$tmp/why"
-    fail "a page whose scene cannot be loaded shows status error: and names the scene" "$tmp/why"
-  fi
+echo "a server without the scene"
+status=$(id_of noscene status)
+if [[ $status == "error: "*scene* ]]; then
+  pass
 else
-  fail "python3 -m http.server serves the page's files" "$tmp/http.out"
+  echo "status is \"$status\"" >"$tmp/why"
+  fail "a page whose scene cannot be loaded shows status error: and names the scene" "$tmp/why"
 fi
 
 summary view_browser.sh

@@ -173,8 +173,8 @@ class CellView {
       // See-through without depth writes, so that the part of the distance
       // segment inside it shows.
       operator: new THREE.MeshLambertMaterial({ color: 0x3f8fd2, transparent: true, opacity: 0.55, depthWrite: false }),
-      // The closest pair is drawn over everything: its points may lie on
-      // the capsules' axes, inside the capsules.
+      // The closest pair is drawn over everything: its points lie on the
+      // capsules' axes, inside the capsules.
       point: new THREE.MeshBasicMaterial({ color: 0x1d232b, depthTest: false }),
     };
     this.capsules = scene.capsule_radius_m.map((radius, k) => {
