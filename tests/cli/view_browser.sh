@@ -88,6 +88,21 @@ EOF
   echo "  $1: min-distance: $out"
 }
 
+# expect_moment NAME T DESCRIPTION: the page shows the last sample at or
+# before T: its time is at most T and less than one 4 ms cycle before it
+# (the shown time has 3 decimals: 1 ms of slack).
+expect_moment() {
+  local shown
+  shown=$(id_of "$1" time)
+  if python3 -c 'import sys; shown, t = float(sys.argv[1]), float(sys.argv[2]); sys.exit(0 if t - 0.005 < shown <= t else 1)' \
+    "$shown" "$2" 2>/dev/null; then
+    pass
+  else
+    echo "time is \"$shown\", asked for $2" >"$tmp/why"
+    fail "$3" "$tmp/why"
+  fi
+}
+
 expect_not_blank() {
   if python3 tests/view/not_blank.py "$1" >"$tmp/why" 2>&1; then pass; else fail "$2" "$tmp/why"; fi
   sed 's/^/  /' "$tmp/why"
@@ -121,8 +136,10 @@ else
   cat "$tmp/sim.out" >&2
   exit 2
 fi
-before_s=$(python3 -c "print(f'{$trip_s - 0.3:.3f}')")
-after_s=$(python3 -c "print(f'{$trip_s + 0.1:.3f}')")
+# Half a 4 ms cycle past a cycle's start: the sample shown at or before such
+# a moment is told apart from the next one even in 3 decimals.
+before_s=$(python3 -c "print(f'{$trip_s - 0.3 + 0.002:.3f}')")
+after_s=$(python3 -c "print(f'{$trip_s + 0.1 + 0.002:.3f}')")
 
 # --- the page served by plc-view ----------------------------------------------
 port=$(free_port)
@@ -166,12 +183,14 @@ done
 
 echo "served page, the trip ($cause) at $trip_s s; before at $before_s s, after at $after_s s"
 expect before status ready "the served page is ready before the trip"
+expect_moment before "$before_s" "the served page shows the last sample at or before ?t=$before_s"
 expect before torque permitted "the served page shows torque permitted before the trip"
 expect before state run "the served page shows state run before the trip"
 expect before cause - "the served page shows no cause before the trip"
 expect before notice "Monitor only: not a safety function." "the served page says it is a monitor, not a safety function"
 expect_min_distance before "the served page shows the recording's minimum distance before the trip, within 1 mm"
 expect after status ready "the served page is ready after the trip"
+expect_moment after "$after_s" "the served page shows the last sample at or before ?t=$after_s"
 expect after torque off "the served page shows torque off after the trip"
 expect after state tripped "the served page shows state tripped after the trip"
 expect after cause "$cause" "the served page shows the trip's cause, $cause, after the trip"
@@ -182,6 +201,7 @@ echo "exported page, from file://"
 expect export-before status ready "the exported page is ready from file:// before the trip"
 expect export-before torque permitted "the exported page shows torque permitted before the trip"
 expect export-after status ready "the exported page is ready from file:// after the trip"
+expect_moment export-after "$after_s" "the exported page shows the last sample at or before ?t=$after_s"
 expect export-after torque off "the exported page shows torque off after the trip"
 expect export-after cause "$cause" "the exported page shows the trip's cause, $cause, after the trip"
 expect export-after notice "Monitor only: not a safety function." "the exported page says it is a monitor, not a safety function"
