@@ -170,8 +170,8 @@ class CellView {
       monitored: new THREE.MeshLambertMaterial({ color: 0xe07b24 }),
       other: new THREE.MeshLambertMaterial({ color: 0x8d99a6 }),
       closest: new THREE.MeshLambertMaterial({ color: 0xc0212b }),
-      // See-through without depth writes, so that the part of the distance
-      // segment inside it shows.
+      // See-through, and without depth writes: what is behind or inside
+      // the operator stays visible.
       operator: new THREE.MeshLambertMaterial({ color: 0x3f8fd2, transparent: true, opacity: 0.55, depthWrite: false }),
       // The closest pair is drawn over everything: its points lie on the
       // capsules' axes, inside the capsules.
