@@ -21,6 +21,7 @@ import fcntl
 import json
 import os
 import select
+import signal
 import subprocess
 import sys
 import time
@@ -110,9 +111,11 @@ class Browser:
         return result.get("result", {}).get("value")
 
     def close(self):
+        # Asked to close, not waited for: a browser that does not go within
+        # 10 s is killed.
         try:
-            self.send("Browser.close", session=False)
-        except (RuntimeError, OSError):
+            os.write(self.to_browser, json.dumps({"id": 0, "method": "Browser.close"}).encode() + b"\0")
+        except OSError:
             pass
         try:
             self.process.wait(timeout=10)
@@ -154,6 +157,8 @@ def main():
             print(f"browse.py: bad page {arg!r}: expected NAME=URL[,SHOT.png]", file=sys.stderr)
             return 2
         pages.append((name, url, shot))
+    # Stopped from outside (timeout(1)): the browser is closed all the same.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))
     browser = Browser(os.path.join(out, "profile"))
     status = 0
     try:
