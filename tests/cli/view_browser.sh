@@ -16,7 +16,9 @@
 #    (tests/view/not_blank.py), the 3D view drawn;
 # the same for the exported page (plc-view --export) opened from file://
 # (out/view-browser/export.png); and a page whose scene cannot be loaded
-# shows status "error: ...".
+# shows status "error: ...". And the player, worked in the page
+# (tests/view/player.js): the time slider seeks, play moves the time at the
+# chosen speed (0.25x), pause holds it.
 # Ends with "view_browser.sh: N passed, M failed"; exit status 0 only if M = 0.
 set -uo pipefail
 export PATH=/usr/bin:$PATH
@@ -173,10 +175,10 @@ start=$SECONDS
 timeout 300 python3 tests/view/browse.py "$tmp" \
   "before=$url?t=$before_s" "after=$url?t=$after_s,$shots/trip.png" \
   "export-before=$export_url?t=$before_s" "export-after=$export_url?t=$after_s,$shots/export.png" \
-  "noscene=http://127.0.0.1:$bare_port/index.html" 2>"$tmp/browse.err" ||
-  fail "headless Chromium loads the five pages" "$tmp/browse.err"
-echo "five pages in one headless Chromium: $((SECONDS - start)) s"
-for name in before after export-before export-after noscene; do
+  "noscene=http://127.0.0.1:$bare_port/index.html" "player=$url?play=0,,tests/view/player.js" 2>"$tmp/browse.err" ||
+  fail "headless Chromium loads the six pages" "$tmp/browse.err"
+echo "six pages in one headless Chromium: $((SECONDS - start)) s"
+for name in before after export-before export-after noscene player; do
   touch "$tmp/$name.ids"
   echo "  $name: $(grep -E '^(status|torque|cause|time|counter|load_ms)=' "$tmp/$name.ids" | tr '\n' ' ')"
 done
@@ -216,5 +218,28 @@ else
   echo "status is \"$status\"" >"$tmp/why"
   fail "a page whose scene cannot be loaded shows status error: and names the scene" "$tmp/why"
 fi
+
+echo "the player"
+python3 -c 'import json, sys, urllib.request
+samples = json.load(urllib.request.urlopen(f"http://127.0.0.1:{sys.argv[1]}/api/timeline", timeout=10))["samples"]
+print("%.3f" % samples[100]["t_s"])' "$port" >"$tmp/sample100" 2>&1
+expect player seek_time "$(cat "$tmp/sample100")" "the time slider shows the sample it is moved to (sample 100)"
+moved=$(id_of player play_moved_s)
+wall=$(id_of player play_wall_s)
+echo "  player: at 0.25x the shown time moved ${moved:-?} s in ${wall:-?} s"
+if python3 -c 'import sys; sys.exit(0 if float(sys.argv[1]) >= 0.1 else 1)' "$moved" 2>/dev/null; then
+  pass
+else
+  echo "moved ${moved:-nothing} s in ${wall:-?} s" >"$tmp/why"
+  fail "play moves the shown time forward" "$tmp/why"
+fi
+if python3 -c 'import sys; m, w = map(float, sys.argv[1:]); sys.exit(0 if m <= 0.25 * w + 0.002 else 1)' "$moved" "$wall" 2>/dev/null; then
+  pass
+else
+  echo "moved ${moved:-nothing} s in ${wall:-?} s, more than a quarter" >"$tmp/why"
+  fail "at 0.25x the shown time moves at most a quarter of the page's clock" "$tmp/why"
+fi
+expect player paused_still true "pause holds the shown time"
+expect player button play "after pause the button offers play"
 
 summary view_browser.sh

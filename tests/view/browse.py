@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Load pages of plc-view in one headless Chromium and read what they show.
 
-    browse.py OUT_DIR NAME=URL[,SHOT.png] ...
+    browse.py OUT_DIR NAME=URL[,SHOT.png[,SCRIPT.js]] ...
 
 One browser for all the pages (its start-up is most of a page's cost on a
 small host), driven over Chrome's DevTools protocol on a pipe
@@ -11,7 +11,11 @@ the page's `status` is no longer `loading` (60 s at most), then write
 OUT_DIR/NAME.ids with the text of every id of docs/VIEW.md's DOM table
 (`id=text`, one a line, whitespace collapsed) and `load_ms=`, the time from
 the navigation to that status, and take the screenshot when one is asked
-for. WebGL runs on SwiftShader (no GPU).
+for (SHOT.png may be empty). SCRIPT.js, when given, is then evaluated in
+the page: one expression whose value (or promise of one) is an object of
+strings, written to NAME.ids as `key=value` lines after the ids: a check
+that works the page (its player) as a user would. WebGL runs on
+SwiftShader (no GPU).
 
 Exit 0 when every page was read (whatever it shows), 1 when the browser
 failed or a page never left `loading`; 2 for bad usage.
@@ -152,11 +156,12 @@ def main():
     pages = []
     for arg in sys.argv[2:]:
         name, _, rest = arg.partition("=")
-        url, _, shot = rest.partition(",")
+        url, _, rest = rest.partition(",")
+        shot, _, script = rest.partition(",")
         if not name or not url:
             print(f"browse.py: bad page {arg!r}: expected NAME=URL[,SHOT.png]", file=sys.stderr)
             return 2
-        pages.append((name, url, shot))
+        pages.append((name, url, shot, script))
     # Stopped from outside (timeout(1)): the browser is closed all the same.
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))
     browser = Browser(os.path.join(out, "profile"))
@@ -168,21 +173,31 @@ def main():
         # The viewport itself 1280 x 900 (--window-size counts the window).
         browser.send("Emulation.setDeviceMetricsOverride",
                      {"width": 1280, "height": 900, "deviceScaleFactor": 1, "mobile": False})
-        for name, url, shot in pages:
+        for name, url, shot, script in pages:
             loaded = load(browser, url)
             if loaded is None:
                 print(f"browse.py: {url}: status still 'loading' after {READY_TIMEOUT_S} s", file=sys.stderr)
                 status = 1
                 continue
             ids, load_ms = loaded
-            with open(os.path.join(out, f"{name}.ids"), "w", encoding="utf-8") as f:
-                for ident in IDS:
-                    f.write(f"{ident}={ids.get(ident, '')}\n")
-                f.write(f"load_ms={load_ms}\n")
             if shot:
                 png = browser.send("Page.captureScreenshot", {"format": "png"})["data"]
                 with open(shot, "wb") as f:
                     f.write(base64.b64decode(png))
+            extra = {}
+            if script:
+                with open(script, encoding="utf-8") as f:
+                    result = browser.send("Runtime.evaluate", {"expression": f.read(), "returnByValue": True,
+                                                               "awaitPromise": True})
+                if "exceptionDetails" in result:
+                    raise RuntimeError(f"{script}: {result['exceptionDetails'].get('exception', {}).get('description')}")
+                extra = result.get("result", {}).get("value") or {}
+            with open(os.path.join(out, f"{name}.ids"), "w", encoding="utf-8") as f:
+                for ident in IDS:
+                    f.write(f"{ident}={ids.get(ident, '')}\n")
+                f.write(f"load_ms={load_ms}\n")
+                for key, value in extra.items():
+                    f.write(f"{key}={value}\n")
     except (RuntimeError, OSError, StopIteration, KeyError, ValueError) as err:
         print(f"browse.py: {err}", file=sys.stderr)
         status = 1

@@ -544,7 +544,7 @@ class Player {
     this.playing = true;
     this.button.textContent = 'pause';
     this.anchor();
-    requestAnimationFrame((now) => this.tick(now));
+    requestAnimationFrame(() => this.tick());
   }
 
   pause() {
@@ -552,11 +552,13 @@ class Player {
     this.button.textContent = 'play';
   }
 
-  tick(now) {
+  // The clock is read here, not taken from the frame's time stamp: a frame
+  // may have begun before the anchor was set.
+  tick() {
     if (!this.playing) {
       return;
     }
-    const t = this.anchorT + (Math.max(0, now - this.anchorWall) / 1000) * this.speed;
+    const t = this.anchorT + ((performance.now() - this.anchorWall) / 1000) * this.speed;
     const index = lastAtOrBefore(this.samples, t);
     if (index !== this.display.index) {
       this.showIndex(index);
@@ -565,7 +567,7 @@ class Player {
       this.pause();
       return;
     }
-    requestAnimationFrame((next) => this.tick(next));
+    requestAnimationFrame(() => this.tick());
   }
 }
 
