@@ -21,6 +21,8 @@
 # chosen speed (0.25x), pause holds it.
 # Ends with "view_browser.sh: N passed, M failed"; exit status 0 only if M = 0.
 set -uo pipefail
+# Debian's python3 first: PIL (python3-pil) is Debian's, which a pyenv shim
+# earlier in PATH does not see.
 export PATH=/usr/bin:$PATH
 
 build=${1:-build}
