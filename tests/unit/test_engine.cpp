@@ -264,6 +264,105 @@ void a_missing_axis_trips_on_inputs_and_the_sto_keeps_flowing(void** /*state*/) 
   assert_true(r.plc->engine(plc::ChannelId::kA).cycles_voted() - voted >= 6U);
 }
 
+/// Every vote of both engines, as each sent its STO half.
+struct Votes final : plc::CycleListener {
+  std::vector<plc::CycleRecord> a;
+  std::vector<plc::CycleRecord> b;
+  void on_vote(plc::ChannelId id, const plc::CycleRecord& record) override {
+    (id == plc::ChannelId::kA ? a : b).push_back(record);
+  }
+  /// The vote for @p counter, the last one when there are several; nullptr when none.
+  [[nodiscard]] static const plc::CycleRecord* find(const std::vector<plc::CycleRecord>& votes,
+                                                    std::uint8_t counter) {
+    const plc::CycleRecord* found = nullptr;
+    for (const plc::CycleRecord& v : votes) {
+      if (v.counter == counter) {
+        found = &v;
+      }
+    }
+    return found;
+  }
+};
+
+/// Warm up, reset and run with the arm standing still: identical positions,
+/// zero velocities, so no plausibility check can notice stale data.
+void start_running_at_rest(Rig& r) {
+  (void)r.run(4, Handle{}, 0.0);
+  (void)r.run(1, Handle{canp::Enabling::kEnabled, true, true}, 0.0);
+  (void)r.run(2, Handle{}, 0.0);
+  assert_true(r.plc->drive().torque_permitted);
+}
+
+/// Each engine's own vote for @p counter: inputs bit clear, torque off, a trip for inputs.
+void expect_own_inputs_trip(const std::vector<plc::CycleRecord>& votes, std::uint8_t counter,
+                            const char* channel) {
+  const plc::CycleRecord* v = Votes::find(votes, counter);
+  if (v == nullptr) {
+    print_error("channel %s: no vote for counter %u\n", channel, counter);
+    fail();
+  }
+  if ((v->own_bits & canp::kVerdictInputs) != 0U || v->command != canp::kSafeTorqueOff ||
+      v->cause != plc::VoteCause::kInputs) {
+    print_error("channel %s, counter %u: own bits 0x%02X, command 0x%02X, cause %s\n", channel,
+                counter, v->own_bits, v->command, plc::vote_cause_name(v->cause));
+    fail();
+  }
+}
+
+void an_axis_missing_for_one_cycle_at_rest_takes_torque_off_on_that_cycle(void** /*state*/) {
+  // The arm stands still: the last complete data of the missing axis would
+  // pass every check and every plausibility rule, so only the rule "an
+  // incomplete cycle is decided with its inputs not ok" can take torque off.
+  Rig r;
+  Votes votes;
+  r.plc->engine(plc::ChannelId::kA).set_listener(&votes);
+  r.plc->engine(plc::ChannelId::kB).set_listener(&votes);
+  start_running_at_rest(r);
+  const std::uint64_t due_us = r.t;  // when the incomplete cycle's frames go out
+  r.producer.drop_axis(3U);
+  r.producer.cycle(*r.plc, r.t, Handle{}, 0.0);
+  r.producer.drop_axis(0U);
+  const std::uint8_t missing = r.producer.last_counter();
+  std::uint64_t off_us = 0U;
+  for (int step = 0; step < 40 && off_us == 0U; ++step) {
+    r.plc->run_until(due_us + static_cast<std::uint64_t>(step + 1) * 100U);
+    if (!r.plc->drive().torque_permitted) {
+      off_us = r.plc->now_us();
+    }
+  }
+  r.t += kT;
+  // Torque goes off on the STO pair of the incomplete cycle itself, within
+  // the watchdog's 1.5 T and the peer wait 3T/4 (docs/SAFETY.md section 6).
+  assert_true(off_us > 0U);
+  assert_true(off_us - due_us <= kT * 9U / 4U);
+  assert_int_equal(r.plc->drive().counter, missing);
+  assert_int_equal(r.plc->drive().state, kTripped);
+  expect_own_inputs_trip(votes.a, missing, "A");
+  expect_own_inputs_trip(votes.b, missing, "B");
+  assert_true(r.ev_a.has("trip:inputs"));
+  assert_true(r.ev_b.has("trip:inputs"));
+  // The axis is back and the arm still at rest: the trip stays latched.
+  const plc::DriveView after = r.run(5, Handle{}, 0.0);
+  assert_false(after.torque_permitted);
+  assert_int_equal(after.state, kTripped);
+}
+
+void whichever_axis_is_missing_for_one_cycle_at_rest_torque_goes_off_on_that_cycle(
+    void** /*state*/) {
+  for (std::size_t axis = 1U; axis <= 6U; ++axis) {
+    Rig r;
+    start_running_at_rest(r);
+    r.producer.drop_axis(axis);
+    const plc::DriveView d = r.run(1, Handle{}, 0.0);
+    r.producer.drop_axis(0U);
+    if (d.torque_permitted || d.counter != r.producer.last_counter() || d.state != kTripped) {
+      print_error("axis %zu missing: the drive holds counter %u (incomplete %u), torque %d\n", axis,
+                  d.counter, r.producer.last_counter(), d.torque_permitted);
+      fail();
+    }
+  }
+}
+
 void an_sto_half_leaves_every_cycle_while_torque_is_off(void** /*state*/) {
   Rig r;
   (void)r.run(20, Handle{}, kSafe_rad_s);
@@ -480,6 +579,9 @@ int main() {
           a_handle_sample_after_the_cycles_data_counts_in_the_next_cycle_at_any_link_latency),
       cmocka_unit_test(channels_on_different_configurations_latch_a_fault),
       cmocka_unit_test(a_missing_axis_trips_on_inputs_and_the_sto_keeps_flowing),
+      cmocka_unit_test(an_axis_missing_for_one_cycle_at_rest_takes_torque_off_on_that_cycle),
+      cmocka_unit_test(
+          whichever_axis_is_missing_for_one_cycle_at_rest_torque_goes_off_on_that_cycle),
       cmocka_unit_test(an_sto_half_leaves_every_cycle_while_torque_is_off),
       cmocka_unit_test(a_producer_starting_with_any_counter_is_taken_up_at_once),
       cmocka_unit_test(with_no_inputs_at_all_the_watchdog_still_sends_sto),

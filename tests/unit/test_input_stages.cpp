@@ -130,6 +130,24 @@ void an_incomplete_cycle_restarts_both_histories(void** /*state*/) {
   assert_false(s.rb.trusted);  // first cycle of the new history
 }
 
+void an_incomplete_cycle_at_rest_is_not_trusted_by_either_channel(void** /*state*/) {
+  // The arm stands still: the incomplete cycle carries exactly the data of
+  // the cycles before it, so only the missing axis can make it untrusted.
+  Stages s;
+  for (int n = 0; n < 3; ++n) {
+    s.feed(moving(n, 0.0));
+  }
+  assert_true(s.ra.inputs_ok);
+  assert_true(s.rb.trusted);
+  Cycle gap = moving(3, 0.0);
+  gap.complete = false;
+  s.feed(gap);
+  assert_false(s.ra.inputs_ok);
+  assert_false(s.rb.trusted);
+  assert_int_equal(static_cast<int>(s.ra.fault), static_cast<int>(cha::InputFault::kMissing));
+  assert_int_equal(static_cast<int>(s.rb.issue), static_cast<int>(chb::IntakeIssue::kGap));
+}
+
 void a_skipped_counter_is_a_gap_for_both_channels(void** /*state*/) {
   Stages s;
   for (int n = 0; n < 3; ++n) {
@@ -273,6 +291,7 @@ int main() {
       cmocka_unit_test(channel_a_differentiates_positions_and_channel_b_takes_the_drive_velocity),
       cmocka_unit_test(both_channels_see_a_constant_acceleration),
       cmocka_unit_test(an_incomplete_cycle_restarts_both_histories),
+      cmocka_unit_test(an_incomplete_cycle_at_rest_is_not_trusted_by_either_channel),
       cmocka_unit_test(a_skipped_counter_is_a_gap_for_both_channels),
       cmocka_unit_test(a_position_outside_the_joint_range_is_refused),
       cmocka_unit_test(a_position_at_the_end_of_the_range_is_accepted),
