@@ -111,10 +111,12 @@ bool boxes_apart(const CcdCapsule& a, const CcdCapsule& b, int i) {
   return a_lo > b_hi || b_lo > a_hi;
 }
 
-/// Whether p is within sqrt(reach2) of the segment [from, to]. Off the ends
-/// the distance to the nearer end; between them the distance to the line as
-/// |w x d|^2 <= reach2 |d|^2: no division, and no cancellation of two nearly
-/// equal terms (which |w|^2 |d|^2 - (w.d)^2 would suffer).
+/// Whether p is closer than sqrt(reach2) to the segment [from, to]; exactly
+/// at it is not closer (every bound is inclusive: a capsule exactly at the
+/// margin is clear). Off the ends the distance to the nearer end; between
+/// them the distance to the line as |w x d|^2 < reach2 |d|^2: no division,
+/// and no cancellation of two nearly equal terms (which |w|^2 |d|^2 - (w.d)^2
+/// would suffer).
 bool point_near_segment(const ccd_vec3_t& p, const ccd_vec3_t& from, const ccd_vec3_t& to,
                         ccd_real_t reach2) {
   ccd_vec3_t d;
@@ -123,15 +125,15 @@ bool point_near_segment(const ccd_vec3_t& p, const ccd_vec3_t& from, const ccd_v
   ccdVec3Sub2(&w, &p, &from);
   const ccd_real_t along = ccdVec3Dot(&w, &d);
   if (along <= 0.0) {
-    return ccdVec3Dot(&w, &w) <= reach2;
+    return ccdVec3Dot(&w, &w) < reach2;
   }
   const ccd_real_t dd = ccdVec3Dot(&d, &d);
   if (along >= dd) {
-    return ccdVec3Dist2(&p, &to) <= reach2;
+    return ccdVec3Dist2(&p, &to) < reach2;
   }
   ccd_vec3_t off;
   ccdVec3Cross(&off, &w, &d);
-  return ccdVec3Dot(&off, &off) <= reach2 * dd;
+  return ccdVec3Dot(&off, &off) < reach2 * dd;
 }
 
 /// The cheap tests: true with @p out and @p by set when they settle the pair.
@@ -143,8 +145,8 @@ bool settled_without_search(const CcdCapsule& ca, const CcdCapsule& cb, Proximit
     by = SettledBy::kBoxes;
     return true;
   }
-  // Within: an end of one core segment is within both radii of the other
-  // segment (b's radius holds the margin).
+  // Within: an end of one core segment is closer than both radii to the
+  // other segment (b's radius holds the margin).
   const ccd_real_t reach = ca.radius + cb.radius;
   const ccd_real_t reach2 = reach * reach;
   if (point_near_segment(ca.from, cb.from, cb.to, reach2) ||

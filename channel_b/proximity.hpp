@@ -5,8 +5,8 @@
  * refinement) intersection test of the first capsule with the second
  * inflated by the margin, after two cheap tests that settle most pairs
  * without a search and can only give the right answer: bounding boxes apart
- * on an axis (clear), an end of one core segment within both radii plus the
- * margin of the other segment (within). On the benchmark's pool they settle
+ * on an axis (clear), an end of one core segment closer than both radii plus
+ * the margin to the other segment (within). On the benchmark's pool they settle
  * 85 % of the pairs; pairs near the threshold with interior closest points
  * go to the search (BENCHMARKS.md).
  *
@@ -34,7 +34,7 @@ struct Capsule {
 /// Outcome of a proximity query.
 enum class Proximity : unsigned char {
   kClear,      ///< further apart than the margin
-  kWithin,     ///< closer than the margin (or touching it)
+  kWithin,     ///< closer than the margin (exactly at it is clear: the bound is inclusive)
   kInvalid,    ///< a coordinate, radius or margin out of range: treat as within
   kUndecided,  ///< the search budget ran out: treat as within
 };

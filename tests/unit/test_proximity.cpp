@@ -207,12 +207,23 @@ void boxes_apart_by_a_hair_on_one_axis_are_clear_without_a_search(void** /*state
                    kWithinAnswer);
 }
 
-void spheres_exactly_touching_the_margin_are_within(void** /*state*/) {
-  // Binary-exact numbers: gap 0.875 - 0.125 - 0.25 = 0.5 = the margin.
+void spheres_exactly_at_the_margin_are_clear(void** /*state*/) {
+  // Binary-exact numbers: gap 0.875 - 0.125 - 0.25 = 0.5 = the margin, which
+  // passes (docs/CHECKS.md: every bound is inclusive).
   const Capsule low{{0.0L, 0.0L, 0.0L}, {0.0L, 0.0L, 0.0L}, 0.125L};
   const Capsule high{{0.0L, 0.0L, 0.875L}, {0.0L, 0.0L, 0.875L}, 0.25L};
-  assert_int_equal(judged(low, high, 0.5L), kWithinAnswer);
-  assert_int_equal(judged(high, low, 0.5L), kWithinAnswer);
+  assert_int_equal(judged(low, high, 0.5L), kClearAnswer);
+  assert_int_equal(judged(high, low, 0.5L), kClearAnswer);
+}
+
+void spheres_one_step_inside_the_margin_are_within(void** /*state*/) {
+  // The margin one unit in the last place of the reach (0.875 m, in double)
+  // larger: the gap is now short of it by the least the check can see.
+  const Capsule low{{0.0L, 0.0L, 0.0L}, {0.0L, 0.0L, 0.0L}, 0.125L};
+  const Capsule high{{0.0L, 0.0L, 0.875L}, {0.0L, 0.0L, 0.875L}, 0.25L};
+  const chb::real margin = 0.5L + 0x1p-53L;
+  assert_int_equal(judged(low, high, margin), kWithinAnswer);
+  assert_int_equal(judged(high, low, margin), kWithinAnswer);
 }
 
 void random_pairs_whose_box_gap_is_their_distance_are_judged_right_on_every_axis(void** /*state*/) {
@@ -355,7 +366,8 @@ int main() {
       cmocka_unit_test(
           an_end_just_inside_the_reach_of_the_other_segment_is_within_without_a_search),
       cmocka_unit_test(boxes_apart_by_a_hair_on_one_axis_are_clear_without_a_search),
-      cmocka_unit_test(spheres_exactly_touching_the_margin_are_within),
+      cmocka_unit_test(spheres_exactly_at_the_margin_are_clear),
+      cmocka_unit_test(spheres_one_step_inside_the_margin_are_within),
       cmocka_unit_test(random_pairs_whose_box_gap_is_their_distance_are_judged_right_on_every_axis),
       cmocka_unit_test(overlapping_boxes_of_clear_diagonal_capsules_are_left_to_the_search),
       cmocka_unit_test(side_by_side_capsules_are_judged_by_their_axis_distance),
