@@ -2,8 +2,11 @@
 """Availability evidence: the PLC does not trip when nothing
 is wrong, and never fails to trip when something is.
 
-  1. hour     one simulated hour (default 3600 s; 900,000 cycles at 4 ms) of
-              nominal walk-through on the shipped cell in virtual time: no trip;
+  1. walk     24 simulated hours (default 86400 s; 21.6 million cycles at 4 ms)
+              of nominal walk-through on the shipped cell in virtual time, as
+              runs of one hour (--walk-run) each from its own power-up, --jobs
+              at a time, each at its own raster speeds: no trip; the wall time
+              is reported;
   2. random   randomized runs in virtual time, seeded and reproducible: nominal
               runs (no false trip) and violating runs (no missed trip);
   3. vcan     a nominal walk-through of 600 s in real time on vcan against both
@@ -28,11 +31,12 @@ likewise (it must not have tripped).
 
 Usage (from the repository root):
   tests/availability/availability.py [--build build] [--out out] [--seed S]
-      [--hour S] [--nominal N] [--violating N] [--vcan S|0] [--jobs 2]
+      [--walk S] [--walk-run S] [--nominal N] [--violating N] [--vcan S|0] [--jobs 2]
       [--report FILE] [--short] [--keep DIR]
   tests/availability/availability.py --show RUN_ID [--seed S]   e.g. violating:17
       (prints the scenario of that run, to be run with build/bin/sim --fast --truth)
---short: 60 s walk-through, 50 + 50 randomized runs, no vcan (make test).
+--short: 60 s walk-through (one run), 50 + 50 randomized runs, no vcan (make test).
+--hour S is the old name of --walk S.
 Exit status 0 when there is no false, missed or late trip and nothing failed
 to run; 1 otherwise; 2 on bad usage.
 """
@@ -45,6 +49,7 @@ import csv
 import json
 import math
 import os
+import random
 import re
 import shutil
 import subprocess
@@ -79,38 +84,98 @@ def ratios(o: avlib.Outcome, cell: avlib.Cell) -> dict:
     }
 
 
-# ----------------------------------------------------------------- part 1: the hour
+# ----------------------------------------------------------------- part 1: the long walk-through
 
-def part_hour(args, tmp, results):
-    cell = avlib.load_cell(SHIPPED)
-    name = f"walkthrough_{int(args.hour)}s"
-    text, blocks, block_s = avlib.walkthrough_for(args.sim, cell, SHIPPED, tmp, args.hour, name)
+# Part 1 is a series of runs of at most --walk-run seconds (the simulator runs
+# no scenario longer than 4000 s), each from its own power-up, at most --jobs
+# at a time. The first walks the block at the speeds of the one-hour run this
+# part used to be; every other one at its own speeds (horizontal raster,
+# vertical raster, diagonal strokes, m/s), drawn from the seed, so that no two
+# runs simulate the same hour (virtual time is deterministic).
+FIRST_WALK_SPEEDS = (1.2, 1.0, 1.0)
+WALK_SPEED_RANGE = (0.8, 1.2)  # m/s; the TCP bound is 1.30
+
+
+def walk_speeds(seed: str, index: int):
+    if index == 0:
+        return FIRST_WALK_SPEEDS
+    rng = random.Random(f"{seed}:walk:{index}")
+    return tuple(round(rng.uniform(*WALK_SPEED_RANGE), 2) for _ in range(3))
+
+
+def _walk_part(args, tmp, cell, index, seconds):
+    speeds = walk_speeds(args.seed, index)
+    name = f"walkthrough_{int(seconds)}s_part{index + 1}"
+    text, blocks, block_s = avlib.walkthrough_for(args.sim, cell, SHIPPED, tmp, seconds, name,
+                                                  speeds=speeds)
     path = os.path.join(tmp, name + ".toml")
     with open(path, "w") as f:
         f.write(text)
     keep = os.path.join(args.keep, name + ".toml")
     shutil.copyfile(path, keep)
-    log(f"  {blocks} blocks of {block_s:.1f} s (rasters at up to 1.2 m/s, the gun pulled back "
-        f"to about 0.50 m from the body and out again, playback), scenario {keep}")
     t0 = time.monotonic()
     o = avlib.run_sim(args.sim, path)
     wall = time.monotonic() - t0
     c = avlib.classify(o)
-    sim_s = o.cycles * cell.period_ms * 1e-3
-    r = ratios(o, cell) if o.ok else {}
     ok = o.ok and c == "correct_no_trip"
-    results["hour"] = {
-        "scenario": keep, "simulated_s": sim_s, "cycles": o.cycles, "wall_s": wall,
-        "trips": int(o.tripped), "class": c, "truth": o.truth_check or "every check passed",
+    return {
+        "part": index + 1, "speeds": speeds, "blocks": blocks, "block_s": block_s,
+        "scenario": keep, "simulated_s": o.cycles * cell.period_ms * 1e-3, "cycles": o.cycles,
+        "wall_s": wall, "trips": int(o.tripped), "class": c,
+        "truth": o.truth_check or "every check passed",
         "peak_tcp": o.truth_tcp, "min_distance": o.truth_dmin, "max_approach": o.truth_approach,
         "peak_jvel": o.peak_jvel, "peak_jvel_joint": o.peak_jvel_joint,
-        "peak_jacc": o.peak_jacc, "peak_jacc_joint": o.peak_jacc_joint, "ratios": r,
-        "summary": o.summary or o.error, "ok": ok}
-    log(f"  {o.summary or o.error}")
-    log(f"  {o.truth_line}")
-    log(f"  -> {sim_s:.1f} s simulated, {o.cycles} cycles in {wall:.1f} s wall; "
-        f"trips {int(o.tripped)}: {'PASS' if ok else 'FAIL (' + c + ')'}")
+        "peak_jacc": o.peak_jacc, "peak_jacc_joint": o.peak_jacc_joint,
+        "ratios": ratios(o, cell) if o.ok else {}, "summary": o.summary or o.error,
+        "truth_line": o.truth_line, "ok": ok}
+
+
+def part_walk(args, tmp, results):
+    """args.walk simulated seconds as runs of at most args.walk_run seconds, in parallel."""
+    cell = avlib.load_cell(SHIPPED)
+    n = max(1, math.ceil(args.walk / args.walk_run - 1e-9))
+    each = args.walk / n
+    log(f"  {n} run(s) of {each:.0f} s each, {min(n, args.jobs)} at a time (rasters at "
+        f"{WALK_SPEED_RANGE[0]} to {FIRST_WALK_SPEEDS[0]} m/s, the gun pulled back to about "
+        f"0.50 m from the body and out again, playback)")
+    t0 = time.monotonic()
+    parts = []
+    with cf.ThreadPoolExecutor(max_workers=max(1, min(n, args.jobs))) as pool:
+        futures = [pool.submit(_walk_part, args, tmp, cell, i, each) for i in range(n)]
+        for fut in cf.as_completed(futures):
+            p = fut.result()
+            parts.append(p)
+            log(f"  run {p['part']} of {n} (speeds {p['speeds']} m/s, {p['blocks']} blocks of "
+                f"{p['block_s']:.1f} s, {p['scenario']}): {p['summary']}")
+            log(f"    {p['truth_line']}")
+            log(f"    {p['simulated_s']:.1f} s simulated, {p['cycles']} cycles in "
+                f"{p['wall_s']:.1f} s wall; trips {p['trips']}: "
+                f"{'PASS' if p['ok'] else 'FAIL (' + p['class'] + ')'}")
+    parts.sort(key=lambda p: p["part"])
+    wall = time.monotonic() - t0
+    ok = all(p["ok"] for p in parts)
+    trips = sum(p["trips"] for p in parts)
+    sim_s = sum(p["simulated_s"] for p in parts)
+    cycles = sum(p["cycles"] for p in parts)
+    host = f"{os.cpu_count()} CPUs, {_cpu_model()}"
+    results["walkthrough"] = {
+        "simulated_s": sim_s, "cycles": cycles, "wall_s": wall, "trips": trips,
+        "false_trips": sum(p["trips"] for p in parts if p["class"] == "false_trip"),
+        "parts": parts, "host": host, "ok": ok}
+    log(f"  -> {sim_s:.1f} s ({sim_s / 3600.0:.2f} h) simulated, {cycles} cycles in {wall:.1f} s "
+        f"wall ({host}); trips {trips}: {'PASS' if ok else 'FAIL'}")
     return ok
+
+
+def _cpu_model():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return "unknown CPU"
 
 
 # ----------------------------------------------------------------- part 2: randomized
@@ -434,17 +499,28 @@ def report(args, results, total_wall):
          "sent; `sim --truth`). False trip: the PLC tripped while every check had passed up to "
          "its trip cycle. Missed trip: a check failed and the PLC did not trip. Late trip: it "
          "tripped, but not on the cycle of the first failure.", ""]
-    h = results.get("hour")
+    h = results.get("walkthrough")
     if h:
-        L += [f"## 1. {h['simulated_s']:.0f} s of nominal walk-through in virtual time (shipped cell, 4 ms)", "",
-              "| simulated | cycles | wall | trips | truth | peak TCP | min distance | max approach | peak joint velocity | peak joint acceleration | result |",
-              "|---|---|---|---|---|---|---|---|---|---|---|",
-              f"| {h['simulated_s']:.1f} s | {h['cycles']} | {h['wall_s']:.1f} s | {h['trips']} | {h['truth']} "
-              f"| {fmt(h['peak_tcp'])} m/s | {fmt(h['min_distance'])} m | {fmt(h['max_approach'])} m/s "
-              f"| {fmt(h['peak_jvel'])} (joint {h['peak_jvel_joint']}) | {fmt(h['peak_jacc'])} (joint {h['peak_jacc_joint']}) "
-              f"| {'PASS' if h['ok'] else 'FAIL'} |", "",
-              f"Bounds: TCP 1.30 m/s, distance >= 0.455 m, approach 1.30 m/s; joint ratios are of "
-              f"each joint's eq. (1)/(2) bound. Scenario: `{h['scenario']}`.", ""]
+        L += [f"## 1. {h['simulated_s']:.0f} s ({h['simulated_s'] / 3600.0:.2f} h) of nominal walk-through "
+              f"in virtual time (shipped cell, 4 ms)", "",
+              f"{len(h['parts'])} run(s), each from its own power-up, {args.jobs} at a time; wall time {h['wall_s']:.1f} s on {h['host']}.", "",
+              "| run | block speeds | simulated | cycles | wall | trips | truth | peak TCP | min distance | max approach | peak joint velocity | peak joint acceleration | result |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        for p in h["parts"]:
+            L.append(
+              f"| {p['part']} | {', '.join(f'{x:g}' for x in p['speeds'])} m/s | {p['simulated_s']:.1f} s | {p['cycles']} "
+              f"| {p['wall_s']:.1f} s | {p['trips']} | {p['truth']} "
+              f"| {fmt(p['peak_tcp'])} m/s | {fmt(p['min_distance'])} m | {fmt(p['max_approach'])} m/s "
+              f"| {fmt(p['peak_jvel'])} (joint {p['peak_jvel_joint']}) | {fmt(p['peak_jacc'])} (joint {p['peak_jacc_joint']}) "
+              f"| {'PASS' if p['ok'] else 'FAIL'} |")
+        L += [f"| all | | {h['simulated_s']:.1f} s | {h['cycles']} | {h['wall_s']:.1f} s | {h['trips']} "
+              f"(false: {h['false_trips']}) | | | | | | | {'PASS' if h['ok'] else 'FAIL'} |", "",
+              "Bounds: TCP 1.30 m/s, distance >= 0.455 m, approach 1.30 m/s; joint ratios are of "
+              "each joint's eq. (1)/(2) bound. Block speeds: horizontal raster, vertical raster, "
+              "diagonal strokes. Scenarios: "
+              + (f"`{h['parts'][0]['scenario']}`" if len(h["parts"]) == 1 else
+                 f"`{h['parts'][0]['scenario']}` to `{os.path.basename(h['parts'][-1]['scenario'])}`")
+              + ".", ""]
     r = results.get("random")
     if r:
         em = r["envelope_max"]
@@ -507,7 +583,11 @@ def main():
     ap.add_argument("--build", default="build")
     ap.add_argument("--out", default="out")
     ap.add_argument("--seed", default=DEFAULT_SEED)
-    ap.add_argument("--hour", type=float, default=3600.0, help="walk-through seconds (0: skip)")
+    ap.add_argument("--walk", "--hour", dest="walk", type=float, default=86400.0,
+                    help="simulated seconds of part 1's walk-through, all runs together (0: skip)")
+    ap.add_argument("--walk-run", type=float, default=3600.0,
+                    help="part 1's runs last at most this long, each from its own power-up "
+                         "(the simulator's limit: 4000 s)")
     ap.add_argument("--nominal", type=int, default=1000)
     ap.add_argument("--violating", type=int, default=1000)
     ap.add_argument("--vcan", type=float, default=600.0, help="real-time seconds on vcan (0: skip)")
@@ -529,7 +609,7 @@ def main():
         sys.stdout.write(run.text)
         return 0
     if args.short:
-        args.hour, args.nominal, args.violating, args.vcan = 60.0, 50, 50, 0.0
+        args.walk, args.nominal, args.violating, args.vcan = 60.0, 50, 50, 0.0
     if not os.path.isfile(SHIPPED):
         ap.error("run from the repository root")
     args.sim = os.path.join(args.build, "bin", "sim")
@@ -543,9 +623,10 @@ def main():
     results = {}
     t0 = time.monotonic()
     with tempfile.TemporaryDirectory(prefix="availability.") as tmp:
-        if args.hour > 0:
-            log(f"== 1. {args.hour:.0f} s of nominal walk-through in virtual time (shipped cell, 4 ms) ==")
-            part_hour(args, tmp, results)
+        if args.walk > 0:
+            log(f"== 1. {args.walk:.0f} s ({args.walk / 3600.0:.2f} h) of nominal walk-through in "
+                "virtual time (shipped cell, 4 ms) ==")
+            part_walk(args, tmp, results)
         if args.nominal + args.violating > 0:
             log(f"== 2. {args.nominal} nominal and {args.violating} violating randomized runs in virtual time ==")
             part_random(args, tmp, results)

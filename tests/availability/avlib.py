@@ -289,7 +289,8 @@ def walkthrough_block(home, first: bool, speeds=(1.2, 1.0, 1.0)):
     spraying strokes, a vertical raster, the gun pulled back towards the robot's
     body (to about 0.50 m from capsules 1-3, the bound being 0.455 m) and
     guided out again, and the taught raster played back. The first block
-    records the raster (the program the later blocks play back)."""
+    records the raster (the program the later blocks play back). @p speeds: the
+    horizontal raster's, the vertical raster's and the diagonal strokes' (m/s)."""
     v1, v2, v3 = speeds
     raster_y = [(0, 0.4, 0), (0, -0.4, 0), (0, -0.4, -0.15), (0, 0.4, -0.15), (0, 0.4, -0.30),
                 (0, -0.4, -0.30), (0, 0, 0)]
@@ -320,13 +321,13 @@ def walkthrough_block(home, first: bool, speeds=(1.2, 1.0, 1.0)):
 
 
 def walkthrough(cell: Cell, blocks: int, name: str, cell_path: str, block_s: float = 0.0,
-                pause_s: float = 0.0) -> str:
+                pause_s: float = 0.0, speeds=(1.2, 1.0, 1.0)) -> str:
     """Power-up, then @p blocks blocks of walk-through (walkthrough_block), then
     the operator holds still for @p pause_s (to round the run to a length)."""
     home = tcp(cell, [math.radians(x) for x in HOME_Q_DEG])
     phases = list(POWER_UP)
     for i in range(blocks):
-        phases += walkthrough_block(home, first=(i == 0))
+        phases += walkthrough_block(home, first=(i == 0), speeds=speeds)
     if pause_s > 0.0:
         phases.append({"kind": "hold", "label": "a last pause", "duration_s": round(pause_s, 3)})
     length = f" of about {block_s:.1f} s" if block_s else ""
@@ -338,14 +339,16 @@ def walkthrough(cell: Cell, blocks: int, name: str, cell_path: str, block_s: flo
                 "teaching within every limit, repeated; the PLC must never trip.")
 
 
-def block_seconds(sim: str, cell: Cell, cell_path: str, tmpdir: str) -> float:
+def block_seconds(sim: str, cell: Cell, cell_path: str, tmpdir: str,
+                  speeds=(1.2, 1.0, 1.0)) -> float:
     """How long one block lasts on @p cell (its phases end when their motion is
     done): two blocks run minus one (the first records, the second plays back)."""
     lengths = []
     for n in (1, 2):
-        path = f"{tmpdir}/calibrate_{n}.toml"
+        tag = "_".join(f"{x:g}" for x in speeds)
+        path = f"{tmpdir}/calibrate_{tag}_{n}.toml"
         with open(path, "w") as f:
-            f.write(walkthrough(cell, n, f"calibrate_{n}", cell_path))
+            f.write(walkthrough(cell, n, f"calibrate_{n}", cell_path, speeds=speeds))
         o = run_sim(sim, path, config=cell_path)
         if not o.ok or o.tripped:
             raise RuntimeError(f"calibration run of {n} block(s) failed: {o.summary or o.error}")
@@ -354,11 +357,12 @@ def block_seconds(sim: str, cell: Cell, cell_path: str, tmpdir: str) -> float:
 
 
 def walkthrough_for(sim: str, cell: Cell, cell_path: str, tmpdir: str, duration_s: float,
-                    name: str) -> tuple[str, int, float]:
-    """A walk-through of @p duration_s of phases on @p cell: (TOML, blocks, block_s)."""
-    block_s = block_seconds(sim, cell, cell_path, tmpdir)
+                    name: str, speeds=(1.2, 1.0, 1.0)) -> tuple[str, int, float]:
+    """A walk-through of @p duration_s of phases on @p cell: (TOML, blocks, block_s);
+    @p speeds as for walkthrough_block."""
+    block_s = block_seconds(sim, cell, cell_path, tmpdir, speeds)
     # Half a second more: the block length is measured to a few cycles only.
     motion_s = duration_s + 0.5 - sum(p["duration_s"] for p in POWER_UP)
     blocks = max(1, int(motion_s // block_s))
     pause = max(0.0, motion_s - blocks * block_s)
-    return walkthrough(cell, blocks, name, cell_path, block_s, pause), blocks, block_s
+    return walkthrough(cell, blocks, name, cell_path, block_s, pause, speeds), blocks, block_s

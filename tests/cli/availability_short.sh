@@ -7,7 +7,7 @@
 #  - 50 nominal and 50 violating randomized runs (virtual time, fixed seed):
 #    no false trip, no missed trip, no late trip
 #    (tests/availability/availability.py --short; `make availability` runs the
-#    long campaign: an hour, 1000 + 1000 runs, 600 s on vcan);
+#    long campaign: 24 simulated hours, 1000 + 1000 runs, 600 s on vcan);
 #  - reproducible: a run's scenario is the same when drawn twice, and the
 #    simulator gives the same two lines for it twice.
 # Ends with "availability_short.sh: N passed, M failed"; exit status 0 only if M = 0.
@@ -37,7 +37,7 @@ echo "short campaign: 60 s walk-through, 50 nominal + 50 violating randomized ru
 python3 "$script" --short --build "$build" --out "$tmp/out" >"$tmp/log" 2>&1
 rc=$?
 grep -E '^(== |  -> |  nominal runs|  violating runs|  rejected|  PROBLEM)' "$tmp/log"
-for part in hour random; do
+for part in walkthrough random; do
   if grep -qx "check: $part: PASS" "$tmp/log"; then
     pass
   else
