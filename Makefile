@@ -219,7 +219,7 @@ include firmware/target/board.mk
 include firmware/target/images.mk
 
 include $(wildcard tests/inject/inject.mk tests/fuzz/fuzz.mk tests/availability/availability.mk tests/faults/faults.mk tests/bench/bench.mk \
-  sim/view/view.mk sim/view/web/web.mk tests/dbc/dbc.mk)
+  sim/view/view.mk sim/view/web/web.mk tests/dbc/dbc.mk tests/mutants/mutants.mk)
 
 # ---------------------------------------------------------------- entry points
 deps:
