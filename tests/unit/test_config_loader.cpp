@@ -186,6 +186,8 @@ REFUSED(a_fractional_period_is_refused_quoting_it, "fractional_period", kWrongTy
         "cycle.period_ms", "wrong type: expected a whole number of ms, got the float 4.5")
 REFUSED(an_srvt_longer_than_the_cycle_is_refused_naming_the_period, "srvt_beyond_period",
         kOutOfRange, "cycle.srvt_ms", "5 is out of range [1, 4]: at most cycle.period_ms = 4")
+REFUSED(an_sct_of_one_period_is_refused_naming_the_period, "sct_of_one_period", kOutOfRange,
+        "cycle.sct_ms", "4 is out of range [5, 1000]: more than cycle.period_ms = 4")
 REFUSED(a_negative_capsule_radius_is_refused_with_value_and_range, "negative_radius", kOutOfRange,
         "robot.capsule_radius_m[1]", "-0.2 is out of range [0, 2]")
 REFUSED(a_zero_joint_speed_limit_is_refused_against_an_open_range, "zero_joint_speed", kOutOfRange,
@@ -243,6 +245,7 @@ int main() {
       cmocka_unit_test(a_cycle_period_above_20_ms_is_refused_with_value_and_range),
       cmocka_unit_test(a_fractional_period_is_refused_quoting_it),
       cmocka_unit_test(an_srvt_longer_than_the_cycle_is_refused_naming_the_period),
+      cmocka_unit_test(an_sct_of_one_period_is_refused_naming_the_period),
       cmocka_unit_test(a_negative_capsule_radius_is_refused_with_value_and_range),
       cmocka_unit_test(a_zero_joint_speed_limit_is_refused_against_an_open_range),
       cmocka_unit_test(an_empty_joint_range_is_refused_with_both_ends),

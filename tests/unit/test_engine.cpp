@@ -417,6 +417,99 @@ void a_repeated_link_verdict_trips_as_a_missing_peer(void** /*state*/) {
   assert_true(r.ev_a.has("trip:peer_missing"));
 }
 
+void a_refused_link_frame_beside_the_genuine_verdicts_trips_as_a_missing_peer(void** /*state*/) {
+  Rig r;
+  r.start_running();
+  // A frame on channel B's verdict COB-ID with a wrong CRC, ahead of the
+  // cycle's genuine verdict: a faulty or hostile node on the link, so the
+  // vote of that cycle counts the peer as missing.
+  canp::LinkVerdict v;
+  v.counter = static_cast<std::uint8_t>(r.producer.last_counter() + 1U);
+  v.bits = canp::kVerdictAllSafe;
+  hal::CanFrame bad = canp::encode_link_verdict(false, v);
+  bad.data[7] = static_cast<std::uint8_t>(~bad.data[7]);
+  assert_true(r.plc->link_bus().inject(bad, r.t));
+  const plc::DriveView d = r.run(1, Handle{}, kSafe_rad_s);
+  assert_false(d.torque_permitted);
+  assert_true(r.ev_a.has("doubt:link_frame"));
+  assert_true(r.ev_a.has("trip:peer_missing"));
+}
+
+/// One cycle's frames from @p t_us with every joint at rest at 0 rad and
+/// joint 1's drive reporting @p v1_mrad_s; the handle enabled, its pair first
+/// (unless @p with_handle is false); 10 us apart, or all at t_us (@p burst:
+/// as one batched receive hands them over).
+void still_cycle(plc::VirtualPlc& p, std::uint64_t t_us, std::uint8_t counter,
+                 std::int16_t v1_mrad_s, bool with_handle = true, bool burst = false) {
+  const std::uint64_t gap_us = burst ? 0U : 10U;
+  canp::FramePair pair;
+  if (with_handle) {
+    canp::encode_handle(canp::HandleSample{canp::Enabling::kEnabled, true, false, counter}, pair);
+    assert_true(p.inject(pair.normal, t_us));
+    assert_true(p.inject(pair.inverted, t_us + gap_us));
+  }
+  for (std::size_t axis = 1U; axis <= 6U; ++axis) {
+    const std::uint64_t at = t_us + 2U * gap_us * axis;
+    assert_true(canp::encode_encoder(
+        axis, canp::EncoderSample{0, axis == 1U ? v1_mrad_s : std::int16_t{0}, counter}, pair));
+    assert_true(p.inject(pair.normal, at));
+    assert_true(p.inject(pair.inverted, at + gap_us));
+  }
+}
+
+void a_handle_silent_past_sct_is_missing_in_a_cycle_decided_before_any_poll(void** /*state*/) {
+  Rig r;
+  (void)r.run(4, Handle{}, 0.0);
+  (void)r.run(1, Handle{canp::Enabling::kEnabled, true, true}, 0.0);
+  (void)r.run(2, Handle{}, 0.0);
+  assert_true(r.plc->drive().torque_permitted);
+  // Each cycle's frames in one burst, and the engines left alone from 1 ms
+  // after it to the next: the handle's last pair comes with the first burst,
+  // so at the fourth it is 12 ms old, past SCT (10 ms), though no poll has
+  // run since it expired (the last, 9 ms after it). The decision itself must
+  // see that.
+  auto counter = static_cast<std::uint8_t>(r.producer.last_counter() + 1U);
+  for (int i = 0; i < 4; ++i) {
+    still_cycle(*r.plc, r.t, counter, 0, i == 0, true);
+    counter = static_cast<std::uint8_t>(counter + 1U);
+    r.plc->run_until(r.t + 1000U);
+    r.t += kT;
+    if (i < 3) {
+      assert_true(r.plc->drive().torque_permitted);
+    }
+  }
+  assert_false(r.plc->drive().torque_permitted);
+  assert_true(r.ev_a.has("trip:handle_missing"));
+}
+
+void a_disagreement_longer_than_the_cells_discrepancy_time_latches_a_fault(void** /*state*/) {
+  Rig r;
+  (void)r.run(4, Handle{}, 0.0);
+  (void)r.run(1, Handle{canp::Enabling::kEnabled, true, true}, 0.0);
+  (void)r.run(2, Handle{}, 0.0);
+  assert_true(r.plc->drive().torque_permitted);
+  // Joint 1 stands still while its drive reports +8 and -8 mrad/s on
+  // alternate cycles: inside the plausibility tolerance (32.9 mrad/s), so
+  // both input stages pass; channel B's acceleration, from the drive's
+  // velocities (4 rad/s^2), exceeds joint 1's bound of 2.70 rad/s^2, channel
+  // A's, from the positions (0), does not: the channels disagree every cycle.
+  auto counter = static_cast<std::uint8_t>(r.producer.last_counter() + 1U);
+  for (int i = 0; i < 12; ++i) {
+    still_cycle(*r.plc, r.t, counter, i % 2 == 0 ? std::int16_t{8} : std::int16_t{-8});
+    counter = static_cast<std::uint8_t>(counter + 1U);
+    r.t += kT;
+    r.plc->run_until(r.t);
+  }
+  const std::uint64_t split_us = r.ev_a.first_time_us("trip:joint_acceleration");
+  const std::uint64_t fault_us = r.ev_a.first_time_us("fault:discrepancy");
+  assert_true(split_us != UINT64_MAX);
+  assert_true(fault_us != UINT64_MAX);
+  // On the first vote more than discrepancy_ms (20 ms) after the split.
+  assert_true(fault_us - split_us > 20000U);
+  assert_true(fault_us - split_us <= 20000U + kT);
+  assert_int_equal(r.plc->drive().state, kFault);
+}
+
 void without_any_rejection_a_long_run_keeps_torque(void** /*state*/) {
   Rig r;
   r.start_running();
@@ -491,6 +584,9 @@ int main() {
       cmocka_unit_test(an_error_frame_on_the_field_bus_trips),
       cmocka_unit_test(a_bus_off_report_takes_torque_off_at_the_drive_within_sct),
       cmocka_unit_test(a_repeated_link_verdict_trips_as_a_missing_peer),
+      cmocka_unit_test(a_refused_link_frame_beside_the_genuine_verdicts_trips_as_a_missing_peer),
+      cmocka_unit_test(a_disagreement_longer_than_the_cells_discrepancy_time_latches_a_fault),
+      cmocka_unit_test(a_handle_silent_past_sct_is_missing_in_a_cycle_decided_before_any_poll),
       cmocka_unit_test(without_any_rejection_a_long_run_keeps_torque),
       cmocka_unit_test(a_channel_core_refusing_a_cell_names_what_it_refused),
       cmocka_unit_test(the_virtual_plc_refusing_a_cell_says_which_channel_and_why),

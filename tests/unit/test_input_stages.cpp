@@ -130,6 +130,25 @@ void an_incomplete_cycle_restarts_both_histories(void** /*state*/) {
   assert_false(s.rb.trusted);  // first cycle of the new history
 }
 
+void the_cycle_after_an_incomplete_one_has_no_derivative_even_when_its_counter_follows_on(
+    void** /*state*/) {
+  // Cycle 3 is decided incomplete (the watchdog), then its data completes
+  // late under the same counter: the counter follows cycle 2's, but an axis
+  // was missing in between, so the history restarts all the same.
+  Stages s;
+  for (int n = 0; n < 3; ++n) {
+    s.feed(moving(n, 0.5));
+  }
+  Cycle gap = moving(3, 0.5);
+  gap.complete = false;
+  s.feed(gap);
+  s.feed(moving(3, 0.5));
+  assert_false(s.ra.inputs_ok);
+  assert_false(s.rb.trusted);
+  assert_int_equal(static_cast<int>(s.ra.fault), static_cast<int>(cha::InputFault::kWarmingUp));
+  assert_int_equal(static_cast<int>(s.rb.issue), static_cast<int>(chb::IntakeIssue::kNoHistory));
+}
+
 void a_skipped_counter_is_a_gap_for_both_channels(void** /*state*/) {
   Stages s;
   for (int n = 0; n < 3; ++n) {
@@ -147,6 +166,21 @@ void a_position_outside_the_joint_range_is_refused(void** /*state*/) {
   const cha::Params pa = plc::to_channel_a(testcells::shipped());
   const chb::Config pb = plc::to_channel_b(testcells::shipped());
   const Cycle c{1400000, 0, 1U};
+  const cha::InputResult ra = a.step(pa, to_a(c, 2U));
+  const chb::Intake rb = b.take(pb, to_b(c, 2U));
+  assert_int_equal(static_cast<int>(ra.fault), static_cast<int>(cha::InputFault::kOutOfRange));
+  assert_int_equal(ra.fault_joint, 3U);
+  assert_int_equal(static_cast<int>(rb.issue), static_cast<int>(chb::IntakeIssue::kOutOfRange));
+  assert_int_equal(rb.issue_axis, 3U);
+}
+
+void a_position_below_the_joint_range_is_refused(void** /*state*/) {
+  // Joint 3's range is -80..80 deg: -1.4 rad is below it.
+  cha::InputStage a;
+  chb::IntakeStage b;
+  const cha::Params pa = plc::to_channel_a(testcells::shipped());
+  const chb::Config pb = plc::to_channel_b(testcells::shipped());
+  const Cycle c{-1400000, 0, 1U};
   const cha::InputResult ra = a.step(pa, to_a(c, 2U));
   const chb::Intake rb = b.take(pb, to_b(c, 2U));
   assert_int_equal(static_cast<int>(ra.fault), static_cast<int>(cha::InputFault::kOutOfRange));
@@ -273,8 +307,11 @@ int main() {
       cmocka_unit_test(channel_a_differentiates_positions_and_channel_b_takes_the_drive_velocity),
       cmocka_unit_test(both_channels_see_a_constant_acceleration),
       cmocka_unit_test(an_incomplete_cycle_restarts_both_histories),
+      cmocka_unit_test(
+          the_cycle_after_an_incomplete_one_has_no_derivative_even_when_its_counter_follows_on),
       cmocka_unit_test(a_skipped_counter_is_a_gap_for_both_channels),
       cmocka_unit_test(a_position_outside_the_joint_range_is_refused),
+      cmocka_unit_test(a_position_below_the_joint_range_is_refused),
       cmocka_unit_test(a_position_at_the_end_of_the_range_is_accepted),
       cmocka_unit_test(a_step_faster_than_the_axis_can_move_is_refused),
       cmocka_unit_test(a_drive_velocity_that_disagrees_with_the_positions_is_refused),
