@@ -5,11 +5,14 @@
 # cycle engine's suite (test_engine). Each must be KILLED, naming what killed
 # it; a mutant that survives, or a runner that cannot apply its edit, fails.
 # Run from the repository root:
-#   bash tests/cli/mutants_short.sh [BUILD_DIR]      (default: build)
+#   bash tests/cli/mutants_short.sh [BUILD_DIR]      (BUILD_DIR unused)
+# The mutants are built from the normal build, build/ (MUTANTS_BUILD), whatever
+# build the suite runs on: a scratch copy is rebuilt with the Makefile's
+# default flags, which the sanitizer and alt builds do not use.
 # Ends with "mutants_short.sh: N passed, M failed"; exit 0 only if M = 0.
 set -uo pipefail
 
-build=${1:-build}
+build=${MUTANTS_BUILD:-build}
 if [ ! -f tests/mutants/catalogue.py ]; then
   echo "mutants_short.sh: run from the repository root" >&2
   exit 2

@@ -581,6 +581,70 @@ void a_handle_silent_past_sct_is_missing_in_a_cycle_decided_before_any_poll(void
   assert_true(r.ev_a.has("trip:handle_missing"));
 }
 
+/// The pair of @p axis (1..6) for @p counter, the arm at rest at 0 rad.
+void rest_pair(plc::VirtualPlc& p, std::size_t axis, std::uint8_t counter, std::uint64_t at_us) {
+  canp::FramePair pair;
+  assert_true(canp::encode_encoder(axis, canp::EncoderSample{0, 0, counter}, pair));
+  assert_true(p.inject(pair.normal, at_us));
+  assert_true(p.inject(pair.inverted, at_us));
+}
+
+/// The handle's pair, enabled, for @p counter.
+void enabled_handle(plc::VirtualPlc& p, std::uint8_t counter, std::uint64_t at_us) {
+  canp::FramePair pair;
+  canp::encode_handle(canp::HandleSample{canp::Enabling::kEnabled, true, false, counter}, pair);
+  assert_true(p.inject(pair.normal, at_us));
+  assert_true(p.inject(pair.inverted, at_us));
+}
+
+void a_cycle_completed_with_an_axis_pair_older_than_sct_is_untrusted(void** /*state*/) {
+  // A cell whose SCT (5 ms) is shorter than the watchdog's 1.5 T (6 ms): a
+  // cycle can complete from data with one axis's pair already past SCT.
+  plc::CellConfig cell = testcells::shipped();
+  cell.cycle.sct_us = 5000U;
+  auto p = std::make_unique<plc::VirtualPlc>();
+  Events ev_a;
+  Events ev_b;
+  std::uint64_t t = 1000000U;
+  assert_true(p->init(cell, &ev_a, &ev_b, 100U, t).has_value());
+  testrig::Producer producer{kT};
+  const auto run = [&](int n, const Handle& h) {
+    for (int i = 0; i < n; ++i) {
+      producer.cycle(*p, t, h, 0.0);
+      t += kT;
+      p->run_until(t);
+    }
+  };
+  run(4, Handle{});
+  run(1, Handle{canp::Enabling::kEnabled, true, true});
+  run(2, Handle{});
+  assert_true(p->drive().torque_permitted);
+  // Cycle k as usual, but axis 1 sends its pair of k + 1 right after its pair
+  // of k (a head start) and then falls silent.
+  const auto k = static_cast<std::uint8_t>(producer.last_counter() + 1U);
+  const auto next = static_cast<std::uint8_t>(k + 1U);
+  enabled_handle(*p, k, t);
+  rest_pair(*p, 1U, k, t + 20U);
+  rest_pair(*p, 1U, next, t + 40U);
+  for (std::size_t axis = 2U; axis <= 6U; ++axis) {
+    rest_pair(*p, axis, k, t + 40U + 20U * axis);
+  }
+  p->run_until(t + 1000U);
+  assert_true(p->drive().torque_permitted);
+  enabled_handle(*p, next, t + 2000U);  // the handle in time (its ID goes last in a burst)
+  p->run_until(t + 2100U);
+  // The rest of cycle k + 1 in one burst 5.5 ms after axis 1's pair, before
+  // the watchdog and with no poll since that pair passed SCT.
+  const std::uint64_t burst = t + 40U + 5500U;
+  for (std::size_t axis = 2U; axis <= 6U; ++axis) {
+    rest_pair(*p, axis, next, burst);
+  }
+  p->run_until(burst + 1000U);
+  assert_int_equal(p->engine(plc::ChannelId::kA).last_cycle().counter, next);
+  assert_false(p->drive().torque_permitted);
+  assert_true(ev_a.has("trip:inputs"));
+}
+
 void a_disagreement_longer_than_the_cells_discrepancy_time_latches_a_fault(void** /*state*/) {
   Rig r;
   (void)r.run(4, Handle{}, 0.0);
@@ -687,6 +751,7 @@ int main() {
       cmocka_unit_test(a_bus_off_report_takes_torque_off_at_the_drive_within_sct),
       cmocka_unit_test(a_repeated_link_verdict_trips_as_a_missing_peer),
       cmocka_unit_test(a_refused_link_frame_beside_the_genuine_verdicts_trips_as_a_missing_peer),
+      cmocka_unit_test(a_cycle_completed_with_an_axis_pair_older_than_sct_is_untrusted),
       cmocka_unit_test(a_disagreement_longer_than_the_cells_discrepancy_time_latches_a_fault),
       cmocka_unit_test(a_handle_silent_past_sct_is_missing_in_a_cycle_decided_before_any_poll),
       cmocka_unit_test(without_any_rejection_a_long_run_keeps_torque),
