@@ -13,7 +13,10 @@
 #    registered never runs, so it shows nothing;
 #  - a cited suite that does not exist, a suite named without a test, a
 #    path that does not exist, a count of tests after a suite's file.
-# The checker is then run on documents of one line, one citation broken each
+# The mutants column of section 5 ("mutants killed", the campaign's
+# tests/mutants/catalogue.py): every name cited there is a mutant of the
+# catalogue, and every mutant of the catalogue is cited by some claim.
+# The checkers are then run on documents of one line, one citation broken each
 # way, and must fail naming it.
 # Ends with "safety_citations.sh: N passed, M failed"; exit 0 only if M = 0.
 set -uo pipefail
@@ -128,6 +131,54 @@ print("%s: %d cited tests registered, %d paths found" % (doc, cited, paths))
 EOF
 }
 
+# check_mutants DOC [CATALOGUE_DIR]: print each mutant name of DOC's section 5
+# column "mutants killed" that the catalogue lacks, and each catalogue mutant
+# no claim cites; exit 1 when there is one.
+check_mutants() {
+  python3 - "$1" "${2:-tests/mutants}" <<'EOF'
+import re, sys
+
+doc, catdir = sys.argv[1], sys.argv[2]
+sys.path.insert(0, catdir)
+import catalogue
+
+names = {m.name for m in catalogue.MUTANTS}
+text = open(doc, encoding="utf-8").read()
+sec = re.search(r"^## 5\..*?(?=^## |\Z)", text, re.M | re.S)
+problems = []
+cited = {}
+column = None
+if sec is None:
+    problems.append("%s: no section 5" % doc)
+else:
+    start = text.count("\n", 0, sec.start()) + 1
+    for i, line in enumerate(sec.group(0).splitlines()):
+        if not line.startswith("|"):
+            continue
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if column is None:
+            if "mutants killed" in cells:
+                column = cells.index("mutants killed")
+            continue
+        if column >= len(cells) or re.fullmatch(r":?-+:?", cells[0]):
+            continue
+        for q in re.findall(r"`([^`\n]+)`", cells[column]):
+            cited.setdefault(q, start + i)
+    if column is None:
+        problems.append("%s: section 5 has no column \"mutants killed\"" % doc)
+for q, line in sorted(cited.items(), key=lambda kv: kv[1]):
+    if q not in names:
+        problems.append("%s:%d: no mutant `%s` in %s/catalogue.py" % (doc, line, q, catdir))
+for n in sorted(names - set(cited)):
+    problems.append("%s: mutant `%s` of the catalogue is cited by no claim" % (doc, n))
+for p in problems:
+    print(p)
+if problems:
+    sys.exit(1)
+print("%s: %d mutants cited, every one in the catalogue and every one of it cited" % (doc, len(cited)))
+EOF
+}
+
 # --- the safety case as it is ----------------------------------------------
 echo "citations of $doc"
 if check_citations "$doc" >"$tmp/out" 2>&1; then
@@ -135,6 +186,13 @@ if check_citations "$doc" >"$tmp/out" 2>&1; then
   pass
 else
   fail "$doc cites what does not exist" "$tmp/out"
+fi
+echo "mutants of $doc"
+if check_mutants "$doc" >"$tmp/out" 2>&1; then
+  sed 's/^/  /' "$tmp/out"
+  pass
+else
+  fail "$doc and tests/mutants/catalogue.py disagree" "$tmp/out"
 fi
 
 # --- the checker on documents of one line each ---------------------------------
@@ -173,5 +231,40 @@ must_fail "a file that does not exist" "no such file or folder: tests/cli/plc_ch
   '| c | `tests/cli/plc_checks.sh` |'
 must_fail "a count of tests" "a count of tests after tests/unit/test_voter.cpp" \
   '| c | tests/unit/test_voter.cpp (18) |'
+
+# --- the mutants checker on a catalogue of two and documents of one claim ---------
+mkdir -p "$tmp/cat"
+cat >"$tmp/cat/catalogue.py" <<'EOF'
+from collections import namedtuple
+Mutant = namedtuple("Mutant", "name")
+MUTANTS = [Mutant("voter_trip_not_latched"), Mutant("srdo_crc_ignored")]
+EOF
+# mutants_doc ROW: a section 5 with the one claim ROW.
+mutants_doc() {
+  printf '# doc\n\n## 5. Claims\n\n| claim | shown by | mutants killed |\n|---|---|---|\n%s\n' \
+    "$1" >"$tmp/one.md"
+}
+mutants_doc '| c | test_voter: `a_fault_survives_every_reset` | `voter_trip_not_latched`, `srdo_crc_ignored` |'
+if check_mutants "$tmp/one.md" "$tmp/cat" >"$tmp/out" 2>&1; then
+  pass
+else
+  fail "a good mutants column is refused" "$tmp/out"
+fi
+mutants_doc '| c | t | `voter_trip_not_latched`, `srdo_crc_ignored`, `voter_trip_unlatched` |'
+if check_mutants "$tmp/one.md" "$tmp/cat" >"$tmp/out" 2>&1; then
+  fail "a mutant that is not in the catalogue: accepted" "$tmp/out"
+elif ! grep -qF 'no mutant `voter_trip_unlatched`' "$tmp/out"; then
+  fail "a mutant that is not in the catalogue: not named" "$tmp/out"
+else
+  pass
+fi
+mutants_doc '| c | t | `voter_trip_not_latched` |'
+if check_mutants "$tmp/one.md" "$tmp/cat" >"$tmp/out" 2>&1; then
+  fail "a catalogue mutant cited by no claim: accepted" "$tmp/out"
+elif ! grep -qF 'mutant `srdo_crc_ignored` of the catalogue is cited by no claim' "$tmp/out"; then
+  fail "a catalogue mutant cited by no claim: not named" "$tmp/out"
+else
+  pass
+fi
 
 summary safety_citations.sh
