@@ -30,29 +30,27 @@ constexpr int kSeconds = 6;  ///< microseconds
 constexpr int kSpeed = 6;    ///< µm/s
 constexpr int kAngle = 6;    ///< µrad: the encoders' resolution
 
-void point(std::string& out, const sim::Vec3& p) {
-  out += '[';
+/// x,y,z of @p p in metres, without brackets: a point and a segment share it.
+void coordinates(std::string& out, const sim::Vec3& p) {
   number(out, p.x, kMetres);
   out += ',';
   number(out, p.y, kMetres);
   out += ',';
   number(out, p.z, kMetres);
+}
+
+void point(std::string& out, const sim::Vec3& p) {
+  out += '[';
+  coordinates(out, p);
   out += ']';
 }
 
+/// One flat array [ax, ay, az, bx, by, bz], as docs/VIEW.md gives a capsule's axis.
 void segment(std::string& out, const sim::Vec3& a, const sim::Vec3& b) {
   out += '[';
-  number(out, a.x, kMetres);
+  coordinates(out, a);
   out += ',';
-  number(out, a.y, kMetres);
-  out += ',';
-  number(out, a.z, kMetres);
-  out += ',';
-  number(out, b.x, kMetres);
-  out += ',';
-  number(out, b.y, kMetres);
-  out += ',';
-  number(out, b.z, kMetres);
+  coordinates(out, b);
   out += ']';
 }
 
