@@ -21,6 +21,26 @@ class Clock {
   [[nodiscard]] virtual std::uint64_t now_us() const = 0;
 };
 
+/**
+ * @brief A clock that moves only when its owner moves it: the virtual bus's
+ * time, or on the target the time of one pass of the loop, read from the
+ * counter once and seen by every reader of that pass (a read of the counter
+ * is cheap on a core but a system call under an emulator).
+ */
+class VirtualClock final : public Clock {
+ public:
+  [[nodiscard]] std::uint64_t now_us() const override { return now_us_; }
+  /// Move forward to @p t_us (never backwards).
+  void advance_to(std::uint64_t t_us) {
+    if (t_us > now_us_) {
+      now_us_ = t_us;
+    }
+  }
+
+ private:
+  std::uint64_t now_us_{0U};
+};
+
 /// Outcome of one periodic wait.
 struct TimerTick {
   std::uint64_t deadline_us{0U};  ///< the release time this tick stands for

@@ -28,21 +28,6 @@ inline constexpr std::size_t kMaxFaultRules = 16U;
 /// FaultRule::cob_id that matches every frame.
 inline constexpr std::uint32_t kAnyCobId = 0xFFFFFFFFU;
 
-/// The virtual clock: moves only when the bus or the harness moves it.
-class VirtualClock final : public Clock {
- public:
-  [[nodiscard]] std::uint64_t now_us() const override { return now_us_; }
-  /// Move forward to @p t_us (never backwards).
-  void advance_to(std::uint64_t t_us) {
-    if (t_us > now_us_) {
-      now_us_ = t_us;
-    }
-  }
-
- private:
-  std::uint64_t now_us_{0U};
-};
-
 /// What a fault hook does to a matching frame.
 enum class FaultKind : std::uint8_t {
   kDrop,       ///< never delivered

@@ -8,6 +8,11 @@
  * then sleep in WFI until the engine's next deadline, a received frame (the
  * controller's receive interrupt, forwarded by the GIC but never taken) or
  * the fallback poll, whichever is first.
+ * A pass reads the counter twice: before the engine's step (the time of the
+ * step and of every frame it drains) and after it (the step's duration, the
+ * log's pacing and the next sleep). Under an emulator each read is a system
+ * call of the host's, and a pass per received frame would otherwise pay
+ * one for every frame and every reader.
  * A fault of the core (an exception) halts it: its STO half stops, and the
  * drive times out into safe torque off SCT later.
  */
@@ -21,6 +26,7 @@
 #include "firmware/target/runtime.hpp"
 #include "firmware/target/virt_board.hpp"
 #include "hal/byte_writer.hpp"
+#include "hal/clock.hpp"
 #include "hal/target/ctucan_port.hpp"
 #include "hal/target/generic_timer.hpp"
 #include "hal/target/gic.hpp"
@@ -105,7 +111,8 @@ struct Controller {
   bool rx_interrupt{false};  ///< a received frame wakes the core
 };
 
-Controller start_controller(const hal::Clock& clock) {
+/// @p rx_clock stamps the received frames (the loop's time of the pass).
+Controller start_controller(const hal::Clock& rx_clock) {
   hal::target::PciWindow window{target::kPciWindowBase, target::kPciWindowEnd};
   const hal::Expected<hal::target::PciDevice, hal::target::PciError> dev =
       hal::target::pci_enable_device(target::kEcamBase, target::kCtuVendor, target::kCtuCanDevice,
@@ -114,8 +121,8 @@ Controller start_controller(const hal::Clock& clock) {
     return Controller{nullptr, nullptr, hal::target::pci_error_name(dev.error())};
   }
   const auto base = static_cast<std::uintptr_t>(dev.value().bar_address[target::kCoresBar]);
-  static hal::target::CtuCanPort core0{base, clock};
-  static hal::target::CtuCanPort core1{base + target::kCoreStride, clock};
+  static hal::target::CtuCanPort core0{base, rx_clock};
+  static hal::target::CtuCanPort core1{base + target::kCoreStride, rx_clock};
   const hal::Expected<void, hal::target::CtuCanError> up0 =
       core0.init(hal::target::kCtuCanClockHz, target::kBitrateBps);
   if (!up0) {
@@ -130,22 +137,20 @@ Controller start_controller(const hal::Clock& clock) {
   return Controller{&core0, &core1, nullptr, rx_interrupt};
 }
 
-/// Microseconds from @p since_us to now.
-std::uint64_t elapsed_us(const hal::Clock& clock, std::uint64_t since_us) {
-  return clock.now_us() - since_us;
-}
-
 }  // namespace
 
 extern "C" void target_main() {
   static hal::target::GenericTimerClock clock;
   clock.enable_wakeup(hal::target::kVirtGicdBase, hal::target::kVirtGiccBase);
-  static ConsoleWriter uart{clock};
+  // The time of the current pass, for the ports' receive stamps and the console.
+  static hal::VirtualClock pass;
+  pass.advance_to(clock.now_us());
+  static ConsoleWriter uart{pass};
   const plc::ChannelId id = target::image_channel();
   static plc::LineLog log{uart, id == plc::ChannelId::kA ? 'a' : 'b'};
   static plc::FlashedPlc plc;
 
-  const Controller can = start_controller(clock);
+  const Controller can = start_controller(pass);
   const std::uint64_t poll_us = can.rx_interrupt ? kFallbackPoll_us : kPoll_us;
   if (can.fault != nullptr || can.field == nullptr || can.link == nullptr) {
     plc.refuse("can_controller", can.fault != nullptr ? can.fault : "none", clock.now_us());
@@ -156,6 +161,7 @@ extern "C" void target_main() {
   plc::FlashedPlc::Health health{};
   for (;;) {  // the cyclic executive: the MCU's whole life
     const std::uint64_t now = clock.now_us();
+    pass.advance_to(now);
     if (can.field != nullptr && can.link != nullptr) {
       // Acknowledged before the drain: a frame stored from here on latches
       // the interrupt again, so none waits for the fallback poll.
@@ -163,25 +169,26 @@ extern "C" void target_main() {
       can.link->acknowledge_rx();
       plc.step(*can.field, *can.link, now);
     }
-    const std::uint64_t took_us = elapsed_us(clock, now);
+    const std::uint64_t stepped = clock.now_us();
+    pass.advance_to(stepped);
+    const std::uint64_t took_us = stepped - now;
     if (took_us > health.longest_step_us) {
       health.longest_step_us = static_cast<std::uint32_t>(took_us);
     }
     health.stack_high_water_bytes = target::stack_high_water_bytes();
-    const std::uint64_t stepped = clock.now_us();
     if (plc.drain(log, health, stepped)) {
       health.longest_step_us = 0U;
     }
     (void)log.flush();
     const std::uint64_t due = plc.next_deadline_us(now);
-    const std::uint64_t poll = clock.now_us() + poll_us;
+    const std::uint64_t poll = stepped + poll_us;
     const std::uint64_t until = due < poll ? due : poll;
     if (!can.rx_interrupt) {
       (void)clock.wait_until(until);
     } else if (!rx_waiting(can.field, can.link)) {
       // A frame stored after this check raises the line, and WFI does not
       // sleep on a pending interrupt: none is missed between check and sleep.
-      (void)clock.sleep_until_event(until);
+      clock.sleep_until_event(stepped, until);
     }
   }
 }

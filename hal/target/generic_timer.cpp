@@ -76,8 +76,8 @@ void GenericTimerClock::enable_wakeup(std::uintptr_t gicd_base, std::uintptr_t g
   wakeup_ = true;
 }
 
-GenericTimerClock::Bound GenericTimerClock::bound(std::uint64_t deadline_us) const {
-  const std::uint64_t start_us = now_us();
+GenericTimerClock::Bound GenericTimerClock::bound(std::uint64_t start_us,
+                                                  std::uint64_t deadline_us) const {
   const bool cut = deadline_us > start_us + kMaxWaitUs;
   return Bound{start_us, cut ? start_us + kMaxWaitUs : deadline_us, cut};
 }
@@ -91,7 +91,7 @@ bool GenericTimerClock::spin_until(const Bound& b) const {
 }
 
 bool GenericTimerClock::wait_until(std::uint64_t deadline_us) const {
-  const Bound b = bound(deadline_us);
+  const Bound b = bound(now_us(), deadline_us);
   if (!wakeup_) {
     return spin_until(b);
   }
@@ -107,21 +107,23 @@ bool GenericTimerClock::wait_until(std::uint64_t deadline_us) const {
   return !b.cut && now_us() >= b.until_us;
 }
 
-bool GenericTimerClock::sleep_until_event(std::uint64_t deadline_us) const {
-  const Bound b = bound(deadline_us);
+void GenericTimerClock::sleep_until_event(std::uint64_t now_us, std::uint64_t deadline_us) const {
+  const Bound b = bound(now_us, deadline_us);
   if (!wakeup_) {
-    return spin_until(b);  // no interrupt can wake the core: the deadline is all there is
+    // No interrupt can wake the core: the deadline is all there is.
+    static_cast<void>(spin_until(b));
+    return;
   }
   if (b.start_us >= b.until_us) {
-    return true;
+    return;
   }
   set_compare(ticks_at(b.until_us));
-  set_control(kTimerEnable);
+  set_control(kTimerEnable);  // output unmasked: ISTATUS raises PPI 27 at the deadline
   // One WFI: the timer at the deadline, or any other forwarded interrupt
   // (or a spurious wake-up, which the architecture allows) ends it.
   wait_for_interrupt();
+  // Masked again, so that the level-triggered PPI drops and the next WFI sleeps.
   set_control(kTimerMask);
-  return !b.cut && now_us() >= b.until_us;
 }
 
 }  // namespace hal::target

@@ -49,11 +49,13 @@ class GenericTimerClock final : public hal::Clock {
    * @brief Sleep until the first wake-up: @p deadline_us, or any interrupt
    * the GIC forwards to the core, whichever is first; one WFI, so it may also
    * return early for no reason (the caller looks at what is pending and
-   * sleeps again). Cut to kMaxWaitUs like wait_until(). Without
-   * enable_wakeup() it waits for the deadline (nothing else can wake it).
-   * @return true when it returned at or after the deadline (not cut)
+   * sleeps again). Cut to kMaxWaitUs from @p now_us like wait_until().
+   * Without enable_wakeup() it waits for the deadline (nothing else can wake
+   * it). The caller's @p now_us (its last read of the counter) stands in for
+   * a read here, and none follows the wake-up: the caller reads the time of
+   * its next pass anyway.
    */
-  [[nodiscard]] bool sleep_until_event(std::uint64_t deadline_us) const;
+  void sleep_until_event(std::uint64_t now_us, std::uint64_t deadline_us) const;
 
   static constexpr std::uint64_t kMaxWaitUs = 10'000'000U;
   static constexpr std::uint32_t kMaxWakeups = 100'000U;
@@ -65,7 +67,7 @@ class GenericTimerClock final : public hal::Clock {
     std::uint64_t until_us{0U};
     bool cut{false};  ///< the deadline was further than kMaxWaitUs
   };
-  [[nodiscard]] Bound bound(std::uint64_t deadline_us) const;
+  [[nodiscard]] Bound bound(std::uint64_t start_us, std::uint64_t deadline_us) const;
   /// Without a wake-up source: spin on the counter. @return !b.cut
   [[nodiscard]] bool spin_until(const Bound& b) const;
   [[nodiscard]] std::uint64_t ticks_at(std::uint64_t time_us) const;
