@@ -254,7 +254,8 @@ bool start_engine(const Options& opt, const plc::CellConfig& cell, plc::CycleEng
  * The cyclic part, until SIGINT or SIGTERM: wait for a frame or the
  * engine's next deadline, take what the ready ports queued (a batch per
  * system call; the engine sends its link verdict and STO half from there),
- * read the clock once, let time pass, and only then the log. The frames
+ * read the clock once, let time pass, and only then the log, once no STO
+ * half of a decided cycle is waiting for the peer's verdict. The frames
  * carry the kernel's receive times, so SRVT and SCT are judged on when they
  * arrived. A deadline's wake-up may come late by the previous wake-up's own
  * work (the wait is computed from its clock read); the engine judges it on
@@ -287,10 +288,9 @@ void run_cycles(plc::CycleEngine& engine, hal::SocketCanPort& field, hal::Socket
     now = clock.now_us();
     engine.poll(now);
     per_cycle.note(engine.cycles_voted(), sources.total());
-    // The cycle's verdict and STO half are out: now the log, which never
-    // waits, with one write for all its lines.
-    (void)engine.drain_events(log);
-    (void)log.commit();
+    // The log, which never waits, with one write for all its lines; not
+    // while the cycle's STO half waits for the peer's verdict.
+    (void)plc::log_after_wake(engine, log);
   }
 }
 

@@ -36,7 +36,11 @@
  *   - front end: drain_events(), after receive and time, hands the cycle's
  *     events to the log. It is the only path to any I/O other than the two
  *     safety sends; its sink refuses rather than waits, and the ring keeps
- *     what it refused (a full ring drops its oldest and says so).
+ *     what it refused (a full ring drops its oldest and says so). While
+ *     vote_pending() (this channel's verdict is out, its STO half is not)
+ *     the front end holds all of its log I/O: the half must not wait behind
+ *     the lines of its own cycle. The hold ends at the latest at the peer
+ *     deadline, 3T/4 after the verdict.
  * No allocation, bounded loops, fixed storage.
  */
 #pragma once
@@ -131,6 +135,11 @@ class CycleEngine {
   /// @return the number it took
   std::size_t drain_events(EventSink& sink) { return events_.drain_to(sink); }
   [[nodiscard]] const EventRing<kEventRingCapacity>& events() const { return events_; }
+
+  /// This channel's verdict for a cycle is on the link and its STO half for
+  /// that cycle is not sent yet (the peer's verdict and the peer deadline
+  /// are both still to come).
+  [[nodiscard]] bool vote_pending() const { return pending_.pending; }
 
   [[nodiscard]] PlcState state() const { return voter_.state(); }
   [[nodiscard]] const CycleRecord& last_cycle() const { return last_; }

@@ -74,6 +74,9 @@ void FlashedPlc::step(hal::CanPort& field, hal::CanPort& link, std::uint64_t now
 }
 
 bool FlashedPlc::drain(EventSink& log, const Health& health, std::uint64_t now_us) {
+  if (log_held()) {
+    return false;
+  }
   if (!running_ && now_us >= fault_next_us_) {
     fault_due_ = true;
     fault_next_us_ = now_us + kFaultRepeat_us;
@@ -117,6 +120,9 @@ bool FlashedPlc::drain(EventSink& log, const Health& health, std::uint64_t now_u
 
 std::uint64_t FlashedPlc::next_deadline_us(std::uint64_t now_us) const {
   const std::uint64_t own = running_ ? engine_.next_deadline_us() : fault_next_us_;
+  if (log_held()) {
+    return own;
+  }
   const std::uint64_t health = health_next_us_ > now_us ? health_next_us_ : now_us;
   return own < health ? own : health;
 }

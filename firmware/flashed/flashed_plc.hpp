@@ -16,7 +16,8 @@
  * reader that attaches later.
  *
  * Contexts: everything runs in the one loop of the board's main(); nothing
- * waits, and the cycle's sends leave before its log lines.
+ * waits, and the cycle's sends leave before its log lines: none is written
+ * while the cycle's STO half waits for the peer's verdict.
  */
 #pragma once
 
@@ -61,10 +62,16 @@ class FlashedPlc {
 
   /// Front-end context: the fault, the health figures when due (@return
   /// true when they were logged: the board starts its next period), then
-  /// the engine's events.
+  /// the engine's events; nothing while log_held().
   bool drain(EventSink& log, const Health& health, std::uint64_t now_us);
 
-  /// When step() next has something to do without a frame.
+  /// The log waits: the STO half of a decided cycle waits for the peer's
+  /// verdict, and no UART byte may delay it (the board's loop holds its
+  /// flush too). At most until the peer deadline.
+  [[nodiscard]] bool log_held() const { return running_ && engine_.vote_pending(); }
+
+  /// When step() next has something to do without a frame (a health record
+  /// due while the log is held is not: it waits for the vote).
   [[nodiscard]] std::uint64_t next_deadline_us(std::uint64_t now_us) const;
 
   [[nodiscard]] bool running() const { return running_; }

@@ -11,6 +11,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "firmware/engine/cycle_engine.hpp"
+
 namespace plc {
 
 bool JsonEventLog::make_non_blocking() const {
@@ -71,6 +73,15 @@ bool JsonEventLog::finish() {
   pollfd p{out_.fd(), POLLOUT, 0};
   (void)::poll(&p, 1U, 10);
   return commit();
+}
+
+bool log_after_wake(CycleEngine& engine, JsonEventLog& log) {
+  if (engine.vote_pending()) {
+    return false;
+  }
+  (void)engine.drain_events(log);
+  (void)log.commit();
+  return true;
 }
 
 }  // namespace plc

@@ -24,6 +24,8 @@
 
 namespace plc {
 
+class CycleEngine;
+
 /// EventSink writing JSON lines to a file descriptor (not owned).
 class JsonEventLog final : public EventSink {
  public:
@@ -76,5 +78,14 @@ class JsonEventLog final : public EventSink {
   FdBuffer out_;
   LineLog line_;
 };
+
+/**
+ * @brief The log's part of one wake of the Linux front end, after the
+ * receive and time contexts: the engine's events into @p log and one write
+ * for them; nothing while a decided cycle's STO half waits for the peer's
+ * verdict (CycleEngine::vote_pending()), which the write would delay.
+ * @return whether the log was drained
+ */
+bool log_after_wake(CycleEngine& engine, JsonEventLog& log);
 
 }  // namespace plc

@@ -4,7 +4,8 @@
  * up, the parameter block checked, then the cyclic executive for ever.
  *
  * The one loop: take the controller's received frames (the engine sends its
- * link verdict and STO half from there), let time pass, then the UART log,
+ * link verdict and STO half from there), let time pass, then the UART log
+ * (not while a decided cycle's STO half waits for the peer's verdict),
  * then sleep in WFI until the engine's next deadline, a received frame (the
  * controller's receive interrupt, forwarded by the GIC but never taken) or
  * the fallback poll, whichever is first.
@@ -176,10 +177,12 @@ extern "C" void target_main() {
       health.longest_step_us = static_cast<std::uint32_t>(took_us);
     }
     health.stack_high_water_bytes = target::stack_high_water_bytes();
-    if (plc.drain(log, health, stepped)) {
-      health.longest_step_us = 0U;
+    if (!plc.log_held()) {  // the cycle's STO half first, then the UART
+      if (plc.drain(log, health, stepped)) {
+        health.longest_step_us = 0U;
+      }
+      (void)log.flush();
     }
-    (void)log.flush();
     const std::uint64_t due = plc.next_deadline_us(now);
     const std::uint64_t poll = stepped + poll_us;
     const std::uint64_t until = due < poll ? due : poll;

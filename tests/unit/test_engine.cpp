@@ -217,6 +217,37 @@ void a_peer_verdict_1_us_after_the_deadline_is_missing(void** /*state*/) {
   assert_true(r.ev_a.has("link:peer_verdict_missing"));
 }
 
+void a_channels_vote_is_pending_from_its_verdict_until_the_peers_verdict_arrives(void** /*state*/) {
+  Rig r{1000U};  // the link takes 1 ms
+  r.start_running();
+  plc::CycleEngine& a = r.plc->engine(plc::ChannelId::kA);
+  assert_false(a.vote_pending());
+  const std::uint32_t voted = a.cycles_voted();
+  r.producer.cycle(*r.plc, r.t, Handle{}, kSafe_rad_s);  // its frames within 0.3 ms
+  r.plc->run_until(r.t + 500U);                          // decided, both verdicts still on the link
+  assert_true(a.vote_pending());
+  assert_true(r.plc->engine(plc::ChannelId::kB).vote_pending());
+  r.plc->run_until(r.t + 1500U);
+  assert_false(a.vote_pending());
+  assert_int_equal(a.cycles_voted(), voted + 1U);  // its STO half is out
+}
+
+void a_vote_pending_for_a_silent_peer_ends_at_the_peer_deadline(void** /*state*/) {
+  Rig r;
+  r.start_running();
+  r.plc->silence(plc::ChannelId::kB);
+  plc::CycleEngine& a = r.plc->engine(plc::ChannelId::kA);
+  r.producer.cycle(*r.plc, r.t, Handle{}, kSafe_rad_s);
+  r.plc->run_until(r.t + 500U);
+  assert_true(a.vote_pending());
+  const std::uint64_t deadline = a.next_deadline_us();  // 3T/4 after the verdict
+  r.plc->run_until(deadline - 1U);
+  assert_true(a.vote_pending());
+  r.plc->run_until(deadline);
+  assert_false(a.vote_pending());
+  assert_true(r.ev_a.has("trip:peer_missing"));
+}
+
 /// The counter on which a reset sent after cycle data (as the handle's COB-ID
 /// priority orders it) first permits torque, with the link taking @p link_us.
 std::uint8_t counter_of_reset_after_the_data(std::uint32_t link_us) {
@@ -732,6 +763,8 @@ int main() {
       cmocka_unit_test(a_silenced_channel_takes_torque_off_at_the_drive_within_sct),
       cmocka_unit_test(a_peer_verdict_exactly_at_the_deadline_counts),
       cmocka_unit_test(a_peer_verdict_1_us_after_the_deadline_is_missing),
+      cmocka_unit_test(a_channels_vote_is_pending_from_its_verdict_until_the_peers_verdict_arrives),
+      cmocka_unit_test(a_vote_pending_for_a_silent_peer_ends_at_the_peer_deadline),
       cmocka_unit_test(
           a_handle_sample_after_the_cycles_data_counts_in_the_next_cycle_at_any_link_latency),
       cmocka_unit_test(channels_on_different_configurations_latch_a_fault),

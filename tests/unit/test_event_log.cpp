@@ -11,6 +11,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
@@ -170,8 +171,9 @@ struct SoloA {
     engine->on_field_frame(hal::RxFrame{f, at_us, at_us});
   }
 
-  /// One cycle: joint 1 at @p qd1_rad_s, the handle as given; the peer agrees.
-  void cycle(double qd1_rad_s, const testrig::Handle& h) {
+  /// A cycle's frames: joint 1 at @p qd1_rad_s, the handle as given (the
+  /// cycle is decided, its verdict sent). @return the time after the last
+  std::uint64_t frames(double qd1_rad_s, const testrig::Handle& h) {
     q1_rad += qd1_rad_s * kT * 1e-6;
     std::uint64_t at = t_us;
     for (std::size_t axis = 1U; axis <= 6U; ++axis) {
@@ -193,17 +195,24 @@ struct SoloA {
                         hp);
     frame(hp.normal, at);
     frame(hp.inverted, at + 10U);
-    // The peer: channel A's own verdict, sent back as channel B's.
+    return at + 10U;
+  }
+  /// The peer agrees at @p at_us: channel A's own verdict, sent back as B's.
+  void peer_agrees(std::uint64_t at_us) {
     const auto own = canp::decode_link_verdict(true, link.last_sent);
     assert_true(own.has_value());
     engine->on_link_frame(
-        hal::RxFrame{canp::encode_link_verdict(false, own.value()), at + 50U, at + 50U});
-    engine->poll(at + 60U);
+        hal::RxFrame{canp::encode_link_verdict(false, own.value()), at_us, at_us});
+  }
+  /// One cycle: joint 1 at @p qd1_rad_s, the handle as given; the peer agrees.
+  void cycle(double qd1_rad_s, const testrig::Handle& h) {
+    const std::uint64_t at = frames(qd1_rad_s, h) + 40U;
+    peer_agrees(at);
+    engine->poll(at + 10U);
     (void)engine->drain_events(sink);
     t_us += kT;
     ++counter;
   }
-
   void start_running() {
     for (int i = 0; i < 4; ++i) {
       cycle(0.5, testrig::Handle{});
@@ -237,6 +246,33 @@ void on_the_trip_cycle_the_sto_half_leaves_before_any_event_reaches_the_sink(voi
     assert_true(g_journal[i].rfind("event:", 0U) != 0U);
   }
   assert_true(sto < trip);
+}
+
+void a_cycle_whose_vote_waits_for_the_peer_writes_no_log_line_before_its_sto_half(
+    void** /*state*/) {
+  int fds[2];
+  assert_int_equal(::pipe(fds), 0);
+  assert_int_equal(::fcntl(fds[0], F_SETFL, O_NONBLOCK), 0);
+  plc::JsonEventLog log{fds[1], 'a'};
+  assert_true(log.make_non_blocking());
+  SoloA a;  // its ring holds the start event, not drained yet
+  const std::uint64_t at = a.frames(0.5, testrig::Handle{});
+  assert_true(first_index("send:181") != SIZE_MAX);
+  assert_true(a.engine->vote_pending());
+  // A wake before the peer's verdict: nothing is written.
+  assert_false(plc::log_after_wake(*a.engine, log));
+  char buf[4096];
+  assert_int_equal(::read(fds[0], buf, sizeof buf), -1);
+  // The peer's verdict: the STO half, then the log.
+  a.peer_agrees(at + 500U);
+  assert_true(first_index("send:101") != SIZE_MAX);
+  assert_true(plc::log_after_wake(*a.engine, log));
+  const ssize_t n = ::read(fds[0], buf, sizeof buf - 1U);
+  assert_true(n > 0);
+  buf[n] = '\0';
+  assert_non_null(std::strstr(buf, "\"event\":\"start\""));
+  (void)::close(fds[0]);
+  (void)::close(fds[1]);
 }
 
 void a_frame_lost_to_a_full_receive_queue_is_a_doubt_that_trips(void** /*state*/) {
@@ -455,6 +491,8 @@ int main() {
       cmocka_unit_test(the_loss_reaches_the_sink_first_then_the_survivors),
       cmocka_unit_test(a_loss_is_reported_once),
       cmocka_unit_test(on_the_trip_cycle_the_sto_half_leaves_before_any_event_reaches_the_sink),
+      cmocka_unit_test(
+          a_cycle_whose_vote_waits_for_the_peer_writes_no_log_line_before_its_sto_half),
       cmocka_unit_test(a_frame_lost_to_a_full_receive_queue_is_a_doubt_that_trips),
       cmocka_unit_test(a_link_frame_lost_to_a_full_receive_queue_counts_the_peer_as_missing),
       cmocka_unit_test(a_sink_that_takes_nothing_delays_no_sto_half),

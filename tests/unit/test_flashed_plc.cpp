@@ -78,14 +78,18 @@ struct Board {
     link_bus.advance_to(kBoot_us);
     return plc.boot(block.data(), block.size(), plc::ChannelId::kA, core, *field, *link, kBoot_us);
   }
+  /// One pass of the main loop at @p t_us: the frames up to then, time, the log.
+  void pass(std::uint64_t t_us) {
+    field_bus.advance_to(t_us);
+    link_bus.advance_to(t_us);
+    plc.step(*field, *link, t_us);
+    (void)plc.drain(log, plc::FlashedPlc::Health{1234U, 56U}, t_us);
+  }
   /// The main loop for @p duration_us of nothing but time, 1 ms a pass.
   void run(std::uint64_t duration_us) {
     const std::uint64_t end = field_bus.clock().now_us() + duration_us;
     for (std::uint64_t t = field_bus.clock().now_us(); t <= end; t += 1000U) {
-      field_bus.advance_to(t);
-      link_bus.advance_to(t);
-      plc.step(*field, *link, t);
-      (void)plc.drain(log, plc::FlashedPlc::Health{1234U, 56U}, t);
+      pass(t);
     }
   }
 };
@@ -181,10 +185,86 @@ void the_stack_high_water_mark_and_longest_step_are_logged_at_boot_and_every_fiv
     void** /*state*/) {
   Board b;
   assert_true(b.boot(good_image()));
-  b.run(10000000U);
+  // 100 ms more: a record due while a cycle's STO half waits for the (here
+  // absent) peer's verdict waits up to the peer deadline, and each period
+  // starts when its records are out.
+  b.run(10100000U);
   assert_int_equal(b.log.count("health:stack_high_water"), 3);  // 0 s, 5 s, 10 s
   assert_int_equal(b.log.count("health:longest_step"), 3);
   assert_int_equal(b.log.number_of("health:longest_step"), 56U);
+}
+
+/// Channel B's verdict for @p counter, every check passing, on the cell.
+hal::CanFrame peer_verdict(std::uint8_t counter) {
+  const auto sig_b = plc::channel_b_limits(testcells::shipped());
+  assert_true(sig_b.has_value());
+  canp::LinkVerdict v;
+  v.counter = counter;
+  v.bits = canp::kVerdictAllSafe;
+  v.state = canp::state_byte(canp::PlcState::kStartup);
+  v.signature = sig_b.value().signature;
+  return canp::encode_link_verdict(false, v);
+}
+
+/// The STO halves the drive has received so far.
+int sto_halves(hal::VirtualPort& drive) {
+  int n = 0;
+  hal::RxFrame rx;
+  while (drive.receive(rx, 0U) == hal::CanStatus::kOk) {
+    n += rx.frame.id == canp::kStoCobId ? 1 : 0;
+  }
+  return n;
+}
+
+/// Booted, not yet passed through the loop (its start event and first health
+/// records wait), with one cycle's frames on the field bus from 100 us after
+/// the boot; the first pass, 1 ms after the boot, decides the cycle and sends
+/// its verdict, and channel B's is not there.
+struct DecidedBoard {
+  Board b;
+  testrig::Producer producer{4000U};
+  DecidedBoard() {
+    assert_true(b.boot(good_image()));
+    producer.cycle(b.field_bus, kBoot_us + 100U, testrig::Handle{}, 0.0);
+    b.pass(kBoot_us + 1000U);
+  }
+};
+
+void no_log_line_leaves_while_the_cycles_sto_half_waits_for_the_peers_verdict(void** /*state*/) {
+  DecidedBoard d;
+  assert_true(d.b.plc.log_held());
+  assert_int_equal(sto_halves(*d.b.drive), 0);
+  assert_int_equal(d.b.log.lines.size(), 0U);
+  // The peer's verdict: the vote, the STO half, and then the log.
+  assert_true(d.b.link_bus.inject(peer_verdict(d.producer.last_counter()), kBoot_us + 1500U));
+  d.b.pass(kBoot_us + 2000U);
+  assert_false(d.b.plc.log_held());
+  assert_int_equal(sto_halves(*d.b.drive), 1);
+  assert_int_equal(d.b.log.count("start:channel_a"), 1);
+  assert_int_equal(d.b.log.count("health:stack_high_water"), 1);
+}
+
+void a_silent_peer_holds_the_log_no_longer_than_the_peer_deadline(void** /*state*/) {
+  DecidedBoard d;
+  // The peer deadline, 3T/4 after the verdict, is the engine's next deadline.
+  const std::uint64_t deadline = d.b.plc.engine().next_deadline_us();
+  assert_true(deadline > kBoot_us + 1000U && deadline <= kBoot_us + 4000U);
+  d.b.pass(deadline - 1U);
+  assert_true(d.b.plc.log_held());
+  assert_int_equal(d.b.log.lines.size(), 0U);
+  d.b.pass(deadline);
+  assert_false(d.b.plc.log_held());
+  assert_int_equal(sto_halves(*d.b.drive), 1);
+  assert_int_equal(d.b.log.count("start:channel_a"), 1);
+  assert_int_equal(d.b.log.count("link:peer_verdict_missing"), 1);
+}
+
+void a_health_record_due_while_the_log_is_held_sets_no_deadline(void** /*state*/) {
+  DecidedBoard d;  // health is due since the boot
+  assert_true(d.b.plc.log_held());
+  // A deadline of now would make the board's loop spin until the vote.
+  const std::uint64_t now = kBoot_us + 1000U;
+  assert_true(d.b.plc.next_deadline_us(now) > now);
 }
 
 /// A log that refuses every other record (a UART still sending the last line).
@@ -201,7 +281,7 @@ void a_health_record_the_log_refused_is_offered_again_and_none_is_repeated(void*
   Board b;
   assert_true(b.boot(good_image()));
   HalfRefusingLog log;
-  for (std::uint64_t t = kBoot_us; t <= kBoot_us + 10010000U; t += 1000U) {
+  for (std::uint64_t t = kBoot_us; t <= kBoot_us + 10100000U; t += 1000U) {
     b.field_bus.advance_to(t);
     b.link_bus.advance_to(t);
     b.plc.step(*b.field, *b.link, t);
@@ -258,6 +338,9 @@ int main() {
           the_stack_high_water_mark_and_longest_step_are_logged_at_boot_and_every_five_seconds),
       cmocka_unit_test(a_health_record_the_log_refused_is_offered_again_and_none_is_repeated),
       cmocka_unit_test(the_uart_log_refuses_an_event_while_part_of_a_line_is_held),
+      cmocka_unit_test(no_log_line_leaves_while_the_cycles_sto_half_waits_for_the_peers_verdict),
+      cmocka_unit_test(a_silent_peer_holds_the_log_no_longer_than_the_peer_deadline),
+      cmocka_unit_test(a_health_record_due_while_the_log_is_held_sets_no_deadline),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
