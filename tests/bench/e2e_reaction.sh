@@ -49,7 +49,8 @@
 # fewer trips than were measured, 2 on bad usage. PLC_FLASHED=1: the flashed
 # pair (scripts/target-run, the images in QEMU) in place of the processes;
 # their memory lines are then the QEMU processes', and they are powered off
-# (SIGKILL) at the end (E2E_PLC and E2E_STRACE do not apply).
+# (SIGKILL) at the end, once their event logs have stopped growing (E2E_PLC
+# and E2E_STRACE do not apply).
 set -uo pipefail
 build=${1:?usage: scripts/with-vcan bash tests/bench/e2e_reaction.sh BUILD OUTDIR}
 out=${2:?usage: scripts/with-vcan bash tests/bench/e2e_reaction.sh BUILD OUTDIR}
@@ -210,9 +211,29 @@ start_plcs() {
 }
 # stop_plcs: SIGTERM, each sends safe torque off and exits 0; a board is
 # powered off (SIGKILL: status 137). stop_rc 1 when one exited otherwise.
+# A board's UART is its slowest output (the loop hands it at most a FIFO's
+# worth, 32 bytes, per pass, and a storm of trips writes faster than that at
+# T = 20 ms): before the power off, wait until both boards' event logs have
+# not grown for 1 s (at most 20 s), so that every trip's lines are out.
+wait_uarts_quiet() {
+  local before="" now i
+  for i in $(seq 200); do
+    now="$(stat -c %s "$out/a.jsonl" "$out/b.jsonl" 2>/dev/null | tr '\n' ' ')"
+    if [ "$now" = "$before" ] && [ $((i % 10)) -eq 0 ]; then
+      return 0
+    fi
+    [ $((i % 10)) -eq 0 ] && before=$now
+    nap 0.1
+  done
+  echo "$me: the boards' event logs still grew after 20 s" >&2
+}
 stop_plcs() {
   local sig=TERM ok=0 p s
-  if [ "$flashed" = 1 ]; then sig=KILL; ok=137; fi
+  if [ "$flashed" = 1 ]; then
+    sig=KILL
+    ok=137
+    wait_uarts_quiet
+  fi
   exec 8>&2 2>/dev/null  # no "Killed" notice from bash for the boards
   kill -"$sig" "$pid_a" "$pid_b"
   stop_rc=0
