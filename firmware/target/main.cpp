@@ -112,6 +112,12 @@ struct Controller {
   bool rx_interrupt{false};  ///< a received frame wakes the core
 };
 
+/// The counter's time now: every call reads it afresh (the two reads of a
+/// pass differ by the step's duration).
+std::uint64_t read_now_us(const hal::Clock& counter) {
+  return counter.now_us();
+}
+
 /// @p rx_clock stamps the received frames (the loop's time of the pass).
 Controller start_controller(const hal::Clock& rx_clock) {
   hal::target::PciWindow window{target::kPciWindowBase, target::kPciWindowEnd};
@@ -161,7 +167,7 @@ extern "C" void target_main() {
   }
   plc::FlashedPlc::Health health{};
   for (;;) {  // the cyclic executive: the MCU's whole life
-    const std::uint64_t now = clock.now_us();
+    const std::uint64_t now = read_now_us(clock);
     pass.advance_to(now);
     if (can.field != nullptr && can.link != nullptr) {
       // Acknowledged before the drain: a frame stored from here on latches
@@ -170,7 +176,7 @@ extern "C" void target_main() {
       can.link->acknowledge_rx();
       plc.step(*can.field, *can.link, now);
     }
-    const std::uint64_t stepped = clock.now_us();
+    const std::uint64_t stepped = read_now_us(clock);
     pass.advance_to(stepped);
     const std::uint64_t took_us = stepped - now;
     if (took_us > health.longest_step_us) {
