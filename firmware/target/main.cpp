@@ -13,7 +13,13 @@
  * step and of every frame it drains) and after it (the step's duration, the
  * log's pacing and the next sleep). Under an emulator each read is a system
  * call of the host's, and a pass per received frame would otherwise pay
- * one for every frame and every reader.
+ * one for every frame and every reader. A frame's stamp is the time its pass
+ * began: for one that waited in the FIFO, later than its arrival (as any
+ * stamp taken when the frame is read); for one stored during the step,
+ * earlier by at most the step's duration (its data look older, never
+ * fresher, to SCT; two halves may look closer by that much to SRVT). A
+ * board whose controller stamps frames itself would use those stamps
+ * (QEMU's model writes zeros).
  * A fault of the core (an exception) halts it: its STO half stops, and the
  * drive times out into safe torque off SCT later.
  */
