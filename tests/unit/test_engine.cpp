@@ -589,10 +589,7 @@ void still_cycle(plc::VirtualPlc& p, std::uint64_t t_us, std::uint8_t counter,
 
 void a_handle_silent_past_sct_is_missing_in_a_cycle_decided_before_any_poll(void** /*state*/) {
   Rig r;
-  (void)r.run(4, Handle{}, 0.0);
-  (void)r.run(1, Handle{canp::Enabling::kEnabled, true, true}, 0.0);
-  (void)r.run(2, Handle{}, 0.0);
-  assert_true(r.plc->drive().torque_permitted);
+  start_running_at_rest(r);
   // Each cycle's frames in one burst, and the engines left alone from 1 ms
   // after it to the next: the handle's last pair comes with the first burst,
   // so at the fourth it is 12 ms old, past SCT (10 ms), though no poll has
@@ -678,10 +675,7 @@ void a_cycle_completed_with_an_axis_pair_older_than_sct_is_untrusted(void** /*st
 
 void a_disagreement_longer_than_the_cells_discrepancy_time_latches_a_fault(void** /*state*/) {
   Rig r;
-  (void)r.run(4, Handle{}, 0.0);
-  (void)r.run(1, Handle{canp::Enabling::kEnabled, true, true}, 0.0);
-  (void)r.run(2, Handle{}, 0.0);
-  assert_true(r.plc->drive().torque_permitted);
+  start_running_at_rest(r);
   // Joint 1 stands still while its drive reports +8 and -8 mrad/s on
   // alternate cycles: inside the plausibility tolerance (32.9 mrad/s), so
   // both input stages pass; channel B's acceleration, from the drive's
