@@ -89,7 +89,7 @@ bool FlashedPlc::drain(EventSink& log, const Health& health, std::uint64_t now_u
   bool reported = false;
   // One record at a time, as many as the log takes: a record it refused is
   // offered again, one it took is not.
-  for (int i = 0; i < 2 && now_us >= health_next_us_; ++i) {
+  for (int i = 0; i < 2 && health_due(now_us); ++i) {
     const EngineEvent figure =
         health_step_ == 0U
             ? EngineEvent{now_us,

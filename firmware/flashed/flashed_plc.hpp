@@ -70,6 +70,9 @@ class FlashedPlc {
   /// flush too). At most until the peer deadline.
   [[nodiscard]] bool log_held() const { return running_ && engine_.vote_pending(); }
 
+  /// A health record is due at @p now_us (the board measures its figures
+  /// then, not on every pass: the stack scan reads the whole painted stack).
+  [[nodiscard]] bool health_due(std::uint64_t now_us) const { return now_us >= health_next_us_; }
   /// When step() next has something to do without a frame (a health record
   /// due while the log is held is not: it waits for the vote).
   [[nodiscard]] std::uint64_t next_deadline_us(std::uint64_t now_us) const;

@@ -188,7 +188,9 @@ extern "C" void target_main() {
     if (took_us > health.longest_step_us) {
       health.longest_step_us = static_cast<std::uint32_t>(took_us);
     }
-    health.stack_high_water_bytes = target::stack_high_water_bytes();
+    if (plc.health_due(stepped)) {  // the scan reads the whole painted stack
+      health.stack_high_water_bytes = target::stack_high_water_bytes();
+    }
     if (!plc.log_held()) {  // the cycle's STO half first, then the UART
       if (plc.drain(log, health, stepped)) {
         health.longest_step_us = 0U;

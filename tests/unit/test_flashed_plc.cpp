@@ -194,6 +194,20 @@ void the_stack_high_water_mark_and_longest_step_are_logged_at_boot_and_every_fiv
   assert_int_equal(b.log.number_of("health:longest_step"), 56U);
 }
 
+void a_health_record_is_due_at_boot_and_again_only_a_period_after_it_was_logged(void** /*state*/) {
+  // The board measures its figures (the stack scan reads the whole painted
+  // stack) only while a record is due, not on every pass.
+  Board b;
+  assert_true(b.boot(good_image()));
+  assert_true(b.plc.health_due(kBoot_us));
+  b.run(200000U);  // past the peer deadline of the first, unanswered cycle
+  assert_int_equal(b.log.count("health:longest_step"), 1);
+  const std::uint64_t now = b.field_bus.clock().now_us();
+  assert_false(b.plc.health_due(now));
+  assert_false(b.plc.health_due(kBoot_us + plc::FlashedPlc::kHealthPeriod_us - 1U));
+  assert_true(b.plc.health_due(now + plc::FlashedPlc::kHealthPeriod_us));
+}
+
 /// Channel B's verdict for @p counter, every check passing, on the cell.
 hal::CanFrame peer_verdict(std::uint8_t counter) {
   const auto sig_b = plc::channel_b_limits(testcells::shipped());
@@ -336,6 +350,7 @@ int main() {
       cmocka_unit_test(a_can_controller_that_did_not_start_keeps_torque_off_with_the_fault_named),
       cmocka_unit_test(
           the_stack_high_water_mark_and_longest_step_are_logged_at_boot_and_every_five_seconds),
+      cmocka_unit_test(a_health_record_is_due_at_boot_and_again_only_a_period_after_it_was_logged),
       cmocka_unit_test(a_health_record_the_log_refused_is_offered_again_and_none_is_repeated),
       cmocka_unit_test(the_uart_log_refuses_an_event_while_part_of_a_line_is_held),
       cmocka_unit_test(no_log_line_leaves_while_the_cycles_sto_half_waits_for_the_peers_verdict),
