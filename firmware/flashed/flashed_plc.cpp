@@ -120,11 +120,15 @@ bool FlashedPlc::drain(EventSink& log, const Health& health, std::uint64_t now_u
 
 std::uint64_t FlashedPlc::next_deadline_us(std::uint64_t now_us) const {
   const std::uint64_t own = running_ ? engine_.next_deadline_us() : fault_next_us_;
-  if (log_held()) {
+  // A record already due is offered again at every pass (a frame, the
+  // engine's deadline, the board's poll), whether the log is held for the
+  // vote or its UART still sends the last line: a deadline of now would make
+  // the board's loop spin meanwhile, and under an emulator that spin keeps
+  // the CPU the peer's board needs for its half.
+  if (health_due(now_us)) {
     return own;
   }
-  const std::uint64_t health = health_next_us_ > now_us ? health_next_us_ : now_us;
-  return own < health ? own : health;
+  return own < health_next_us_ ? own : health_next_us_;
 }
 
 }  // namespace plc

@@ -73,8 +73,9 @@ class FlashedPlc {
   /// A health record is due at @p now_us (the board measures its figures
   /// then, not on every pass: the stack scan reads the whole painted stack).
   [[nodiscard]] bool health_due(std::uint64_t now_us) const { return now_us >= health_next_us_; }
-  /// When step() next has something to do without a frame (a health record
-  /// due while the log is held is not: it waits for the vote).
+  /// When step() next has something to do without a frame: a health record
+  /// not yet due is, one already due is not (held for the vote, or its UART
+  /// still sending the last line: the next pass offers it again).
   [[nodiscard]] std::uint64_t next_deadline_us(std::uint64_t now_us) const;
 
   [[nodiscard]] bool running() const { return running_; }

@@ -291,6 +291,17 @@ struct HalfRefusingLog final : plc::EventSink {
   }
 };
 
+void a_health_record_the_log_cannot_take_yet_sets_no_deadline(void** /*state*/) {
+  Board b;
+  assert_true(b.boot(good_image()));
+  HalfRefusingLog log;  // its first record refused: the UART still sends a line
+  (void)b.plc.drain(log, plc::FlashedPlc::Health{1234U, 56U}, kBoot_us);
+  assert_int_equal(log.taken.count("health:stack_high_water"), 0);
+  assert_true(b.plc.health_due(kBoot_us));
+  // A deadline of now would make the board's loop spin until the line is out.
+  assert_true(b.plc.next_deadline_us(kBoot_us) > kBoot_us);
+}
+
 void a_health_record_the_log_refused_is_offered_again_and_none_is_repeated(void** /*state*/) {
   Board b;
   assert_true(b.boot(good_image()));
@@ -356,6 +367,7 @@ int main() {
       cmocka_unit_test(no_log_line_leaves_while_the_cycles_sto_half_waits_for_the_peers_verdict),
       cmocka_unit_test(a_silent_peer_holds_the_log_no_longer_than_the_peer_deadline),
       cmocka_unit_test(a_health_record_due_while_the_log_is_held_sets_no_deadline),
+      cmocka_unit_test(a_health_record_the_log_cannot_take_yet_sets_no_deadline),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
