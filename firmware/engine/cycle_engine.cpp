@@ -86,11 +86,12 @@ hal::Expected<void, StartRefusal> CycleEngine::init(const CellConfig& cell, Chan
   return {};
 }
 
-void CycleEngine::emit(std::uint64_t t_us, EventKind kind, const char* check, double value,
-                       double bound, const char* detail, std::uint32_t number) {
+void CycleEngine::emit_for(std::uint8_t cycle, std::uint64_t t_us, EventKind kind,
+                           const char* check, double value, double bound, const char* detail,
+                           std::uint32_t number) {
   EngineEvent e;
   e.time_us = t_us;
-  e.cycle = last_decided_;
+  e.cycle = cycle;
   e.kind = kind;
   e.check = check;
   e.value = value;
@@ -205,8 +206,8 @@ std::uint8_t CycleEngine::verdict_bits(const EncoderCycle& data, CoreResult& r, 
 }
 
 void CycleEngine::decide(std::uint8_t counter, const EncoderCycle& data, std::uint64_t now_us) {
-  if (pending_.pending) {
-    vote(now_us);  // the previous cycle's peer verdict is overdue
+  if (pending_count_ == kPendingCapacity) {
+    vote(now_us);  // no room: the oldest is voted as it stands
   }
   CoreResult r = core_->cycle(data);
   const bool handle_now = handle_present(now_us);
@@ -230,20 +231,15 @@ void CycleEngine::decide(std::uint8_t counter, const EncoderCycle& data, std::ui
     emit(now_us, EventKind::kLink, "send_failed", kNoValue, kNoValue, hal::can_status_name(sent),
          counter);
   }
-  pending_ = PendingVote{true,
-                         counter,
-                         bits,
-                         r,
-                         now_us + PeerLink::wait_us(cell_.cycle.period_us),
-                         assembly_.handle(),
-                         handle_now};
+  pending_[pending_count_] = PendingVote{
+      counter,   bits, r, now_us + PeerLink::wait_us(cell_.cycle.period_us), assembly_.handle(),
+      handle_now};
+  ++pending_count_;
   last_decided_ = counter;
   assembly_.decided(counter, data.complete);
   next_counter_ = static_cast<std::uint8_t>(counter + 1U);
   watchdog_us_ = watchdog_due_us(now_us, cell_.cycle.period_us);
-  if (peer_.find(counter) != nullptr) {
-    vote(now_us);
-  }
+  vote_due(now_us);
 }
 
 void CycleEngine::on_link_frame(const hal::RxFrame& rx) {
@@ -261,16 +257,15 @@ void CycleEngine::on_link_frame(const hal::RxFrame& rx) {
     case PeerLink::Received::kStored:
       break;
   }
-  if (pending_.pending && v.counter == pending_.counter) {
-    vote(rx.rx_time_us);
-  }
+  vote_due(rx.rx_time_us);
 }
 
-void CycleEngine::report_trip(const VoteOutput& out, std::uint64_t now_us) {
-  const ChannelVerdict& v = pending_.result.verdict;
+void CycleEngine::report_trip(const PendingVote& voted, const VoteOutput& out,
+                              std::uint64_t now_us) {
+  const ChannelVerdict& v = voted.result.verdict;
   const ChannelLimits& lim = core_->limits();
   const VoteCause c = voter_.latched_cause();
-  const bool own = (pending_.bits & canp::kVerdictAllSafe) != canp::kVerdictAllSafe;
+  const bool own = (voted.bits & canp::kVerdictAllSafe) != canp::kVerdictAllSafe;
   double value = kNoValue;
   double bound = kNoValue;
   std::uint32_t number = 0U;
@@ -301,34 +296,39 @@ void CycleEngine::report_trip(const VoteOutput& out, std::uint64_t now_us) {
       number = v.approach_point;
       break;
     case VoteCause::kInputs:
-      detail = pending_.result.input_fault;
-      number = pending_.result.input_fault_joint;
+      detail = voted.result.input_fault;
+      number = voted.result.input_fault_joint;
       break;
     default:
       break;
   }
-  emit(now_us, out.state == PlcState::kFault ? EventKind::kFault : EventKind::kTrip,
-       vote_cause_name(c), value, bound, detail, number);
+  emit_for(voted.counter, now_us,
+           out.state == PlcState::kFault ? EventKind::kFault : EventKind::kTrip, vote_cause_name(c),
+           value, bound, detail, number);
 }
 
 void CycleEngine::vote(std::uint64_t now_us) {
-  if (!pending_.pending) {
+  if (pending_count_ == 0U) {
     return;
   }
-  pending_.pending = false;
+  const PendingVote p = pending_[0];
+  for (std::size_t i = 1U; i < pending_count_; ++i) {
+    pending_[i - 1U] = pending_[i];
+  }
+  --pending_count_;
   const Doubt::Taken doubt = link_doubt_.take();
-  const canp::LinkVerdict* peer = doubt.cause == nullptr ? peer_.find(pending_.counter) : nullptr;
+  const canp::LinkVerdict* peer = doubt.cause == nullptr ? peer_.find(p.counter) : nullptr;
   // A handle frame that arrived after the verdict counts in the next cycle,
   // as it would had the peer answered at once: the worst case is unchanged
   // and the vote does not depend on the link's timing.
-  const canp::HandleSample& h = pending_.handle;
+  const canp::HandleSample& h = p.handle;
   VoteInput in;
   in.time_us = now_us;
-  in.own_bits = pending_.bits;
+  in.own_bits = p.bits;
   in.peer_present = peer != nullptr;
   in.peer_bits = peer != nullptr ? peer->bits : std::uint8_t{0U};
   in.signatures_equal = peer != nullptr && peer->signature == core_->signature();
-  in.handle_present = pending_.handle_present;
+  in.handle_present = p.handle_present;
   in.enabling = h.enabling;
   in.estop_healthy = h.estop_healthy;
   in.reset_pressed = h.reset_pressed;
@@ -337,35 +337,46 @@ void CycleEngine::vote(std::uint64_t now_us) {
   canp::StoSample sto;
   sto.command = out.torque_permitted ? canp::kTorquePermitted : canp::kSafeTorqueOff;
   sto.state = canp::state_byte(out.state);
-  sto.counter = pending_.counter;
+  sto.counter = p.counter;
   const hal::CanStatus sent = send_sto_half(*field_, id_, sto);
 
   // The STO half is out; what follows only records.
   if (doubt.new_episode) {
-    emit(now_us, EventKind::kDoubt, doubt.cause, kNoValue, kNoValue, "link", pending_.counter);
+    emit_for(p.counter, now_us, EventKind::kDoubt, doubt.cause, kNoValue, kNoValue, "link",
+             p.counter);
   }
   if (out.tripped_now) {
-    report_trip(out, now_us);
+    report_trip(p, out, now_us);
   }
   if (out.state != before) {
-    emit(now_us, EventKind::kState, state_name(out.state), kNoValue, kNoValue, state_name(before),
-         0U);
+    emit_for(p.counter, now_us, EventKind::kState, state_name(out.state), kNoValue, kNoValue,
+             state_name(before), 0U);
   }
   if (peer_.note_presence(peer != nullptr)) {
     // Logged once per episode: the trip (or the withheld torque) says the rest.
-    emit(now_us, EventKind::kLink, "peer_verdict_missing", kNoValue, kNoValue, "",
-         pending_.counter);
+    emit_for(p.counter, now_us, EventKind::kLink, "peer_verdict_missing", kNoValue, kNoValue, "",
+             p.counter);
   }
   if (sent != hal::CanStatus::kOk) {
     // No STO half leaves: the drive times out into safe torque off.
-    emit(now_us, EventKind::kSto, "send_failed", kNoValue, kNoValue, hal::can_status_name(sent),
-         sto.counter);
+    emit_for(p.counter, now_us, EventKind::kSto, "send_failed", kNoValue, kNoValue,
+             hal::can_status_name(sent), sto.counter);
   }
-  last_ = CycleRecord{pending_.counter, pending_.bits, in.peer_bits, in.peer_present,
-                      sto.command,      out.state,     out.cause,    now_us};
+  last_ = CycleRecord{p.counter,   p.bits,    in.peer_bits, in.peer_present,
+                      sto.command, out.state, out.cause,    now_us};
   ++voted_;
   if (listener_ != nullptr) {
     listener_->on_vote(id_, last_);
+  }
+}
+
+void CycleEngine::vote_due(std::uint64_t now_us) {
+  for (std::size_t i = 0U; i < kPendingCapacity && pending_count_ > 0U; ++i) {
+    const PendingVote& oldest = pending_[0];
+    if (now_us < oldest.deadline_us && peer_.find(oldest.counter) == nullptr) {
+      return;  // still waiting for the peer: the younger ones wait behind it
+    }
+    vote(now_us);
   }
 }
 
@@ -389,9 +400,7 @@ void CycleEngine::poll(std::uint64_t now_us) {
     field_doubt(now_us, EventKind::kRejected, "srvt_timeout", "", 0U);
   }
   resync_timed_out(now_us);
-  if (pending_.pending && now_us >= pending_.deadline_us) {
-    vote(now_us);
-  }
+  vote_due(now_us);
   if (now_us >= watchdog_us_) {
     EncoderCycle missing;
     missing.counter = next_counter_;
@@ -401,8 +410,8 @@ void CycleEngine::poll(std::uint64_t now_us) {
 }
 
 std::uint64_t CycleEngine::next_deadline_us() const {
-  return pending_.pending && pending_.deadline_us < watchdog_us_ ? pending_.deadline_us
-                                                                 : watchdog_us_;
+  return pending_count_ > 0U && pending_[0].deadline_us < watchdog_us_ ? pending_[0].deadline_us
+                                                                       : watchdog_us_;
 }
 
 void CycleEngine::send_safe_stop(std::uint64_t now_us) {

@@ -17,6 +17,11 @@
  *      the peer counts as missing: a trip);
  *   4. it sends its STO half for k: channel A the normal frame 0x101,
  *      channel B the inverted frame 0x102.
+ * Cycle k + 1 complete while the vote of k still waits (its frames came
+ * early, as when a producer catches up after a stall): k + 1 is decided at
+ * once and voted after k, each vote with its own peer verdict and deadline,
+ * so the STO halves keep counter order and each still leaves by its own
+ * deadline.
  * Watchdog: when no cycle has been decided for 1.5 T, the next counter is
  * decided as incomplete (inputs missing), so that an STO half leaves every
  * cycle even when the inputs stop, with contiguous counters.
@@ -139,7 +144,7 @@ class CycleEngine {
   /// This channel's verdict for a cycle is on the link and its STO half for
   /// that cycle is not sent yet (the peer's verdict and the peer deadline
   /// are both still to come).
-  [[nodiscard]] bool vote_pending() const { return pending_.pending; }
+  [[nodiscard]] bool vote_pending() const { return pending_count_ > 0U; }
 
   [[nodiscard]] PlcState state() const { return voter_.state(); }
   [[nodiscard]] const CycleRecord& last_cycle() const { return last_; }
@@ -152,7 +157,6 @@ class CycleEngine {
  private:
   /// A cycle decided and sent on the link, waiting for the peer's verdict.
   struct PendingVote {
-    bool pending{false};
     std::uint8_t counter{0U};
     std::uint8_t bits{0U};
     CoreResult result{};
@@ -166,10 +170,19 @@ class CycleEngine {
   void decide(std::uint8_t counter, const EncoderCycle& data, std::uint64_t now_us);
   [[nodiscard]] std::uint8_t verdict_bits(const EncoderCycle& data, CoreResult& r,
                                           bool handle_present, std::uint64_t now_us);
+  /// Vote the oldest pending cycle now, with the peer's verdict if it is in.
   void vote(std::uint64_t now_us);
+  /// Vote, oldest first, every pending cycle whose peer verdict is in or
+  /// whose peer deadline has passed; stop at the first still waiting.
+  void vote_due(std::uint64_t now_us);
   void emit(std::uint64_t t_us, EventKind kind, const char* check, double value, double bound,
-            const char* detail, std::uint32_t number);
-  void report_trip(const VoteOutput& out, std::uint64_t now_us);
+            const char* detail, std::uint32_t number) {
+    emit_for(last_decided_, t_us, kind, check, value, bound, detail, number);
+  }
+  /// An event of cycle @p cycle (a vote's events name the cycle voted).
+  void emit_for(std::uint8_t cycle, std::uint64_t t_us, EventKind kind, const char* check,
+                double value, double bound, const char* detail, std::uint32_t number);
+  void report_trip(const PendingVote& voted, const VoteOutput& out, std::uint64_t now_us);
   void resync_timed_out(std::uint64_t now_us);
   /// Frames the ports lost (a full receive queue) are doubts like rejections.
   void note_lost_frames(std::uint64_t now_us);
@@ -202,7 +215,15 @@ class CycleEngine {
   std::uint8_t last_decided_{0U};
   std::uint8_t next_counter_{0U};
   std::uint64_t watchdog_us_{0U};
-  PendingVote pending_{};
+  /// Decided cycles waiting for their votes, oldest first. Two: a cycle
+  /// completing before the peer's verdict for the one before (a producer
+  /// catching up after a stall) is decided at once and voted after it; a
+  /// third decision votes the oldest as it stands. More than two in 3T/4
+  /// means the inputs stopped for over 1.5 T, which the watchdog has
+  /// decided as incomplete already.
+  static constexpr std::size_t kPendingCapacity = 2U;
+  std::array<PendingVote, kPendingCapacity> pending_{};
+  std::size_t pending_count_{0U};
 
   EventRing<kEventRingCapacity> events_{};
   CycleRecord last_{};

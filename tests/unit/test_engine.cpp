@@ -324,6 +324,76 @@ void start_running_at_rest(Rig& r) {
   assert_true(r.plc->drive().torque_permitted);
 }
 
+void a_cycle_complete_before_the_peers_verdict_for_the_last_waits_its_turn(void** /*state*/) {
+  Rig r{1000U};  // the link takes 1 ms
+  r.start_running();
+  Votes votes;
+  r.plc->engine(plc::ChannelId::kA).set_listener(&votes);
+  r.plc->engine(plc::ChannelId::kB).set_listener(&votes);
+  // Cycle k comes 1 ms late and k + 1 0.3 ms behind it, as a producer
+  // catching up after a stall sends them: k + 1 is complete before the
+  // peer's verdict for k is in, and k's vote still waits for that verdict.
+  r.producer.cycle(*r.plc, r.t + 1000U, Handle{}, kSafe_rad_s);
+  const std::uint8_t k = r.producer.last_counter();
+  r.producer.cycle(*r.plc, r.t + 1300U, Handle{}, kSafe_rad_s);
+  r.t += 2U * kT;
+  r.plc->run_until(r.t);
+  for (const std::vector<plc::CycleRecord>* mine : {&votes.a, &votes.b}) {
+    assert_int_equal(mine->size(), 2U);
+    assert_int_equal((*mine)[0].counter, k);
+    assert_int_equal((*mine)[1].counter, static_cast<std::uint8_t>(k + 1U));
+    assert_true((*mine)[0].peer_present);
+    assert_true((*mine)[1].peer_present);
+    assert_int_equal((*mine)[1].command, canp::kTorquePermitted);
+  }
+  assert_true(r.plc->drive().torque_permitted);
+  assert_int_equal(r.plc->drive().counter, static_cast<std::uint8_t>(k + 1U));
+}
+
+void two_votes_waiting_for_a_silent_peer_end_each_at_its_own_deadline(void** /*state*/) {
+  Rig r;
+  r.start_running();
+  r.plc->silence(plc::ChannelId::kB);
+  plc::CycleEngine& a = r.plc->engine(plc::ChannelId::kA);
+  const std::uint32_t voted = a.cycles_voted();
+  r.producer.cycle(*r.plc, r.t, Handle{}, kSafe_rad_s);
+  r.producer.cycle(*r.plc, r.t + 1000U, Handle{}, kSafe_rad_s);  // k + 1 1 ms behind k
+  r.plc->run_until(r.t + 1500U);
+  assert_true(a.vote_pending());
+  const std::uint64_t first = a.next_deadline_us();
+  r.plc->run_until(first - 1U);
+  assert_int_equal(a.cycles_voted(), voted);
+  r.plc->run_until(first);
+  assert_int_equal(a.cycles_voted(), voted + 1U);
+  assert_true(a.vote_pending());
+  const std::uint64_t second = a.next_deadline_us();
+  assert_int_equal(second - first, 1000U);  // 3T/4 after its own verdict, 1 ms after k's
+  r.plc->run_until(second - 1U);
+  assert_int_equal(a.cycles_voted(), voted + 1U);
+  r.plc->run_until(second);
+  assert_int_equal(a.cycles_voted(), voted + 2U);
+  assert_false(a.vote_pending());
+}
+
+void a_third_cycle_complete_while_two_votes_wait_votes_the_oldest_without_its_peer(
+    void** /*state*/) {
+  Rig r{2000U};  // the link takes 2 ms
+  r.start_running();
+  Votes votes;
+  r.plc->engine(plc::ChannelId::kA).set_listener(&votes);
+  // Three cycles within 0.6 ms, before the peer's verdict for the first.
+  r.producer.cycle(*r.plc, r.t, Handle{}, kSafe_rad_s);
+  const std::uint8_t k = r.producer.last_counter();
+  r.producer.cycle(*r.plc, r.t + 300U, Handle{}, kSafe_rad_s);
+  r.producer.cycle(*r.plc, r.t + 600U, Handle{}, kSafe_rad_s);
+  r.plc->run_until(r.t + 1000U);
+  assert_int_equal(votes.a.size(), 1U);
+  assert_int_equal(votes.a[0].counter, k);
+  assert_false(votes.a[0].peer_present);
+  assert_int_equal(votes.a[0].command, canp::kSafeTorqueOff);
+  assert_true(r.ev_a.has("trip:peer_missing"));
+}
+
 /// Each engine's own vote for @p counter: inputs bit clear, torque off, a trip for inputs.
 void expect_own_inputs_trip(const std::vector<plc::CycleRecord>& votes, std::uint8_t counter,
                             const char* channel) {
@@ -759,6 +829,10 @@ int main() {
       cmocka_unit_test(a_peer_verdict_1_us_after_the_deadline_is_missing),
       cmocka_unit_test(a_channels_vote_is_pending_from_its_verdict_until_the_peers_verdict_arrives),
       cmocka_unit_test(a_vote_pending_for_a_silent_peer_ends_at_the_peer_deadline),
+      cmocka_unit_test(a_cycle_complete_before_the_peers_verdict_for_the_last_waits_its_turn),
+      cmocka_unit_test(two_votes_waiting_for_a_silent_peer_end_each_at_its_own_deadline),
+      cmocka_unit_test(
+          a_third_cycle_complete_while_two_votes_wait_votes_the_oldest_without_its_peer),
       cmocka_unit_test(
           a_handle_sample_after_the_cycles_data_counts_in_the_next_cycle_at_any_link_latency),
       cmocka_unit_test(channels_on_different_configurations_latch_a_fault),

@@ -273,6 +273,29 @@ void a_silent_peer_holds_the_log_no_longer_than_the_peer_deadline(void** /*state
   assert_int_equal(d.b.log.count("link:peer_verdict_missing"), 1);
 }
 
+void a_pass_finding_the_next_cycle_queued_before_the_peers_verdict_votes_with_that_verdict(
+    void** /*state*/) {
+  DecidedBoard d;
+  const std::uint8_t k = d.producer.last_counter();
+  // A long pass (or a stall): when the loop comes back, the field FIFO holds
+  // cycle k + 1, the link FIFO the peer's verdict for k. The field is read
+  // first, so k + 1 is decided before that verdict is seen.
+  d.producer.cycle(d.b.field_bus, kBoot_us + 1500U, testrig::Handle{}, 0.0);
+  assert_true(d.b.link_bus.inject(peer_verdict(k), kBoot_us + 1600U));
+  d.b.pass(kBoot_us + 2500U);
+  assert_int_equal(sto_halves(*d.b.drive), 1);
+  assert_int_equal(d.b.plc.engine().last_cycle().counter, k);
+  assert_true(d.b.plc.engine().last_cycle().peer_present);
+  assert_true(d.b.plc.engine().vote_pending());  // k + 1 waits for its own verdict
+  const auto next = static_cast<std::uint8_t>(k + 1U);
+  assert_true(d.b.link_bus.inject(peer_verdict(next), kBoot_us + 2700U));
+  d.b.pass(kBoot_us + 3000U);
+  assert_int_equal(sto_halves(*d.b.drive), 1);
+  assert_int_equal(d.b.plc.engine().last_cycle().counter, next);
+  assert_true(d.b.plc.engine().last_cycle().peer_present);
+  assert_int_equal(d.b.log.count("link:peer_verdict_missing"), 0);
+}
+
 void a_health_record_due_while_the_log_is_held_sets_no_deadline(void** /*state*/) {
   DecidedBoard d;  // health is due since the boot
   assert_true(d.b.plc.log_held());
@@ -366,6 +389,8 @@ int main() {
       cmocka_unit_test(the_uart_log_refuses_an_event_while_part_of_a_line_is_held),
       cmocka_unit_test(no_log_line_leaves_while_the_cycles_sto_half_waits_for_the_peers_verdict),
       cmocka_unit_test(a_silent_peer_holds_the_log_no_longer_than_the_peer_deadline),
+      cmocka_unit_test(
+          a_pass_finding_the_next_cycle_queued_before_the_peers_verdict_votes_with_that_verdict),
       cmocka_unit_test(a_health_record_due_while_the_log_is_held_sets_no_deadline),
       cmocka_unit_test(a_health_record_the_log_cannot_take_yet_sets_no_deadline),
   };
