@@ -252,10 +252,11 @@ bool start_engine(const Options& opt, const plc::CellConfig& cell, plc::CycleEng
 
 /**
  * The cyclic part, until SIGINT or SIGTERM: wait for a frame or the
- * engine's next deadline, take what the ready ports queued (a batch per
- * system call; the engine sends its link verdict and STO half from there),
- * read the clock once, let time pass, and only then the log, once no STO
- * half of a decided cycle is waiting for the peer's verdict. The frames
+ * engine's next deadline, take what the ready ports queued (the link's
+ * first; a batch per system call; the engine sends its link verdict and STO
+ * half from there), read the clock once, let time pass, and only then the
+ * log, once no STO half of a decided cycle is waiting for the peer's
+ * verdict. The frames
  * carry the kernel's receive times, so SRVT and SCT are judged on when they
  * arrived. A deadline's wake-up may come late by the previous wake-up's own
  * work (the wait is computed from its clock read); the engine judges it on
@@ -276,13 +277,9 @@ void run_cycles(plc::CycleEngine& engine, hal::SocketCanPort& field, hal::Socket
                            static_cast<long>((wait_us % 1000000U) * 1000U)};
     ++calls.wait;
     const int ready = ::ppoll(fds, 2U, &timeout, &wait_mask);
-    if (ready > 0 && fds[0].revents != 0) {
-      (void)hal::receive_queued(field, kMaxFramesPerWake,
-                                [&engine](const hal::RxFrame& rx) { engine.on_field_frame(rx); });
-    }
-    if (ready > 0 && fds[1].revents != 0) {
-      (void)hal::receive_queued(link, kMaxFramesPerWake,
-                                [&engine](const hal::RxFrame& rx) { engine.on_link_frame(rx); });
+    if (ready > 0) {
+      engine.receive_queued<hal::kRxBatchFrames>(link, fds[1].revents != 0, field,
+                                                 fds[0].revents != 0, kMaxFramesPerWake);
     }
     ++calls.clock;
     now = clock.now_us();

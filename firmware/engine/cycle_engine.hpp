@@ -33,7 +33,8 @@
  * process's SCHED_FIFO thread; a target: its main loop), never in an
  * interrupt, and none waits:
  *   - receive: on_field_frame() and on_link_frame(), once per frame the port
- *     has queued, in arrival order. A frame that completes a cycle or brings
+ *     has queued, in arrival order; receive_queued() takes both ports'
+ *     queues, the link's first. A frame that completes a cycle or brings
  *     the awaited peer verdict makes the engine decide or vote at once, so
  *     its link verdict and STO half leave from here.
  *   - time: poll(), after each batch of frames and at next_deadline_us():
@@ -129,6 +130,27 @@ class CycleEngine {
   void on_field_frame(const hal::RxFrame& rx);
   /// Receive context: a frame received on the internal link.
   void on_link_frame(const hal::RxFrame& rx);
+  /**
+   * @brief Receive context: what the ports have queued, up to @p max_frames
+   * each, in batches of Batch, the link's first. A peer verdict that came
+   * before the front end got to read is so taken before the next cycle's
+   * frames are decided: read after them, it would miss its vote whenever
+   * the front end came later than the peer deadline. @p link_ready and
+   * @p field_ready: the front end's wait reported frames there (a front end
+   * without such a wait passes true).
+   */
+  template <std::size_t Batch>
+  void receive_queued(hal::CanPort& link, bool link_ready, hal::CanPort& field, bool field_ready,
+                      std::size_t max_frames) {
+    if (link_ready) {
+      (void)hal::receive_queued<Batch>(link, max_frames,
+                                       [this](const hal::RxFrame& rx) { on_link_frame(rx); });
+    }
+    if (field_ready) {
+      (void)hal::receive_queued<Batch>(field, max_frames,
+                                       [this](const hal::RxFrame& rx) { on_field_frame(rx); });
+    }
+  }
   /// Time context: let time pass: peer deadline, watchdog, SRVT and SCT.
   void poll(std::uint64_t now_us);
   /// The next time poll() has something to do.

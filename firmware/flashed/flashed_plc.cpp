@@ -66,10 +66,7 @@ void FlashedPlc::step(hal::CanPort& field, hal::CanPort& link, std::uint64_t now
   }
   // A controller's FIFO is read frame by frame with no system call to
   // save: batches of one keep the cycle task's stack small.
-  (void)hal::receive_queued<1U>(field, kMaxFramesPerPass,
-                                [this](const hal::RxFrame& rx) { engine_.on_field_frame(rx); });
-  (void)hal::receive_queued<1U>(link, kMaxFramesPerPass,
-                                [this](const hal::RxFrame& rx) { engine_.on_link_frame(rx); });
+  engine_.receive_queued<1U>(link, true, field, true, kMaxFramesPerPass);
   engine_.poll(now_us);
 }
 

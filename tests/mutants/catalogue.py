@@ -234,6 +234,26 @@ MUTANTS = [
            "static constexpr std::size_t kPendingCapacity = 2U;",
            "static constexpr std::size_t kPendingCapacity = 1U;",
            ("test_engine", "test_flashed_plc")),
+    Mutant("engine_field_read_before_link",
+           "peer deadline: a peer verdict that came in time counts, though the front end reads it late",
+           "firmware/engine/cycle_engine.hpp",
+           "    if (link_ready) {\n"
+           "      (void)hal::receive_queued<Batch>(link, max_frames,\n"
+           "                                       [this](const hal::RxFrame& rx) { on_link_frame(rx); });\n"
+           "    }\n"
+           "    if (field_ready) {\n"
+           "      (void)hal::receive_queued<Batch>(field, max_frames,\n"
+           "                                       [this](const hal::RxFrame& rx) { on_field_frame(rx); });\n"
+           "    }\n",
+           "    if (field_ready) {\n"
+           "      (void)hal::receive_queued<Batch>(field, max_frames,\n"
+           "                                       [this](const hal::RxFrame& rx) { on_field_frame(rx); });\n"
+           "    }\n"
+           "    if (link_ready) {\n"
+           "      (void)hal::receive_queued<Batch>(link, max_frames,\n"
+           "                                       [this](const hal::RxFrame& rx) { on_link_frame(rx); });\n"
+           "    }\n",
+           ("test_flashed_plc",)),
     # ------------------------------------------------------------ the log waits for the STO half
     Mutant("engine_vote_never_pending",
            "log: no log I/O while a decided cycle's STO half waits for the peer's verdict",

@@ -273,25 +273,47 @@ void a_silent_peer_holds_the_log_no_longer_than_the_peer_deadline(void** /*state
   assert_int_equal(d.b.log.count("link:peer_verdict_missing"), 1);
 }
 
-void a_pass_finding_the_next_cycle_queued_before_the_peers_verdict_votes_with_that_verdict(
+void a_pass_finding_the_next_cycle_before_the_peers_verdict_for_the_last_votes_both_with_theirs(
     void** /*state*/) {
   DecidedBoard d;
   const std::uint8_t k = d.producer.last_counter();
-  // A long pass (or a stall): when the loop comes back, the field FIFO holds
-  // cycle k + 1, the link FIFO the peer's verdict for k. The field is read
-  // first, so k + 1 is decided before that verdict is seen.
+  const auto next = static_cast<std::uint8_t>(k + 1U);
+  // After a stall the field FIFO holds cycle k + 1 and the peer has not
+  // answered k yet: k + 1 is decided, k goes on waiting for its verdict.
   d.producer.cycle(d.b.field_bus, kBoot_us + 1500U, testrig::Handle{}, 0.0);
-  assert_true(d.b.link_bus.inject(peer_verdict(k), kBoot_us + 1600U));
+  d.b.pass(kBoot_us + 2000U);
+  assert_int_equal(sto_halves(*d.b.drive), 0);
+  assert_true(d.b.plc.engine().vote_pending());
+  assert_true(d.b.link_bus.inject(peer_verdict(k), kBoot_us + 2200U));
   d.b.pass(kBoot_us + 2500U);
   assert_int_equal(sto_halves(*d.b.drive), 1);
   assert_int_equal(d.b.plc.engine().last_cycle().counter, k);
   assert_true(d.b.plc.engine().last_cycle().peer_present);
   assert_true(d.b.plc.engine().vote_pending());  // k + 1 waits for its own verdict
-  const auto next = static_cast<std::uint8_t>(k + 1U);
   assert_true(d.b.link_bus.inject(peer_verdict(next), kBoot_us + 2700U));
   d.b.pass(kBoot_us + 3000U);
   assert_int_equal(sto_halves(*d.b.drive), 1);
   assert_int_equal(d.b.plc.engine().last_cycle().counter, next);
+  assert_true(d.b.plc.engine().last_cycle().peer_present);
+  assert_int_equal(d.b.log.count("link:peer_verdict_missing"), 0);
+}
+
+void a_pass_late_past_the_peer_deadline_still_reads_the_verdict_that_came_in_time(
+    void** /*state*/) {
+  DecidedBoard d;
+  const std::uint8_t k = d.producer.last_counter();
+  const std::uint64_t deadline = d.b.plc.engine().next_deadline_us();
+  // The peer's verdict for k comes in time, cycle k + 1 on time, but the
+  // loop's next pass comes only after k's peer deadline (a pass that took
+  // long). The link is read first: the verdict counts, as it would have in
+  // a pass on time; read after the field, the decision of k + 1 would have
+  // voted k without it.
+  assert_true(d.b.link_bus.inject(peer_verdict(k), kBoot_us + 1500U));
+  d.producer.cycle(d.b.field_bus, kBoot_us + 4100U, testrig::Handle{}, 0.0);
+  assert_true(deadline < kBoot_us + 4500U);
+  d.b.pass(kBoot_us + 4500U);
+  assert_int_equal(sto_halves(*d.b.drive), 1);
+  assert_int_equal(d.b.plc.engine().last_cycle().counter, k);
   assert_true(d.b.plc.engine().last_cycle().peer_present);
   assert_int_equal(d.b.log.count("link:peer_verdict_missing"), 0);
 }
@@ -390,7 +412,9 @@ int main() {
       cmocka_unit_test(no_log_line_leaves_while_the_cycles_sto_half_waits_for_the_peers_verdict),
       cmocka_unit_test(a_silent_peer_holds_the_log_no_longer_than_the_peer_deadline),
       cmocka_unit_test(
-          a_pass_finding_the_next_cycle_queued_before_the_peers_verdict_votes_with_that_verdict),
+          a_pass_finding_the_next_cycle_before_the_peers_verdict_for_the_last_votes_both_with_theirs),
+      cmocka_unit_test(
+          a_pass_late_past_the_peer_deadline_still_reads_the_verdict_that_came_in_time),
       cmocka_unit_test(a_health_record_due_while_the_log_is_held_sets_no_deadline),
       cmocka_unit_test(a_health_record_the_log_cannot_take_yet_sets_no_deadline),
   };
