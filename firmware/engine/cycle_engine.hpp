@@ -17,11 +17,11 @@
  *      the peer counts as missing: a trip);
  *   4. it sends its STO half for k: channel A the normal frame 0x101,
  *      channel B the inverted frame 0x102.
- * Cycle k + 1 complete while the vote of k still waits (its frames came
- * early, as when a producer catches up after a stall): k + 1 is decided at
- * once and voted after k, each vote with its own peer verdict and deadline,
- * so the STO halves keep counter order and each still leaves by its own
- * deadline.
+ * Cycle k + 1 complete while the vote of k still waits (the frames of both
+ * came together, after a stall of the producer or of this channel): k + 1
+ * is decided at once and voted after k, each vote with its own peer verdict
+ * and deadline, so the STO halves keep counter order and each still leaves
+ * by its own deadline.
  * Watchdog: when no cycle has been decided for 1.5 T, the next counter is
  * decided as incomplete (inputs missing), so that an STO half leaves every
  * cycle even when the inputs stop, with contiguous counters.
@@ -238,11 +238,11 @@ class CycleEngine {
   std::uint8_t next_counter_{0U};
   std::uint64_t watchdog_us_{0U};
   /// Decided cycles waiting for their votes, oldest first. Two: a cycle
-  /// completing before the peer's verdict for the one before (a producer
-  /// catching up after a stall) is decided at once and voted after it; a
-  /// third decision votes the oldest as it stands. More than two in 3T/4
-  /// means the inputs stopped for over 1.5 T, which the watchdog has
-  /// decided as incomplete already.
+  /// completing before the peer's verdict for the one before (two cycles'
+  /// frames arriving together after a stall) is decided at once and voted
+  /// after it; a third decision votes the oldest as it stands. Three
+  /// decisions within 3T/4 take a stall of the inputs or of this channel of
+  /// over 1.5 T, longer than the watchdog allows: a trip is due anyway.
   static constexpr std::size_t kPendingCapacity = 2U;
   std::array<PendingVote, kPendingCapacity> pending_{};
   std::size_t pending_count_{0U};
