@@ -256,11 +256,10 @@ bool start_engine(const Options& opt, const plc::CellConfig& cell, plc::CycleEng
  * first; a batch per system call; the engine sends its link verdict and STO
  * half from there), read the clock once, let time pass, and only then the
  * log, once no STO half of a decided cycle is waiting for the peer's
- * verdict. The frames
- * carry the kernel's receive times, so SRVT and SCT are judged on when they
- * arrived. A deadline's wake-up may come late by the previous wake-up's own
- * work (the wait is computed from its clock read); the engine judges it on
- * the fresh time. SIGINT and SIGTERM are blocked except inside the wait, so
+ * verdict. The frames carry the kernel's receive times, so SRVT and SCT are
+ * judged on when they arrived. A deadline's wake-up may come late by the
+ * previous wake-up's own work (the wait is computed from its clock read);
+ * the engine judges it on the fresh time. SIGINT and SIGTERM are blocked except inside the wait, so
  * none is lost and none needs a periodic wake-up. Nothing is allocated here.
  */
 void run_cycles(plc::CycleEngine& engine, hal::SocketCanPort& field, hal::SocketCanPort& link,
