@@ -39,6 +39,11 @@
  *     its link verdict and STO half leave from here.
  *   - time: poll(), after each batch of frames and at next_deadline_us():
  *     the peer deadline, the watchdog, SRVT and SCT. It may vote and send.
+ *     Its time is read before the queues are taken: poll(now) then judges
+ *     every deadline on all the frames that had come by now, wherever the
+ *     cycle task was held up (a peer verdict that came in time and waited
+ *     in the queue still counts). A frame taken after that read is later
+ *     than now, which the judgements take as no time passed.
  *   - front end: drain_events(), after receive and time, hands the cycle's
  *     events to the log. It is the only path to any I/O other than the two
  *     safety sends; its sink refuses rather than waits, and the ring keeps

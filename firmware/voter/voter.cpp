@@ -121,7 +121,11 @@ VoteCause Voter::fault_cause(const VoteInput& in) {
   if (in.peer_present && !in.signatures_equal) {
     return VoteCause::kSignature;
   }
-  if (disagreeing_ && in.time_us - disagree_since_us_ > discrepancy_us_) {
+  // A vote timed before the disagreement began (a front end's clock read
+  // before a frame it then took) counts as no time passed, never as an
+  // unsigned wrap to a discrepancy fault.
+  if (disagreeing_ && in.time_us > disagree_since_us_ &&
+      in.time_us - disagree_since_us_ > discrepancy_us_) {
     return VoteCause::kDiscrepancy;
   }
   return VoteCause::kNone;

@@ -175,6 +175,18 @@ void agreement_again_restarts_the_discrepancy_timer(void** /*state*/) {
   assert_int_not_equal(static_cast<int>(v.step(d).state), static_cast<int>(PlcState::kFault));
 }
 
+void a_vote_timed_before_the_disagreement_began_counts_as_no_time_passed(void** /*state*/) {
+  plc::Voter v = running();
+  VoteInput d = good(10000U);
+  d.peer_bits = static_cast<std::uint8_t>(canp::kVerdictAllSafe & ~canp::kVerdictRelDist);
+  (void)v.step(d);  // the disagreement begins at 10000 us
+  d.time_us = 9999U;
+  const plc::VoteOutput out = v.step(d);
+  assert_int_equal(static_cast<int>(out.state), static_cast<int>(PlcState::kTripped));
+  assert_int_not_equal(static_cast<int>(v.latched_cause()),
+                       static_cast<int>(VoteCause::kDiscrepancy));
+}
+
 void the_handle_bit_is_not_compared_between_channels(void** /*state*/) {
   plc::Voter v = running();
   VoteInput d = good(10000U);
@@ -269,6 +281,7 @@ int main() {
       cmocka_unit_test(a_disagreement_exactly_as_long_as_the_discrepancy_time_is_no_fault),
       cmocka_unit_test(a_disagreement_1_us_longer_than_the_discrepancy_time_is_a_fault),
       cmocka_unit_test(agreement_again_restarts_the_discrepancy_timer),
+      cmocka_unit_test(a_vote_timed_before_the_disagreement_began_counts_as_no_time_passed),
       cmocka_unit_test(the_handle_bit_is_not_compared_between_channels),
       cmocka_unit_test(a_signature_mismatch_is_a_fault_at_once),
       cmocka_unit_test(a_fault_survives_every_reset),

@@ -1,0 +1,161 @@
+#!/usr/bin/env bash
+# A PLC channel process stopped past its peer deadline still counts the
+# peer's verdict that came in time. Run from the repository root, inside the
+# guest:
+#   scripts/with-vcan bash tests/vcan/stalled_channel.sh BUILD_DIR
+#
+# For each channel, `BUILD_DIR/bin/plc --channel C --config CONFIG --field
+# vcan0 --link vcan1` runs alone against tests/vcan/stalled_peer.py, which
+# plays the drives, the handle and the other channel (it returns each verdict
+# under the other COB-ID), brings the channel to the run state and then
+# stops it (SIGSTOP) six times: after its verdict for cycle k left, until
+# the peer's verdict for k and then cycle k + 1's frames are queued and the
+# channel's peer deadline for k (3T/4 after its verdict) has passed. The
+# front end wakes with both queues full. Checks, per channel:
+#   a. the channel reaches the run state, and at least 4 of the 6 stalls are
+#      exercised (stalled_peer.py says which; a stall of the guest itself
+#      can spoil the timing of one);
+#   b. no peer_verdict_missing for the cycle of any exercised stall: the
+#      link's queue is read before the field's, so the verdict counts;
+#   c. its STO half for every exercised stall's cycle left once, permitting
+#      torque, and the channel neither tripped nor faulted from the run state
+#      to the peer's last cycle.
+# b and c fail (checked) when the process reads its clock after the queues
+# (its vote for k is then judged on a clock past the deadline with the
+# peer's verdict still queued) and when it reads the field's queue before
+# the link's (cycle k + 1's decision finds k overdue and votes it without
+# the peer).
+#
+# Ends with "stalled_channel.sh: N passed, M failed"; exit status 0 only if
+# M = 0. Environment: E2E_CONFIG=FILE, the cell (default the 20 ms cell
+# tests/configs/good/ga_ol_20ms.toml: stopping a process takes the
+# user-mode-linux guest 2-3 ms, most of the 4 ms cell's 3 ms deadline);
+# E2E_KEEP=1 keeps the work directory and prints its path;
+# E2E_PYTHON=INTERPRETER.
+set -uo pipefail
+
+build=${1:?usage: scripts/with-vcan bash tests/vcan/stalled_channel.sh BUILD_DIR}
+plc=$build/bin/plc
+peer=tests/vcan/stalled_peer.py
+config=${E2E_CONFIG:-tests/configs/good/ga_ol_20ms.toml}
+period_ms=$(sed -n '/^\[cycle\]/,/^\[/{s/^period_ms *= *\([0-9]*\).*/\1/p}' "$config" | head -n 1)
+py=${E2E_PYTHON:-}
+if [ -z "$py" ]; then
+  if [ -x /usr/bin/python3 ]; then py=/usr/bin/python3; else py=python3; fi
+fi
+
+passed=0
+failed=0
+pass() { passed=$((passed + 1)); echo "  ok: $1"; }
+fail() { failed=$((failed + 1)); echo "  FAIL: $1"; }
+finish() {
+  echo "stalled_channel.sh: $passed passed, $failed failed"
+  [ "$failed" -eq 0 ]
+  exit
+}
+
+if [ ! -f "$peer" ] || [ ! -f "$config" ] || [ -z "$period_ms" ]; then
+  echo "stalled_channel.sh: run from the repository root (and a cell with cycle.period_ms)" >&2
+  exit 2
+fi
+for n in vcan0 vcan1; do
+  if ! ip link show dev "$n" 2>/dev/null | grep -q 'UP'; then
+    echo "stalled_channel.sh: $n is not up; run it as: scripts/with-vcan bash $0 $build" >&2
+    exit 2
+  fi
+done
+if [ ! -x "$plc" ]; then
+  fail "$plc not built"
+  finish
+fi
+rt=()
+if chrt -f 90 true 2>/dev/null; then rt=(--rt-priority 90); fi
+
+tmp=$(mktemp -d)
+pid=
+cleanup() {
+  [ -n "$pid" ] && kill -CONT "$pid" 2>/dev/null && kill "$pid" 2>/dev/null
+  if [ "${E2E_KEEP:-}" = 1 ]; then echo "stalled_channel.sh: logs kept in $tmp" >&2; else rm -rf "$tmp"; fi
+}
+trap cleanup EXIT
+
+echo "config $config: period $period_ms ms; peer at ${rt[*]:-no real-time priority}"
+for ch in a b; do
+  echo "channel $ch:"
+  "$plc" --channel "$ch" --config "$config" --field vcan0 --link vcan1 \
+    --events "$tmp/$ch.jsonl" >"$tmp/$ch.out" 2>"$tmp/$ch.err" &
+  pid=$!
+  if ! scripts/wait-started 20 "$tmp/$ch.jsonl"; then
+    fail "channel $ch did not start"
+    sed 's/^/    /' "$tmp/$ch.err" | tail -n 20
+    kill "$pid" 2>/dev/null
+    pid=
+    continue
+  fi
+  "$py" "$peer" "${rt[@]}" --pid "$pid" --channel "$ch" --period-ms "$period_ms" \
+    --sto-log "$tmp/$ch.sto" >"$tmp/$ch.peer" 2>"$tmp/$ch.peer.err"
+  rc=$?
+  kill -CONT "$pid" 2>/dev/null
+  kill -TERM "$pid" 2>/dev/null
+  wait "$pid" 2>/dev/null
+  pid=
+  sed 's/^/    /' "$tmp/$ch.peer"
+  if [ "$rc" -ne 0 ]; then
+    fail "channel $ch: the peer exited $rc"
+    sed 's/^/    /' "$tmp/$ch.peer.err" | tail -n 20
+    continue
+  fi
+  "$py" - "$tmp" "$ch" <<'EOF' >"$tmp/$ch.checks"
+import json
+import sys
+
+tmp, ch = sys.argv[1:3]
+res = {"pass": 0, "fail": 0}
+
+
+def check(ok, what):
+    res["pass" if ok else "fail"] += 1
+    print(("  ok: " if ok else "  FAIL: ") + what)
+
+
+run_cycle, stalls, cycles = None, [], 0
+for line in open(f"{tmp}/{ch}.peer"):
+    tag, *kv = line.split()
+    d = dict(x.split("=", 1) for x in kv)
+    if tag == "state":
+        run_cycle = int(d["cycle"])
+    elif tag == "stall":
+        stalls.append((int(d["k"]), d["exercised"] == "1"))
+    elif tag == "end":
+        cycles = int(d["cycles"])
+events = [json.loads(line) for line in open(f"{tmp}/{ch}.jsonl")]
+sto = {}
+for line in open(f"{tmp}/{ch}.sto"):
+    cyc, data = line.split()
+    sto.setdefault(int(cyc), []).append(bytes.fromhex(data))
+
+exercised = [k for k, ok in stalls if ok]
+check(run_cycle is not None and len(exercised) >= 4,
+      f"channel {ch} reached the run state (cycle {run_cycle}) and {len(exercised)} of "
+      f"{len(stalls)} stalls were exercised (at least 4)")
+missing = sorted({e["cycle"] for e in events if e["check"] == "peer_verdict_missing"})
+check(not any(k in missing for k in exercised),
+      f"no peer_verdict_missing for the stalled cycles {exercised} (for cycles: {missing or 'none'})")
+halves = {k: sto.get(k, []) for k in exercised}
+check(all(len(h) == 1 and h[0][0] == 0xA5 and h[0][1] == 0 for h in halves.values()),
+      "one STO half permitting torque in the run state for each stalled cycle: " +
+      ", ".join(f"{k}: {' '.join(x.hex().upper() for x in h) or 'none'}" for k, h in halves.items()))
+after = [e for e in events if e["event"] in ("trip", "fault") or
+         (e["event"] == "state" and e["check"] in ("tripped", "fault"))]
+# After the peer's last cycle the channel's watchdog decides without inputs or peer.
+after = [e for e in after if run_cycle is not None and run_cycle <= e["cycle"] < cycles]
+check(not after, f"no trip or fault from the run state to the peer's last cycle ({len(after)}: " +
+      (", ".join(f"{e['event']} {e['check']} at {e['cycle']}" for e in after[:4]) or "none") + ")")
+print(f"checks {res['pass']} {res['fail']}")
+EOF
+  grep -v '^checks ' "$tmp/$ch.checks"
+  read -r _ p f < <(grep '^checks ' "$tmp/$ch.checks" || echo "checks 0 1")
+  passed=$((passed + p))
+  failed=$((failed + f))
+done
+finish
