@@ -16,8 +16,8 @@ The stall, at each cycle k of --stall-every after --warm-up: once the
 channel's verdict for k is on the link (its vote for k now waits for the
 peer), the channel gets SIGSTOP; once it is stopped, the peer's verdict for k
 is sent (well before the channel's peer deadline, 3T/4 after its verdict);
-cycle k + 1's frames are sent at their usual time (after that deadline), and
-only then SIGCONT. The channel wakes with both buses' frames queued, its peer
+cycle k + 1's frames are sent at their usual time, or 1 ms after that
+deadline if the cycle ran late, and only then SIGCONT. The channel wakes with both buses' frames queued, its peer
 deadline for k passed: the verdict came in time and must count. Read after
 the field's frames, cycle k + 1's decision would find k overdue and vote it
 without the peer: peer_verdict_missing, a trip.
@@ -137,6 +137,8 @@ def main():
     start = time.monotonic()
     for cycle in range(total):
         t_cycle = start + cycle * T
+        if resume_after_send:  # k + 1 after k's peer deadline, though the cycle ran late
+            t_cycle = max(t_cycle, stall["t_verdict"] + deadline_s + 0.001)
         while (now := time.monotonic()) < t_cycle:
             drain_field()
             select.select([field.sock], [], [], t_cycle - now)
@@ -180,9 +182,10 @@ def main():
             t_stopped = time.monotonic()
             link.send(icd.CAN_FRAME.pack(peer_cob, 8, mirrored(verdict, peer_cob)))
             t_peer = time.monotonic()
-            ms = lambda t: (t - t_sent) * 1000.0  # noqa: E731
-            stall = {"k": cycle, "t_verdict": t_verdict, "verdict_ms": ms(t_verdict),
-                     "stopped_ms": ms(t_stopped), "peer_sent_ms": ms(t_peer),
+            stall = {"k": cycle, "t_verdict": t_verdict,
+                     "verdict_ms": (t_verdict - t_sent) * 1000.0,
+                     "stopped_ms": (t_stopped - t_sent) * 1000.0,
+                     "peer_sent_ms": (t_peer - t_sent) * 1000.0,
                      "exercised": stopped(args.pid) and t_peer - t_sent < deadline_s}
             resume_after_send = True
         else:
