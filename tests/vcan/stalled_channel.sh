@@ -38,26 +38,18 @@ build=${1:?usage: scripts/with-vcan bash tests/vcan/stalled_channel.sh BUILD_DIR
 plc=$build/bin/plc
 peer=tests/vcan/stalled_peer.py
 config=${E2E_CONFIG:-tests/configs/good/ga_ol_20ms.toml}
-period_ms=$(sed -n '/^\[cycle\]/,/^\[/{s/^period_ms *= *\([0-9]*\).*/\1/p}' "$config" | head -n 1)
+period_ms=$(sed -n '/^\[cycle\]/,/^\[/{s/^period_ms *= *\([0-9]*\).*/\1/p}' "$config" 2>/dev/null | head -n 1)
 py=${E2E_PYTHON:-}
 if [ -z "$py" ]; then
   if [ -x /usr/bin/python3 ]; then py=/usr/bin/python3; else py=python3; fi
 fi
 
-passed=0
-failed=0
-pass() { passed=$((passed + 1)); echo "  ok: $1"; }
-fail() { failed=$((failed + 1)); echo "  FAIL: $1"; }
-finish() {
-  echo "stalled_channel.sh: $passed passed, $failed failed"
-  [ "$failed" -eq 0 ]
-  exit
-}
-
 if [ ! -f "$peer" ] || [ ! -f "$config" ] || [ -z "$period_ms" ]; then
   echo "stalled_channel.sh: run from the repository root (and a cell with cycle.period_ms)" >&2
   exit 2
 fi
+# shellcheck source=tests/cli/lib.bash
+source tests/cli/lib.bash
 for n in vcan0 vcan1; do
   if ! ip link show dev "$n" 2>/dev/null | grep -q 'UP'; then
     echo "stalled_channel.sh: $n is not up; run it as: scripts/with-vcan bash $0 $build" >&2
@@ -66,7 +58,8 @@ for n in vcan0 vcan1; do
 done
 if [ ! -x "$plc" ]; then
   fail "$plc not built"
-  finish
+  summary stalled_channel.sh
+  exit
 fi
 rt=()
 if chrt -f 90 true 2>/dev/null; then rt=(--rt-priority 90); fi
@@ -86,8 +79,7 @@ for ch in a b; do
     --events "$tmp/$ch.jsonl" >"$tmp/$ch.out" 2>"$tmp/$ch.err" &
   pid=$!
   if ! scripts/wait-started 20 "$tmp/$ch.jsonl"; then
-    fail "channel $ch did not start"
-    sed 's/^/    /' "$tmp/$ch.err" | tail -n 20
+    fail "channel $ch did not start" "$tmp/$ch.err"
     kill "$pid" 2>/dev/null
     pid=
     continue
@@ -101,8 +93,7 @@ for ch in a b; do
   pid=
   sed 's/^/    /' "$tmp/$ch.peer"
   if [ "$rc" -ne 0 ]; then
-    fail "channel $ch: the peer exited $rc"
-    sed 's/^/    /' "$tmp/$ch.peer.err" | tail -n 20
+    fail "channel $ch: the peer exited $rc" "$tmp/$ch.peer.err"
     continue
   fi
   "$py" - "$tmp" "$ch" <<'EOF' >"$tmp/$ch.checks"
@@ -157,5 +148,6 @@ EOF
   read -r _ p f < <(grep '^checks ' "$tmp/$ch.checks" || echo "checks 0 1")
   passed=$((passed + p))
   failed=$((failed + f))
+  [ "$f" -eq 0 ] || failures+=("channel $ch: $f of the checks above")
 done
-finish
+summary stalled_channel.sh
