@@ -55,12 +55,20 @@ PairEvent SrdoReceiver::reject(Rejection cause, std::uint64_t time_us) {
   return e;
 }
 
+bool SrdoReceiver::outage_uncounted(std::uint64_t now_us) const {
+  return !outage_counted_ && timed_out(now_us);
+}
+
+bool SrdoReceiver::half_expired(std::uint64_t now_us) const {
+  return pending_ && elapsed(now_us, pending_us_) > config_.srvt_us;
+}
+
 PairEvent SrdoReceiver::expire(std::uint64_t now_us) {
-  if (!outage_counted_ && timed_out(now_us)) {
+  if (outage_uncounted(now_us)) {
     outage_counted_ = true;
     (void)reject(Rejection::kSctTimeout, now_us);
   }
-  if (pending_ && elapsed(now_us, pending_us_) > config_.srvt_us) {
+  if (half_expired(now_us)) {
     pending_ = false;
     return reject(Rejection::kSrvtTimeout, now_us);
   }
@@ -69,6 +77,10 @@ PairEvent SrdoReceiver::expire(std::uint64_t now_us) {
 
 PairEvent SrdoReceiver::poll(std::uint64_t now_us) {
   return expire(now_us);
+}
+
+bool SrdoReceiver::expiry_due(std::uint64_t now_us) const {
+  return outage_uncounted(now_us) || half_expired(now_us);
 }
 
 PairEvent SrdoReceiver::on_frame(const hal::CanFrame& frame, std::uint64_t rx_time_us) {

@@ -149,6 +149,10 @@ class SrdoReceiver {
    */
   PairEvent poll(std::uint64_t now_us);
 
+  /// True when poll(@p now_us) would reject or count something: a half
+  /// waiting longer than SRVT, or an SCT outage not yet counted.
+  [[nodiscard]] bool expiry_due(std::uint64_t now_us) const;
+
   /// True when the last accepted pair (or the reset) is more than SCT before @p now_us.
   [[nodiscard]] bool timed_out(std::uint64_t now_us) const;
 
@@ -166,6 +170,10 @@ class SrdoReceiver {
   PairEvent complete(const hal::CanFrame& normal, const hal::CanFrame& inverted,
                      std::uint64_t time_us);
   PairEvent expire(std::uint64_t now_us);
+  /// SCT passed since the last accepted pair (or reset), not yet counted.
+  [[nodiscard]] bool outage_uncounted(std::uint64_t now_us) const;
+  /// A half has waited for its partner longer than SRVT.
+  [[nodiscard]] bool half_expired(std::uint64_t now_us) const;
   PairEvent take(const hal::CanFrame& frame, std::uint64_t rx_time_us);
 
   SrdoConfig config_{};

@@ -55,6 +55,14 @@ std::uint32_t SrdoRouter::poll(std::uint64_t now_us) {
   return expired;
 }
 
+bool SrdoRouter::expiry_due(std::uint64_t now_us) const {
+  bool due = false;
+  for (std::size_t i = 0U; i < count_; ++i) {
+    due = due || rx_[i].expiry_due(now_us);
+  }
+  return due;
+}
+
 std::uint32_t SrdoRouter::rejections(Rejection cause) const {
   std::uint32_t n = 0U;
   for (std::size_t i = 0U; i < count_; ++i) {

@@ -41,6 +41,8 @@ class SrdoRouter {
    * @return how many pending halves expired (srvt_timeout) in this call
    */
   [[nodiscard]] std::uint32_t poll(std::uint64_t now_us);
+  /// True when poll(@p now_us) would reject or count something in any receiver.
+  [[nodiscard]] bool expiry_due(std::uint64_t now_us) const;
 
   /// Reset every receiver (counters accepted anew, SCT restarted).
   void reset_all(std::uint64_t now_us);

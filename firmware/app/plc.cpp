@@ -252,24 +252,22 @@ bool start_engine(const Options& opt, const plc::CellConfig& cell, plc::CycleEng
 
 /**
  * The cyclic part, until SIGINT or SIGTERM: wait for a frame or the
- * engine's next deadline, read the clock once, take what the ready ports
- * queued (the link's first; a batch per system call; the engine sends its
- * link verdict and STO half from there), let time pass at that clock read,
- * and only then the log, once no STO half of a decided cycle is waiting for
- * the peer's verdict. The clock is read before the queues, so every frame
- * that had come by then is taken before a deadline is judged at it: a
- * channel held up between its read of the queues and a later clock read
- * (preempted after sending its verdict, say) would otherwise vote on a
- * clock past the peer deadline while the peer's verdict, come in time,
- * waits in the queue. (A frame that comes after a wait timed out came after
- * the deadline it waited for; the next wake-up takes it.) The frames carry
- * the kernel's receive times, so SRVT and SCT are judged on when they
- * arrived; one taken after the clock read is later than it, which the
- * engine takes as no time passed. A deadline's wake-up may come late by the
- * previous wake-up's own work (the wait is computed from its clock read);
- * the engine judges it on the fresh time. SIGINT and SIGTERM are blocked
- * except inside the wait, so none is lost and none needs a periodic
- * wake-up. Nothing is allocated here.
+ * engine's next deadline, take what the ready ports queued (the link's
+ * first; a batch per system call; the engine sends its link verdict and STO
+ * half from there), read the clock once, let time pass, and only then the
+ * log, once no STO half of a decided cycle is waiting for the peer's
+ * verdict. When the engine will judge something by that clock read (a
+ * peer deadline, the watchdog, SRVT, SCT), both queues are taken once more
+ * first: a channel held up after its receive (preempted after sending its
+ * verdict, say) would otherwise vote on a clock past the peer deadline
+ * while the peer's verdict, come in time, waits in the queue. In steady
+ * state nothing is due at the clock read, and this costs no system call.
+ * The frames carry the kernel's receive times, so SRVT and SCT are judged
+ * on when they arrived. A deadline's wake-up may come late by the previous
+ * wake-up's own work (the wait is computed from its clock read); the
+ * engine judges it on the fresh time. SIGINT and SIGTERM are blocked except
+ * inside the wait, so none is lost and none needs a periodic wake-up.
+ * Nothing is allocated here.
  */
 void run_cycles(plc::CycleEngine& engine, hal::SocketCanPort& field, hal::SocketCanPort& link,
                 plc::JsonEventLog& log, const hal::MonotonicClock& clock, const sigset_t& wait_mask,
@@ -285,11 +283,14 @@ void run_cycles(plc::CycleEngine& engine, hal::SocketCanPort& field, hal::Socket
                            static_cast<long>((wait_us % 1000000U) * 1000U)};
     ++calls.wait;
     const int ready = ::ppoll(fds, 2U, &timeout, &wait_mask);
-    ++calls.clock;
-    now = clock.now_us();
     if (ready > 0) {
       engine.receive_queued<hal::kRxBatchFrames>(link, fds[1].revents != 0, field,
                                                  fds[0].revents != 0, kMaxFramesPerWake);
+    }
+    ++calls.clock;
+    now = clock.now_us();
+    if (engine.due_at(now)) {
+      engine.receive_queued<hal::kRxBatchFrames>(link, true, field, true, kMaxFramesPerWake);
     }
     engine.poll(now);
     per_cycle.note(engine.cycles_voted(), sources.total());

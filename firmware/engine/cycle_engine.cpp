@@ -409,6 +409,18 @@ void CycleEngine::poll(std::uint64_t now_us) {
   }
 }
 
+bool CycleEngine::due_at(std::uint64_t now_us) const {
+  if (now_us >= next_deadline_us() || router_.expiry_due(now_us)) {
+    return true;
+  }
+  for (std::size_t i = 0U; i < router_.size(); ++i) {
+    if (!outage_seen_[i] && router_.receiver(i).timed_out(now_us)) {
+      return true;
+    }
+  }
+  return false;
+}
+
 std::uint64_t CycleEngine::next_deadline_us() const {
   return pending_count_ > 0U && pending_[0].deadline_us < watchdog_us_ ? pending_[0].deadline_us
                                                                        : watchdog_us_;

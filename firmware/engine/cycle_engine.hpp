@@ -39,11 +39,12 @@
  *     its link verdict and STO half leave from here.
  *   - time: poll(), after each batch of frames and at next_deadline_us():
  *     the peer deadline, the watchdog, SRVT and SCT. It may vote and send.
- *     Its time is read before the queues are taken: poll(now) then judges
- *     every deadline on all the frames that had come by now, wherever the
- *     cycle task was held up (a peer verdict that came in time and waited
- *     in the queue still counts). A frame taken after that read is later
- *     than now, which the judgements take as no time passed.
+ *     It judges on all the frames that had come by its time, wherever the
+ *     cycle task was held up: a front end reads its time before the queues
+ *     (the board), or after them and, when due_at() says poll() will judge
+ *     something then, takes the queues once more (the Linux process). A
+ *     frame so taken may be later than that time, which the judgements
+ *     take as no time passed.
  *   - front end: drain_events(), after receive and time, hands the cycle's
  *     events to the log. It is the only path to any I/O other than the two
  *     safety sends; its sink refuses rather than waits, and the ring keeps
@@ -160,6 +161,16 @@ class CycleEngine {
   void poll(std::uint64_t now_us);
   /// The next time poll() has something to do.
   [[nodiscard]] std::uint64_t next_deadline_us() const;
+  /**
+   * @brief poll(@p now_us) would judge something by the clock: a vote's
+   * peer deadline, the watchdog, a half waiting past SRVT, a producer past
+   * SCT (its outage not yet counted or its receiver not yet reset). A front
+   * end that read its clock after taking the queues takes them once more
+   * when so, before the poll: a frame that came in time and waits there
+   * (the peer's verdict, a pair's second half) must not be judged missing
+   * because the front end was held up between the two reads.
+   */
+  [[nodiscard]] bool due_at(std::uint64_t now_us) const;
   /// Shutting down: send this channel's half as safe torque off.
   void send_safe_stop(std::uint64_t now_us);
 

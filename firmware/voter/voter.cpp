@@ -121,9 +121,10 @@ VoteCause Voter::fault_cause(const VoteInput& in) {
   if (in.peer_present && !in.signatures_equal) {
     return VoteCause::kSignature;
   }
-  // A vote timed before the disagreement began (a front end's clock read
-  // before a frame it then took) counts as no time passed, never as an
-  // unsigned wrap to a discrepancy fault.
+  // A vote timed before the disagreement began counts as no time passed,
+  // never as an unsigned wrap to a discrepancy fault: the link's queue is
+  // read before the field's, so a vote at a link frame's receive time can
+  // be followed by one at an earlier field frame's.
   if (disagreeing_ && in.time_us > disagree_since_us_ &&
       in.time_us - disagree_since_us_ > discrepancy_us_) {
     return VoteCause::kDiscrepancy;

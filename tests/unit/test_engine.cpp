@@ -248,6 +248,44 @@ void a_vote_pending_for_a_silent_peer_ends_at_the_peer_deadline(void** /*state*/
   assert_true(r.ev_a.has("trip:peer_missing"));
 }
 
+void nothing_is_due_at_the_clock_read_after_a_voted_cycle(void** /*state*/) {
+  Rig r;
+  r.start_running();
+  r.producer.cycle(*r.plc, r.t, Handle{}, kSafe_rad_s);
+  r.plc->run_until(r.t + 1500U);  // decided and voted by both
+  assert_false(r.plc->engine(plc::ChannelId::kA).vote_pending());
+  assert_false(r.plc->engine(plc::ChannelId::kA).due_at(r.t + 1500U));
+  assert_false(r.plc->engine(plc::ChannelId::kB).due_at(r.t + 1500U));
+}
+
+void a_vote_waiting_for_the_peer_is_due_from_its_deadline_on(void** /*state*/) {
+  Rig r;
+  r.start_running();
+  r.plc->silence(plc::ChannelId::kB);
+  plc::CycleEngine& a = r.plc->engine(plc::ChannelId::kA);
+  r.producer.cycle(*r.plc, r.t, Handle{}, kSafe_rad_s);
+  r.plc->run_until(r.t + 500U);
+  const std::uint64_t deadline = a.next_deadline_us();
+  assert_false(a.due_at(deadline - 1U));
+  assert_true(a.due_at(deadline));
+}
+
+void a_silent_producer_is_due_sct_after_its_last_pair_until_its_receiver_is_reset(
+    void** /*state*/) {
+  Rig r;
+  r.start_running();
+  const std::uint64_t last = r.t - kT;  // the last cycle's frames, within 0.3 ms of it
+  const std::uint64_t sct = testcells::shipped().cycle.sct_us;
+  plc::CycleEngine& a = r.plc->engine(plc::ChannelId::kA);
+  r.plc->run_until(last + sct);  // the watchdog has decided once since
+  assert_false(a.due_at(last + sct));
+  const std::uint64_t past = last + sct + 301U;
+  assert_true(a.next_deadline_us() > past);  // neither a vote nor the watchdog
+  assert_true(a.due_at(past));
+  r.plc->run_until(past);  // counted and reset
+  assert_false(a.due_at(past));
+}
+
 /// The counter on which a reset sent after cycle data (as the handle's COB-ID
 /// priority orders it) first permits torque, with the link taking @p link_us.
 std::uint8_t counter_of_reset_after_the_data(std::uint32_t link_us) {
@@ -829,6 +867,10 @@ int main() {
       cmocka_unit_test(a_peer_verdict_1_us_after_the_deadline_is_missing),
       cmocka_unit_test(a_channels_vote_is_pending_from_its_verdict_until_the_peers_verdict_arrives),
       cmocka_unit_test(a_vote_pending_for_a_silent_peer_ends_at_the_peer_deadline),
+      cmocka_unit_test(nothing_is_due_at_the_clock_read_after_a_voted_cycle),
+      cmocka_unit_test(a_vote_waiting_for_the_peer_is_due_from_its_deadline_on),
+      cmocka_unit_test(
+          a_silent_producer_is_due_sct_after_its_last_pair_until_its_receiver_is_reset),
       cmocka_unit_test(a_cycle_complete_before_the_peers_verdict_for_the_last_waits_its_turn),
       cmocka_unit_test(two_votes_waiting_for_a_silent_peer_end_each_at_its_own_deadline),
       cmocka_unit_test(

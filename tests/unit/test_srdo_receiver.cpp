@@ -238,6 +238,30 @@ void a_pending_half_expires_on_poll_1_us_after_srvt(void** /*state*/) {
   expect_rejected(rx.poll(kT0 + kSrvt + 1U), Rejection::kSrvtTimeout);
 }
 
+void a_half_waiting_exactly_srvt_is_not_due_and_1_us_more_is(void** /*state*/) {
+  canp::SrdoReceiver rx = axis1();
+  (void)rx.on_frame(encoder_pair(1U, 7U).normal, kT0 + 100U);
+  assert_false(rx.expiry_due(kT0 + 100U + kSrvt));
+  assert_true(rx.expiry_due(kT0 + 100U + kSrvt + 1U));
+  (void)rx.poll(kT0 + 100U + kSrvt + 1U);  // the half is rejected
+  assert_false(rx.expiry_due(kT0 + 100U + kSrvt + 2U));
+}
+
+void an_sct_outage_is_due_once_until_poll_counts_it(void** /*state*/) {
+  canp::SrdoReceiver rx = axis1();
+  (void)feed(rx, encoder_pair(1U, 7U), kT0);  // accepted at kT0 + 100
+  assert_false(rx.expiry_due(kT0 + 100U + kSct));
+  assert_true(rx.expiry_due(kT0 + 100U + kSct + 1U));
+  (void)rx.poll(kT0 + 100U + kSct + 1U);
+  assert_false(rx.expiry_due(kT0 + 100U + 2U * kSct));
+}
+
+void nothing_is_due_right_after_an_accepted_pair(void** /*state*/) {
+  canp::SrdoReceiver rx = axis1();
+  (void)feed(rx, encoder_pair(1U, 7U), kT0);
+  assert_false(rx.expiry_due(kT0 + 100U));
+}
+
 void the_same_half_twice_within_srvt_is_a_duplicate(void** /*state*/) {
   canp::SrdoReceiver rx = axis1();
   const canp::FramePair p = encoder_pair(1U, 7U);
@@ -411,6 +435,9 @@ int main() {
       cmocka_unit_test(a_frame_after_a_half_expired_says_so),
       cmocka_unit_test(a_frame_within_srvt_of_the_pending_half_reports_no_expiry),
       cmocka_unit_test(a_pending_half_expires_on_poll_1_us_after_srvt),
+      cmocka_unit_test(a_half_waiting_exactly_srvt_is_not_due_and_1_us_more_is),
+      cmocka_unit_test(an_sct_outage_is_due_once_until_poll_counts_it),
+      cmocka_unit_test(nothing_is_due_right_after_an_accepted_pair),
       cmocka_unit_test(the_same_half_twice_within_srvt_is_a_duplicate),
       cmocka_unit_test(an_invalid_handle_content_is_rejected_and_the_sequence_moves_on),
       cmocka_unit_test(the_producer_is_not_timed_out_exactly_sct_after_the_last_pair),

@@ -20,9 +20,10 @@
 #   c. its STO half for every exercised stall's cycle left once, permitting
 #      torque, and the channel neither tripped nor faulted from the run state
 #      to the peer's last cycle.
-# b and c fail (checked) when the process reads its clock after the queues
+# b and c fail (checked) when the process, its clock read after the
+# queues, does not take them once more before judging what is due at it
 # (its vote for k is then judged on a clock past the deadline with the
-# peer's verdict still queued) and when it reads the field's queue before
+# peer's verdict still queued), and when it reads the field's queue before
 # the link's (cycle k + 1's decision finds k overdue and votes it without
 # the peer).
 #
