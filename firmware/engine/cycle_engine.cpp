@@ -206,6 +206,9 @@ std::uint8_t CycleEngine::verdict_bits(const EncoderCycle& data, CoreResult& r, 
 }
 
 void CycleEngine::decide(std::uint8_t counter, const EncoderCycle& data, std::uint64_t now_us) {
+  if (pending_count_ == kPendingCapacity && peer_.find(pending_[0].counter) == nullptr) {
+    look_at_link();  // the peer's verdict may wait there: it would vote the oldest
+  }
   if (pending_count_ == kPendingCapacity) {
     vote(now_us);  // no room: the oldest is voted as it stands
   }
@@ -371,13 +374,30 @@ void CycleEngine::vote(std::uint64_t now_us) {
 }
 
 void CycleEngine::vote_due(std::uint64_t now_us) {
-  for (std::size_t i = 0U; i < kPendingCapacity && pending_count_ > 0U; ++i) {
-    const PendingVote& oldest = pending_[0];
-    if (now_us < oldest.deadline_us && peer_.find(oldest.counter) == nullptr) {
+  bool looked = false;
+  // One pass per waiting vote, and one more after the look at the link.
+  for (std::size_t i = 0U; i <= kPendingCapacity && pending_count_ > 0U; ++i) {
+    const bool peer_in = peer_.find(pending_[0].counter) != nullptr;
+    if (!peer_in && now_us < pending_[0].deadline_us) {
       return;  // still waiting for the peer: the younger ones wait behind it
+    }
+    if (!peer_in && !looked) {
+      looked = true;
+      look_at_link();  // its frames may vote (on_link_frame): judge the oldest again
+      continue;
     }
     vote(now_us);
   }
+}
+
+void CycleEngine::look_at_link() {
+  if (looking_) {
+    return;  // on_link_frame's own votes, inside a look
+  }
+  looking_ = true;
+  (void)hal::receive_queued<1U>(peer_.port(), kLookFrames,
+                                [this](const hal::RxFrame& rx) { on_link_frame(rx); });
+  looking_ = false;
 }
 
 void CycleEngine::resync_timed_out(std::uint64_t now_us) {

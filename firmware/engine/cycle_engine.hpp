@@ -45,6 +45,11 @@
  *     something then, takes the queues once more (the Linux process). A
  *     frame so taken may be later than that time, which the judgements
  *     take as no time passed.
+ *   - either context: a vote about to be made without the peer's verdict
+ *     (its deadline passed, judged by the clock or by a later field frame's
+ *     receive time, or a third cycle completed) first takes what the link
+ *     has queued, so a verdict that came while the task was held up after
+ *     its last read of the link still counts.
  *   - front end: drain_events(), after receive and time, hands the cycle's
  *     events to the log. It is the only path to any I/O other than the two
  *     safety sends; its sink refuses rather than waits, and the ring keeps
@@ -141,9 +146,10 @@ class CycleEngine {
    * each, in batches of Batch, the link's first. A peer verdict that came
    * before the front end got to read is so taken before the next cycle's
    * frames are decided: read after them, it would miss its vote whenever
-   * the front end came later than the peer deadline. @p link_ready and
-   * @p field_ready: the front end's wait reported frames there (a front end
-   * without such a wait passes true).
+   * the front end came later than the peer deadline (one that comes during
+   * the field's read is taken by look_at_link() before a vote without it).
+   * @p link_ready and @p field_ready: the front end's wait reported frames
+   * there (a front end without such a wait passes true).
    */
   template <std::size_t Batch>
   void receive_queued(hal::CanPort& link, bool link_ready, hal::CanPort& field, bool field_ready,
@@ -232,6 +238,14 @@ class CycleEngine {
   /// @return whether a pending half of the frame's object expired first
   bool on_field_frame_routed(const hal::RxFrame& rx);
   [[nodiscard]] bool handle_present(std::uint64_t now_us) const;
+  /**
+   * A vote about to be made without the peer's verdict first takes what the
+   * link has queued: a verdict that came in time waits there when the cycle
+   * task was held up after its last read of the link (a field frame or the
+   * clock then says the deadline has passed). Costs a receive only then;
+   * not re-entered from the votes its frames make.
+   */
+  void look_at_link();
 
   ChannelId id_{ChannelId::kA};
   ChannelCore* core_{nullptr};
@@ -250,6 +264,9 @@ class CycleEngine {
   std::uint32_t field_lost_seen_{0U};
   std::uint32_t link_lost_seen_{0U};
 
+  /// A look takes at most what a peer sends in two cycles of waiting votes.
+  static constexpr std::size_t kLookFrames = 4U;
+  bool looking_{false};
   std::uint8_t last_decided_{0U};
   std::uint8_t next_counter_{0U};
   std::uint64_t watchdog_us_{0U};

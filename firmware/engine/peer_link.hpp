@@ -52,6 +52,9 @@ class PeerLink {
   /// What the link's port learnt of its bus (lost frames among it).
   [[nodiscard]] hal::BusHealth health() const { return link_->health(); }
 
+  /// The link's port, for a last look at its queue before a vote without the peer.
+  [[nodiscard]] hal::CanPort& port() const { return *link_; }
+
   /// The peer's verdict for @p counter, or nullptr.
   [[nodiscard]] const canp::LinkVerdict* find(std::uint8_t counter) const;
 

@@ -318,6 +318,67 @@ void a_pass_late_past_the_peer_deadline_still_reads_the_verdict_that_came_in_tim
   assert_int_equal(d.b.log.count("link:peer_verdict_missing"), 0);
 }
 
+/// The board's field port, held up in its first read: meanwhile the peer's
+/// verdict comes on the link, at @p verdict_us, and the link bus moves on to
+/// @p until_us (the board had read the link just before, finding nothing).
+struct HeldUpField final : hal::CanPort {
+  hal::CanPort& real;
+  hal::VirtualBus& link_bus;
+  hal::CanFrame verdict;
+  std::uint64_t verdict_us;
+  std::uint64_t until_us;
+  bool held{false};
+  HeldUpField(hal::CanPort& r, hal::VirtualBus& l, const hal::CanFrame& v, std::uint64_t at_us,
+              std::uint64_t to_us)
+      : real{r}, link_bus{l}, verdict{v}, verdict_us{at_us}, until_us{to_us} {}
+  hal::CanStatus send(const hal::CanFrame& f) override { return real.send(f); }
+  hal::CanStatus receive(hal::RxFrame& out, std::uint32_t timeout_us) override {
+    if (!held) {
+      held = true;
+      assert_true(link_bus.inject(verdict, verdict_us));
+      link_bus.advance_to(until_us);
+    }
+    return real.receive(out, timeout_us);
+  }
+  hal::CanStatus set_filters(const hal::CanFilter* f, std::size_t n) override {
+    return real.set_filters(f, n);
+  }
+  [[nodiscard]] hal::BusHealth health() const override { return real.health(); }
+};
+
+void a_verdict_come_in_time_while_the_field_read_was_held_up_counts_for_its_vote(void** /*state*/) {
+  DecidedBoard d;
+  const std::uint8_t k = d.producer.last_counter();
+  const std::uint64_t deadline = d.b.plc.engine().next_deadline_us();
+  // Cycle k + 1 after k's peer deadline: its decision finds k overdue. The
+  // peer's verdict for k came in time but after the pass's read of the link.
+  d.producer.cycle(d.b.field_bus, deadline + 100U, testrig::Handle{}, 0.0);
+  const std::uint64_t t = deadline + 1000U;
+  d.b.field_bus.advance_to(t);
+  HeldUpField field{*d.b.field, d.b.link_bus, peer_verdict(k), kBoot_us + 1500U, t};
+  d.b.plc.step(field, *d.b.link, t);
+  assert_int_equal(sto_halves(*d.b.drive), 1);
+  assert_int_equal(d.b.plc.engine().last_cycle().counter, k);
+  assert_true(d.b.plc.engine().last_cycle().peer_present);
+  assert_true(d.b.plc.engine().vote_pending());  // k + 1 waits for its own verdict
+}
+
+void a_third_cycle_complete_looks_at_the_link_before_voting_the_oldest(void** /*state*/) {
+  DecidedBoard d;
+  const std::uint8_t k = d.producer.last_counter();
+  // Cycles k + 1 and k + 2 queued behind k, before k's peer deadline; the
+  // peer's verdict for k comes while the field read is held up.
+  d.producer.cycle(d.b.field_bus, kBoot_us + 1500U, testrig::Handle{}, 0.0);
+  d.producer.cycle(d.b.field_bus, kBoot_us + 2000U, testrig::Handle{}, 0.0);
+  const std::uint64_t t = kBoot_us + 2500U;
+  d.b.field_bus.advance_to(t);
+  HeldUpField field{*d.b.field, d.b.link_bus, peer_verdict(k), kBoot_us + 1200U, t};
+  d.b.plc.step(field, *d.b.link, t);
+  assert_int_equal(sto_halves(*d.b.drive), 1);
+  assert_int_equal(d.b.plc.engine().last_cycle().counter, k);
+  assert_true(d.b.plc.engine().last_cycle().peer_present);
+}
+
 void a_health_record_due_while_the_log_is_held_sets_no_deadline(void** /*state*/) {
   DecidedBoard d;  // health is due since the boot
   assert_true(d.b.plc.log_held());
@@ -415,6 +476,8 @@ int main() {
           a_pass_finding_the_next_cycle_before_the_peers_verdict_for_the_last_votes_both_with_theirs),
       cmocka_unit_test(
           a_pass_late_past_the_peer_deadline_still_reads_the_verdict_that_came_in_time),
+      cmocka_unit_test(a_verdict_come_in_time_while_the_field_read_was_held_up_counts_for_its_vote),
+      cmocka_unit_test(a_third_cycle_complete_looks_at_the_link_before_voting_the_oldest),
       cmocka_unit_test(a_health_record_due_while_the_log_is_held_sets_no_deadline),
       cmocka_unit_test(a_health_record_the_log_cannot_take_yet_sets_no_deadline),
   };
