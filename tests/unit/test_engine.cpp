@@ -15,6 +15,7 @@
 #include "firmware/engine/virtual_plc.hpp"
 #include "tests/support/cells.hpp"
 #include "tests/support/cmocka.hpp"
+#include "tests/support/frames.hpp"
 #include "tests/support/producer.hpp"
 
 namespace {
@@ -265,6 +266,7 @@ void a_vote_waiting_for_the_peer_is_due_from_its_deadline_on(void** /*state*/) {
   plc::CycleEngine& a = r.plc->engine(plc::ChannelId::kA);
   r.producer.cycle(*r.plc, r.t, Handle{}, kSafe_rad_s);
   r.plc->run_until(r.t + 500U);
+  assert_true(a.vote_pending());
   const std::uint64_t deadline = a.next_deadline_us();
   assert_false(a.due_at(deadline - 1U));
   assert_true(a.due_at(deadline));
@@ -283,6 +285,27 @@ void a_silent_producer_is_due_sct_after_its_last_pair_until_its_receiver_is_rese
   assert_true(a.next_deadline_us() > past);  // neither a vote nor the watchdog
   assert_true(a.due_at(past));
   r.plc->run_until(past);  // counted and reset
+  assert_false(a.due_at(past));
+}
+
+void a_producer_whose_late_half_counted_its_outage_is_due_until_its_receiver_is_reset(
+    void** /*state*/) {
+  Rig r;
+  r.start_running();
+  const std::uint64_t last = r.t - kT;
+  const std::uint64_t sct = testcells::shipped().cycle.sct_us;
+  plc::CycleEngine& a = r.plc->engine(plc::ChannelId::kA);
+  r.plc->run_until(last + sct);
+  const std::uint64_t past = last + sct + 301U;
+  // One half of every object, after SCT: each receiver counts its outage on
+  // it, so only the resynchronisation of the receivers is left to poll.
+  for (std::size_t axis = 1U; axis <= canp::kAxisCount; ++axis) {
+    a.on_field_frame(hal::RxFrame{testframes::encoder_pair(axis, 0U).normal, past, 0U});
+  }
+  a.on_field_frame(hal::RxFrame{testframes::frame(canp::kHandleCobId, "01012768"), past, 0U});
+  assert_true(a.next_deadline_us() > past);
+  assert_true(a.due_at(past));
+  a.poll(past);
   assert_false(a.due_at(past));
 }
 
@@ -871,6 +894,8 @@ int main() {
       cmocka_unit_test(a_vote_waiting_for_the_peer_is_due_from_its_deadline_on),
       cmocka_unit_test(
           a_silent_producer_is_due_sct_after_its_last_pair_until_its_receiver_is_reset),
+      cmocka_unit_test(
+          a_producer_whose_late_half_counted_its_outage_is_due_until_its_receiver_is_reset),
       cmocka_unit_test(a_cycle_complete_before_the_peers_verdict_for_the_last_waits_its_turn),
       cmocka_unit_test(two_votes_waiting_for_a_silent_peer_end_each_at_its_own_deadline),
       cmocka_unit_test(

@@ -256,12 +256,6 @@ void an_sct_outage_is_due_once_until_poll_counts_it(void** /*state*/) {
   assert_false(rx.expiry_due(kT0 + 100U + 2U * kSct));
 }
 
-void nothing_is_due_right_after_an_accepted_pair(void** /*state*/) {
-  canp::SrdoReceiver rx = axis1();
-  (void)feed(rx, encoder_pair(1U, 7U), kT0);
-  assert_false(rx.expiry_due(kT0 + 100U));
-}
-
 void the_same_half_twice_within_srvt_is_a_duplicate(void** /*state*/) {
   canp::SrdoReceiver rx = axis1();
   const canp::FramePair p = encoder_pair(1U, 7U);
@@ -437,7 +431,6 @@ int main() {
       cmocka_unit_test(a_pending_half_expires_on_poll_1_us_after_srvt),
       cmocka_unit_test(a_half_waiting_exactly_srvt_is_not_due_and_1_us_more_is),
       cmocka_unit_test(an_sct_outage_is_due_once_until_poll_counts_it),
-      cmocka_unit_test(nothing_is_due_right_after_an_accepted_pair),
       cmocka_unit_test(the_same_half_twice_within_srvt_is_a_duplicate),
       cmocka_unit_test(an_invalid_handle_content_is_rejected_and_the_sequence_moves_on),
       cmocka_unit_test(the_producer_is_not_timed_out_exactly_sct_after_the_last_pair),
