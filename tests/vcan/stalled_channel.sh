@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# A PLC channel process stopped past its peer deadline still counts the
-# peer's verdict that came in time. Run from the repository root, inside the
+# A PLC channel process held up inside its read of the queues still counts
+# what came in time meanwhile. Run from the repository root, inside the
 # guest:
 #   scripts/with-vcan bash tests/vcan/stalled_channel.sh BUILD_DIR
 #
@@ -8,24 +8,28 @@
 # vcan0 --link vcan1` runs alone against tests/vcan/stalled_peer.py, which
 # plays the drives, the handle and the other channel (it returns each verdict
 # under the other COB-ID), brings the channel to the run state and then
-# stops it (SIGSTOP) six times: after its verdict for cycle k left, until
-# the peer's verdict for k and then cycle k + 1's frames are queued and the
-# channel's peer deadline for k (3T/4 after its verdict) has passed. The
-# front end wakes with both queues full. Checks, per channel:
-#   a. the channel reaches the run state, and at least 4 of the 6 stalls are
-#      exercised (stalled_peer.py says which; a stall of the guest itself
-#      can spoil the timing of one);
-#   b. no peer_verdict_missing for the cycle of any exercised stall: the
-#      link's queue is read before the field's, so the verdict counts;
-#   c. its STO half for every exercised stall's cycle left once, permitting
+# stops it (SIGSTOP) six times, each right after its verdict for a cycle k
+# left, alternately:
+#   - across the peer deadline: the peer's verdict for k, then cycle k + 1's
+#     frames are queued, and the deadline (3T/4 after the verdict) passes;
+#   - across SRVT: cycle k's handle pair came with its normal half only; its
+#     inverted half comes within SRVT, and the stop lasts until the normal
+#     half is older than SRVT (before the peer deadline).
+# Checks, per channel:
+#   a. the channel reaches the run state, and at least 2 stalls of each kind
+#      are exercised (stalled_peer.py says which; a stall of the guest itself
+#      can spoil the timing of one, and none counts unless the peer runs at
+#      SCHED_FIFO on the channel's one CPU: only so does the stop land
+#      inside the channel's read of its queues);
+#   b. no peer_verdict_missing for the cycle of a stall across the deadline;
+#   c. no srvt_timeout in the run;
+#   d. its STO half for every exercised stall's cycle left once, permitting
 #      torque, and the channel neither tripped nor faulted from the run state
 #      to the peer's last cycle.
-# b and c fail (checked) when the process, its clock read after the
-# queues, does not take them once more before judging what is due at it
-# (its vote for k is then judged on a clock past the deadline with the
-# peer's verdict still queued), and when it reads the field's queue before
-# the link's (cycle k + 1's decision finds k overdue and votes it without
-# the peer).
+# b and d fail (checked) when the process neither takes its queues once more
+# before judging what is due at its clock read nor looks at the link before
+# a vote without the peer's verdict; c and d fail (checked) without that
+# second read alone.
 #
 # Ends with "stalled_channel.sh: N passed, M failed"; exit status 0 only if
 # M = 0. Environment: E2E_CONFIG=FILE, the cell (default the 20 ms cell
@@ -39,14 +43,18 @@ build=${1:?usage: scripts/with-vcan bash tests/vcan/stalled_channel.sh BUILD_DIR
 plc=$build/bin/plc
 peer=tests/vcan/stalled_peer.py
 config=${E2E_CONFIG:-tests/configs/good/ga_ol_20ms.toml}
-period_ms=$(sed -n '/^\[cycle\]/,/^\[/{s/^period_ms *= *\([0-9]*\).*/\1/p}' "$config" 2>/dev/null | head -n 1)
+cycle_value() {  # cycle_value KEY: an integer of the cell's [cycle] table
+  sed -n '/^\[cycle\]/,/^\[/{s/^'"$1"' *= *\([0-9]*\).*/\1/p}' "$config" 2>/dev/null | head -n 1
+}
+period_ms=$(cycle_value period_ms)
+srvt_ms=$(cycle_value srvt_ms)
 py=${E2E_PYTHON:-}
 if [ -z "$py" ]; then
   if [ -x /usr/bin/python3 ]; then py=/usr/bin/python3; else py=python3; fi
 fi
 
-if [ ! -f "$peer" ] || [ ! -f "$config" ] || [ -z "$period_ms" ]; then
-  echo "stalled_channel.sh: run from the repository root (and a cell with cycle.period_ms)" >&2
+if [ ! -f "$peer" ] || [ ! -f "$config" ] || [ -z "$period_ms" ] || [ -z "$srvt_ms" ]; then
+  echo "stalled_channel.sh: run from the repository root (and a cell with cycle.period_ms and srvt_ms)" >&2
   exit 2
 fi
 # shellcheck source=tests/cli/lib.bash
@@ -64,6 +72,10 @@ if [ ! -x "$plc" ]; then
 fi
 rt=()
 if chrt -f 90 true 2>/dev/null; then rt=(--rt-priority 90); fi
+# One CPU for the channel and the peer (the user-mode-linux guest has only
+# one; QEMU's has two), so that the peer preempts the channel at its verdict.
+pin=()
+if taskset -c 0 true 2>/dev/null; then pin=(taskset -c 0); fi
 
 tmp=$(mktemp -d)
 pid=
@@ -76,7 +88,7 @@ trap cleanup EXIT
 echo "config $config: period $period_ms ms; peer at ${rt[*]:-no real-time priority}"
 for ch in a b; do
   echo "channel $ch:"
-  "$plc" --channel "$ch" --config "$config" --field vcan0 --link vcan1 \
+  "${pin[@]}" "$plc" --channel "$ch" --config "$config" --field vcan0 --link vcan1 \
     --events "$tmp/$ch.jsonl" >"$tmp/$ch.out" 2>"$tmp/$ch.err" &
   pid=$!
   if ! scripts/wait-started 20 "$tmp/$ch.jsonl"; then
@@ -85,7 +97,7 @@ for ch in a b; do
     pid=
     continue
   fi
-  "$py" "$peer" "${rt[@]}" --pid "$pid" --channel "$ch" --period-ms "$period_ms" \
+  "${pin[@]}" "$py" "$peer" "${rt[@]}" --pid "$pid" --channel "$ch" --period-ms "$period_ms" --srvt-ms "$srvt_ms" \
     --sto-log "$tmp/$ch.sto" >"$tmp/$ch.peer" 2>"$tmp/$ch.peer.err"
   rc=$?
   kill -CONT "$pid" 2>/dev/null
@@ -117,7 +129,7 @@ for line in open(f"{tmp}/{ch}.peer"):
     if tag == "state":
         run_cycle = int(d["cycle"])
     elif tag == "stall":
-        stalls.append((int(d["k"]), d["exercised"] == "1"))
+        stalls.append((int(d["k"]), d["kind"], d["exercised"] == "1"))
     elif tag == "end":
         cycles = int(d["cycles"])
 events = [json.loads(line) for line in open(f"{tmp}/{ch}.jsonl")]
@@ -126,13 +138,21 @@ for line in open(f"{tmp}/{ch}.sto"):
     cyc, data = line.split()
     sto.setdefault(int(cyc), []).append(bytes.fromhex(data))
 
-exercised = [k for k, ok in stalls if ok]
-check(run_cycle is not None and len(exercised) >= 4,
-      f"channel {ch} reached the run state (cycle {run_cycle}) and {len(exercised)} of "
-      f"{len(stalls)} stalls were exercised (at least 4)")
+exercised = [k for k, _, ok in stalls if ok]
+by_verdict = [k for k, kind, ok in stalls if ok and kind == "verdict"]
+by_half = [k for k, kind, ok in stalls if ok and kind == "half"]
+check(run_cycle is not None and len(by_verdict) >= 2 and len(by_half) >= 2,
+      f"channel {ch} reached the run state (cycle {run_cycle}); stalls exercised: "
+      f"{len(by_verdict)} across the peer deadline, {len(by_half)} across SRVT (of "
+      f"{len(stalls)}; at least 2 of each)")
 missing = sorted({e["cycle"] for e in events if e["check"] == "peer_verdict_missing"})
-check(not any(k in missing for k in exercised),
-      f"no peer_verdict_missing for the stalled cycles {exercised} (for cycles: {missing or 'none'})")
+check(not any(k in missing for k in by_verdict),
+      f"no peer_verdict_missing for the cycles stalled across the peer deadline {by_verdict} "
+      f"(for cycles: {missing or 'none'})")
+srvt = sorted({e["cycle"] for e in events if e["check"] == "srvt_timeout" and
+               run_cycle is not None and run_cycle <= e["cycle"] < cycles})
+check(not srvt, f"no srvt_timeout in the run (for cycles: {srvt or 'none'}; stalled across "
+      f"SRVT: {by_half})")
 halves = {k: sto.get(k, []) for k in exercised}
 check(all(len(h) == 1 and h[0][0] == 0xA5 and h[0][1] == 0 for h in halves.values()),
       "one STO half permitting torque in the run state for each stalled cycle: " +

@@ -23,9 +23,11 @@ the field's frames, cycle k + 1's decision would find k overdue and vote it
 without the peer: peer_verdict_missing, a trip.
 
 A stall counts as exercised only when its timing is as described (a guest
-stall of its own can spoil one): the channel stopped and the peer's verdict
-sent less than 3T/4 after cycle k's frames were sent, and cycle k + 1's sent
-more than 3T/4 after the channel's verdict for k was received.
+stall of its own can spoil one): the peer runs at SCHED_FIFO (--rt-priority)
+on the channel's one CPU, so that the stop lands right after the channel's
+verdict, inside its read of the queues; the channel stopped and the peer's
+verdict sent less than 3T/4 after cycle k's frames were sent, and cycle
+k + 1's sent more than 3T/4 after the channel's verdict for k was received.
 
 Output, one "tag key=value ..." line each: "state" when the channel's
 verdicts first show the run state, "stall" per stall (k, exercised, the
@@ -77,6 +79,7 @@ def main():
     ap.add_argument("--pid", type=int, required=True, help="the channel process")
     ap.add_argument("--channel", choices=("a", "b"), required=True, help="which channel it is")
     ap.add_argument("--period-ms", type=float, required=True)
+    ap.add_argument("--srvt-ms", type=float, required=True, help="the cell's cycle.srvt_ms")
     ap.add_argument("--field", default="vcan0")
     ap.add_argument("--link", default="vcan1")
     ap.add_argument("--warm-up", type=int, default=40, help="cycles before the first stall")
@@ -93,7 +96,10 @@ def main():
     sto_cob = icd.STO_NORMAL if args.channel == "a" else icd.STO_INVERTED
     field = icd.Bus(args.field)
     link = link_socket(args.link, own_cob)
-    stall_at = {args.warm_up + i * args.stall_every for i in range(args.stalls)}
+    # Stalls alternate: a verdict stall, then a half stall.
+    stall_at = {args.warm_up + i * args.stall_every: ("verdict" if i % 2 == 0 else "half")
+                for i in range(args.stalls)}
+    srvt_s = args.srvt_ms / 1000.0
     total = args.warm_up + args.stalls * args.stall_every + 10
     sto_log = open(args.sto_log, "w")
     cycle_of_counter = {}
@@ -101,11 +107,22 @@ def main():
     def out(tag, **kv):
         print(tag, " ".join(f"{k}={v}" for k, v in kv.items()), flush=True)
 
+    # The stop must land right after the channel's verdict, inside its read
+    # of the queues: the peer, woken by that verdict, preempts the channel at
+    # once only from a real-time priority above it, on the channel's CPU.
+    # Without one the stop lands in the channel's wait, and no stall counts.
+    rt_ok = False
     if args.rt_priority is not None:
         try:
             os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(args.rt_priority))
+            rt_ok = True
         except (OSError, AttributeError) as e:
             print(f"stalled_peer: no SCHED_FIFO {args.rt_priority}: {e}", file=sys.stderr)
+    cpus = os.sched_getaffinity(0)
+    if len(cpus) != 1 or cpus != os.sched_getaffinity(args.pid):
+        rt_ok = False
+        print("stalled_peer: the peer and the channel do not share one CPU", file=sys.stderr)
+    out("setup", rt=int(rt_ok))
 
     def drain_field():
         while (f := field.receive()) is not None:
@@ -149,7 +166,10 @@ def main():
             frames += [(icd.ENC_COB[axis - 1], n), (icd.ENC_COB[axis - 1] + 1, i)]
         reset = RESET_CYCLE <= cycle < RESET_CYCLE + 5
         n, i = icd.handle_payload(0x01, True, reset, counter)
-        frames += [(icd.HANDLE_COB, n), (icd.HANDLE_COB + 1, i)]
+        half_stall = run_seen and stall_at.get(cycle) == "half"
+        # A half stall's handle pair: its inverted half only while the channel is stopped.
+        frames += [(icd.HANDLE_COB, n)] if half_stall else [(icd.HANDLE_COB, n), (icd.HANDLE_COB + 1, i)]
+        held_half = i
         cycle_of_counter[counter] = cycle
         field.send_all(frames)
         t_sent = time.monotonic()
@@ -158,7 +178,8 @@ def main():
             resume_after_send = False
             next_ms = (t_sent - stall["t_verdict"]) * 1000.0
             exercised = stall["exercised"] and next_ms > deadline_s * 1000.0
-            out("stall", k=stall["k"], exercised=int(exercised), verdict_ms=f"{stall['verdict_ms']:.2f}",
+            out("stall", k=stall["k"], kind="verdict", exercised=int(exercised),
+                verdict_ms=f"{stall['verdict_ms']:.2f}",
                 stopped_ms=f"{stall['stopped_ms']:.2f}", peer_sent_ms=f"{stall['peer_sent_ms']:.2f}",
                 next_after_verdict_ms=f"{next_ms:.2f}")
         got = verdict_for(counter, t_sent + deadline_s)
@@ -173,7 +194,30 @@ def main():
         if not run_seen and verdict[2] & 0x03 == 0:
             run_seen = True
             out("state", name="run", cycle=cycle)
-        if cycle in stall_at and run_seen:
+        if half_stall:
+            os.kill(args.pid, signal.SIGSTOP)
+            for _ in range(2000):
+                if stopped(args.pid):
+                    break
+                time.sleep(0.0002)
+            t_stopped = time.monotonic()
+            field.send_all([(icd.HANDLE_COB + 1, held_half)])
+            t_half = time.monotonic()
+            link.send(icd.CAN_FRAME.pack(peer_cob, 8, mirrored(verdict, peer_cob)))
+            # Resume once the first half is older than SRVT by the clock, before
+            # the peer deadline: only SRVT is judged at the channel's clock read.
+            t_resume = t_sent + srvt_s + 0.002
+            while (now := time.monotonic()) < t_resume:
+                pass
+            os.kill(args.pid, signal.SIGCONT)
+            exercised = (rt_ok and t_half - t_sent < srvt_s and
+                         t_resume - t_verdict < deadline_s and time.monotonic() - t_sent > srvt_s)
+            out("stall", k=cycle, kind="half", exercised=int(exercised),
+                verdict_ms=f"{(t_verdict - t_sent) * 1000.0:.2f}",
+                stopped_ms=f"{(t_stopped - t_sent) * 1000.0:.2f}",
+                half_sent_ms=f"{(t_half - t_sent) * 1000.0:.2f}",
+                resumed_ms=f"{(now - t_sent) * 1000.0:.2f}")
+        elif cycle in stall_at and run_seen:
             os.kill(args.pid, signal.SIGSTOP)
             for _ in range(2000):  # the channel stops once it runs again
                 if stopped(args.pid):
@@ -186,7 +230,7 @@ def main():
                      "verdict_ms": (t_verdict - t_sent) * 1000.0,
                      "stopped_ms": (t_stopped - t_sent) * 1000.0,
                      "peer_sent_ms": (t_peer - t_sent) * 1000.0,
-                     "exercised": stopped(args.pid) and t_peer - t_sent < deadline_s}
+                     "exercised": rt_ok and stopped(args.pid) and t_peer - t_sent < deadline_s}
             resume_after_send = True
         else:
             link.send(icd.CAN_FRAME.pack(peer_cob, 8, mirrored(verdict, peer_cob)))
