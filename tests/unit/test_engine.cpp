@@ -233,14 +233,21 @@ void a_channels_vote_is_pending_from_its_verdict_until_the_peers_verdict_arrives
   assert_int_equal(a.cycles_voted(), voted + 1U);  // its STO half is out
 }
 
-void a_vote_pending_for_a_silent_peer_ends_at_the_peer_deadline(void** /*state*/) {
-  Rig r;
+/// Channel A of a running @p r with channel B silenced, its vote for the
+/// next cycle waiting for B's verdict.
+plc::CycleEngine& vote_waiting_for_a_silent_peer(Rig& r) {
   r.start_running();
   r.plc->silence(plc::ChannelId::kB);
   plc::CycleEngine& a = r.plc->engine(plc::ChannelId::kA);
   r.producer.cycle(*r.plc, r.t, Handle{}, kSafe_rad_s);
   r.plc->run_until(r.t + 500U);
   assert_true(a.vote_pending());
+  return a;
+}
+
+void a_vote_pending_for_a_silent_peer_ends_at_the_peer_deadline(void** /*state*/) {
+  Rig r;
+  plc::CycleEngine& a = vote_waiting_for_a_silent_peer(r);
   const std::uint64_t deadline = a.next_deadline_us();  // 3T/4 after the verdict
   r.plc->run_until(deadline - 1U);
   assert_true(a.vote_pending());
@@ -261,12 +268,7 @@ void nothing_is_due_at_the_clock_read_after_a_voted_cycle(void** /*state*/) {
 
 void a_vote_waiting_for_the_peer_is_due_from_its_deadline_on(void** /*state*/) {
   Rig r;
-  r.start_running();
-  r.plc->silence(plc::ChannelId::kB);
-  plc::CycleEngine& a = r.plc->engine(plc::ChannelId::kA);
-  r.producer.cycle(*r.plc, r.t, Handle{}, kSafe_rad_s);
-  r.plc->run_until(r.t + 500U);
-  assert_true(a.vote_pending());
+  const plc::CycleEngine& a = vote_waiting_for_a_silent_peer(r);
   const std::uint64_t deadline = a.next_deadline_us();
   assert_false(a.due_at(deadline - 1U));
   assert_true(a.due_at(deadline));

@@ -346,6 +346,18 @@ struct HeldUpField final : hal::CanPort {
   [[nodiscard]] hal::BusHealth health() const override { return real.health(); }
 };
 
+/// One pass of @p d's board at @p t_us whose field read is held up while the
+/// peer's verdict for @p k comes, at @p verdict_us; then k is voted with it.
+void pass_held_up_while_the_verdict_comes(DecidedBoard& d, std::uint8_t k, std::uint64_t verdict_us,
+                                          std::uint64_t t_us) {
+  d.b.field_bus.advance_to(t_us);
+  HeldUpField field{*d.b.field, d.b.link_bus, peer_verdict(k), verdict_us, t_us};
+  d.b.plc.step(field, *d.b.link, t_us);
+  assert_int_equal(sto_halves(*d.b.drive), 1);
+  assert_int_equal(d.b.plc.engine().last_cycle().counter, k);
+  assert_true(d.b.plc.engine().last_cycle().peer_present);
+}
+
 void a_verdict_come_in_time_while_the_field_read_was_held_up_counts_for_its_vote(void** /*state*/) {
   DecidedBoard d;
   const std::uint8_t k = d.producer.last_counter();
@@ -353,13 +365,7 @@ void a_verdict_come_in_time_while_the_field_read_was_held_up_counts_for_its_vote
   // Cycle k + 1 after k's peer deadline: its decision finds k overdue. The
   // peer's verdict for k came in time but after the pass's read of the link.
   d.producer.cycle(d.b.field_bus, deadline + 100U, testrig::Handle{}, 0.0);
-  const std::uint64_t t = deadline + 1000U;
-  d.b.field_bus.advance_to(t);
-  HeldUpField field{*d.b.field, d.b.link_bus, peer_verdict(k), kBoot_us + 1500U, t};
-  d.b.plc.step(field, *d.b.link, t);
-  assert_int_equal(sto_halves(*d.b.drive), 1);
-  assert_int_equal(d.b.plc.engine().last_cycle().counter, k);
-  assert_true(d.b.plc.engine().last_cycle().peer_present);
+  pass_held_up_while_the_verdict_comes(d, k, kBoot_us + 1500U, deadline + 1000U);
   assert_true(d.b.plc.engine().vote_pending());  // k + 1 waits for its own verdict
 }
 
@@ -370,13 +376,7 @@ void a_third_cycle_complete_looks_at_the_link_before_voting_the_oldest(void** /*
   // peer's verdict for k comes while the field read is held up.
   d.producer.cycle(d.b.field_bus, kBoot_us + 1500U, testrig::Handle{}, 0.0);
   d.producer.cycle(d.b.field_bus, kBoot_us + 2000U, testrig::Handle{}, 0.0);
-  const std::uint64_t t = kBoot_us + 2500U;
-  d.b.field_bus.advance_to(t);
-  HeldUpField field{*d.b.field, d.b.link_bus, peer_verdict(k), kBoot_us + 1200U, t};
-  d.b.plc.step(field, *d.b.link, t);
-  assert_int_equal(sto_halves(*d.b.drive), 1);
-  assert_int_equal(d.b.plc.engine().last_cycle().counter, k);
-  assert_true(d.b.plc.engine().last_cycle().peer_present);
+  pass_held_up_while_the_verdict_comes(d, k, kBoot_us + 1200U, kBoot_us + 2500U);
 }
 
 void a_health_record_due_while_the_log_is_held_sets_no_deadline(void** /*state*/) {
