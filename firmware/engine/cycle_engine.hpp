@@ -145,9 +145,10 @@ class CycleEngine {
    * @brief Receive context: what the ports have queued, up to @p max_frames
    * each, in batches of Batch, the link's first. A peer verdict that came
    * before the front end got to read is so taken before the next cycle's
-   * frames are decided: read after them, it would miss its vote whenever
-   * the front end came later than the peer deadline (one that comes during
-   * the field's read is taken by look_at_link() before a vote without it).
+   * frames are decided: its STO half leaves before that cycle is computed,
+   * and a vote past the deadline needs no look at the link (one that comes
+   * during the field's read is taken by look_at_link() before a vote
+   * without it).
    * @p link_ready and @p field_ready: the front end's wait reported frames
    * there (a front end without such a wait passes true).
    */

@@ -235,7 +235,7 @@ MUTANTS = [
            "static constexpr std::size_t kPendingCapacity = 1U;",
            ("test_engine", "test_flashed_plc")),
     Mutant("engine_field_read_before_link",
-           "peer deadline: a peer verdict that came in time counts, though the front end reads it late",
+           "STO half: a cycle whose peer verdict is in is voted before the next cycle queued with it is computed",
            "firmware/engine/cycle_engine.hpp",
            "    if (link_ready) {\n"
            "      (void)hal::receive_queued<Batch>(link, max_frames,\n"

@@ -318,6 +318,50 @@ void a_pass_late_past_the_peer_deadline_still_reads_the_verdict_that_came_in_tim
   assert_int_equal(d.b.log.count("link:peer_verdict_missing"), 0);
 }
 
+/// A port that records the identifier of every frame sent through it in
+/// one list shared with another such port: the order across both buses.
+struct RecordingPort final : hal::CanPort {
+  hal::CanPort& real;
+  std::vector<std::uint32_t>& sent;
+  RecordingPort(hal::CanPort& r, std::vector<std::uint32_t>& s) : real{r}, sent{s} {}
+  hal::CanStatus send(const hal::CanFrame& f) override {
+    sent.push_back(f.id);
+    return real.send(f);
+  }
+  hal::CanStatus receive(hal::RxFrame& out, std::uint32_t timeout_us) override {
+    return real.receive(out, timeout_us);
+  }
+  hal::CanStatus set_filters(const hal::CanFilter* f, std::size_t n) override {
+    return real.set_filters(f, n);
+  }
+  [[nodiscard]] hal::BusHealth health() const override { return real.health(); }
+};
+
+void the_sto_half_of_a_cycle_whose_peer_verdict_is_in_leaves_before_the_next_is_decided(
+    void** /*state*/) {
+  Board b;
+  std::vector<std::uint32_t> sent;
+  RecordingPort field{*b.field, sent};
+  RecordingPort link{*b.link, sent};
+  const plc::ParamBuffer image = good_image();
+  b.field_bus.advance_to(kBoot_us);
+  b.link_bus.advance_to(kBoot_us);
+  assert_true(
+      b.plc.boot(image.data(), image.size(), plc::ChannelId::kA, b.core, field, link, kBoot_us));
+  testrig::Producer producer{4000U};
+  producer.cycle(b.field_bus, kBoot_us + 100U, testrig::Handle{}, 0.0);
+  b.pass(kBoot_us + 1000U);  // cycle k decided, its verdict sent
+  const std::uint8_t k = producer.last_counter();
+  // One pass finds the peer's verdict for k and all of cycle k + 1.
+  assert_true(b.link_bus.inject(peer_verdict(k), kBoot_us + 1500U));
+  producer.cycle(b.field_bus, kBoot_us + 2000U, testrig::Handle{}, 0.0);
+  sent.clear();
+  b.pass(kBoot_us + 2500U);
+  assert_int_equal(sent.size(), 2U);
+  assert_int_equal(sent[0], canp::kStoCobId);      // k's STO half first,
+  assert_int_equal(sent[1], canp::kLinkVerdictA);  // then k + 1 computed
+}
+
 /// The board's field port, held up in its first read: meanwhile the peer's
 /// verdict comes on the link, at @p verdict_us, and the link bus moves on to
 /// @p until_us (the board had read the link just before, finding nothing).
@@ -478,6 +522,8 @@ int main() {
           a_pass_late_past_the_peer_deadline_still_reads_the_verdict_that_came_in_time),
       cmocka_unit_test(a_verdict_come_in_time_while_the_field_read_was_held_up_counts_for_its_vote),
       cmocka_unit_test(a_third_cycle_complete_looks_at_the_link_before_voting_the_oldest),
+      cmocka_unit_test(
+          the_sto_half_of_a_cycle_whose_peer_verdict_is_in_leaves_before_the_next_is_decided),
       cmocka_unit_test(a_health_record_due_while_the_log_is_held_sets_no_deadline),
       cmocka_unit_test(a_health_record_the_log_cannot_take_yet_sets_no_deadline),
   };
