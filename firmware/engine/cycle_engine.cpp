@@ -400,9 +400,13 @@ void CycleEngine::look_at_link() {
   looking_ = false;
 }
 
+bool CycleEngine::resync_due(std::size_t i, std::uint64_t now_us) const {
+  return !outage_seen_[i] && router_.receiver(i).timed_out(now_us);
+}
+
 void CycleEngine::resync_timed_out(std::uint64_t now_us) {
   for (std::size_t i = 0U; i < router_.size(); ++i) {
-    if (!outage_seen_[i] && router_.receiver(i).timed_out(now_us)) {
+    if (resync_due(i, now_us)) {
       outage_seen_[i] = true;
       if (i == canp::kHandleSrdoIndex) {
         assembly_.forget_handle();  // a stale handle sample must not count after the reset
@@ -434,7 +438,7 @@ bool CycleEngine::due_at(std::uint64_t now_us) const {
     return true;
   }
   for (std::size_t i = 0U; i < router_.size(); ++i) {
-    if (!outage_seen_[i] && router_.receiver(i).timed_out(now_us)) {
+    if (resync_due(i, now_us)) {
       return true;
     }
   }

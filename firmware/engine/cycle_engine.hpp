@@ -247,6 +247,8 @@ class CycleEngine {
    * not re-entered from the votes its frames make.
    */
   void look_at_link();
+  /// Receiver @p i is past SCT and its outage not yet answered with a reset.
+  [[nodiscard]] bool resync_due(std::size_t i, std::uint64_t now_us) const;
 
   ChannelId id_{ChannelId::kA};
   ChannelCore* core_{nullptr};
