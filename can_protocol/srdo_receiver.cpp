@@ -46,8 +46,10 @@ bool SrdoReceiver::timed_out(std::uint64_t now_us) const {
   return !valid_ || elapsed(now_us, last_accept_us_) > config_.sct_us;
 }
 
+void SrdoReceiver::count(Rejection cause) { ++diag_.rejected[static_cast<std::size_t>(cause)]; }
+
 PairEvent SrdoReceiver::reject(Rejection cause, std::uint64_t time_us) {
-  ++diag_.rejected[static_cast<std::size_t>(cause)];
+  count(cause);
   PairEvent e;
   e.kind = PairEvent::Kind::kRejected;
   e.cause = cause;
@@ -66,7 +68,7 @@ bool SrdoReceiver::half_expired(std::uint64_t now_us) const {
 PairEvent SrdoReceiver::expire(std::uint64_t now_us) {
   if (outage_uncounted(now_us)) {
     outage_counted_ = true;
-    (void)reject(Rejection::kSctTimeout, now_us);
+    count(Rejection::kSctTimeout);
   }
   if (half_expired(now_us)) {
     pending_ = false;

@@ -140,14 +140,14 @@ class SrdoReceiver {
    * Time advances first to @p rx_time_us (SRVT expiry and SCT are evaluated),
    * then the frame is taken.
    */
-  PairEvent on_frame(const hal::CanFrame& frame, std::uint64_t rx_time_us);
+  [[nodiscard]] PairEvent on_frame(const hal::CanFrame& frame, std::uint64_t rx_time_us);
 
   /**
    * @brief Advance time without a frame: a pending half older than SRVT is
    * rejected; an SCT outage is counted once.
    * @return the SRVT rejection if one happened
    */
-  PairEvent poll(std::uint64_t now_us);
+  [[nodiscard]] PairEvent poll(std::uint64_t now_us);
 
   /// True when poll(@p now_us) would reject or count something: a half
   /// waiting longer than SRVT, or an SCT outage not yet counted.
@@ -166,15 +166,18 @@ class SrdoReceiver {
   [[nodiscard]] const SrdoConfig& config() const { return config_; }
 
  private:
-  PairEvent reject(Rejection cause, std::uint64_t time_us);
-  PairEvent complete(const hal::CanFrame& normal, const hal::CanFrame& inverted,
+  /// Count @p cause in the diagnostics (an SCT outage has no pair to report).
+  void count(Rejection cause);
+  /// Count @p cause and report the rejection at @p time_us.
+  [[nodiscard]] PairEvent reject(Rejection cause, std::uint64_t time_us);
+  [[nodiscard]] PairEvent complete(const hal::CanFrame& normal, const hal::CanFrame& inverted,
                      std::uint64_t time_us);
-  PairEvent expire(std::uint64_t now_us);
+  [[nodiscard]] PairEvent expire(std::uint64_t now_us);
   /// SCT passed since the last accepted pair (or reset), not yet counted.
   [[nodiscard]] bool outage_uncounted(std::uint64_t now_us) const;
   /// A half has waited for its partner longer than SRVT.
   [[nodiscard]] bool half_expired(std::uint64_t now_us) const;
-  PairEvent take(const hal::CanFrame& frame, std::uint64_t rx_time_us);
+  [[nodiscard]] PairEvent take(const hal::CanFrame& frame, std::uint64_t rx_time_us);
 
   SrdoConfig config_{};
   bool valid_{false};

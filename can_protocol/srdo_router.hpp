@@ -34,7 +34,7 @@ class SrdoRouter {
   [[nodiscard]] bool add(const SrdoConfig& config, std::uint64_t now_us);
 
   /// Route one received frame. Error frames and foreign COB-IDs are counted.
-  RoutedEvent on_frame(const hal::CanFrame& frame, std::uint64_t rx_time_us);
+  [[nodiscard]] RoutedEvent on_frame(const hal::CanFrame& frame, std::uint64_t rx_time_us);
 
   /**
    * @brief Advance every receiver's time (SRVT expiry, SCT outage counting).

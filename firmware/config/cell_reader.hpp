@@ -103,34 +103,37 @@ class Checker {
 };
 
 /// Refuse any key of @p table that is not in @p allowed (the message lists them).
-bool no_unknown_keys(Checker& chk, const toml::table& table, const char* table_name,
-                     std::initializer_list<std::string_view> allowed);
+[[nodiscard]] bool no_unknown_keys(Checker& chk, const toml::table& table, const char* table_name,
+                                   std::initializer_list<std::string_view> allowed);
 
 /// The node under @p key, or nullptr with "missing required key" recorded.
-const toml::node* require(Checker& chk, const toml::table& table, const KeyPath& path,
-                          const char* key);
+[[nodiscard]] const toml::node* require(Checker& chk, const toml::table& table, const KeyPath& path,
+                                        const char* key);
 
 /// The array under @p key, which must hold exactly @p length elements.
-const toml::array* require_array(Checker& chk, const toml::table& table, const KeyPath& path,
-                                 const char* key, std::size_t length);
+[[nodiscard]] const toml::array* require_array(Checker& chk, const toml::table& table,
+                                               const KeyPath& path, const char* key,
+                                               std::size_t length);
 
 /// A real value: TOML integer or float, finite, inside @p range.
-bool read_real(Checker& chk, const toml::node* node, const KeyPath& path, const Range& range,
-               double& out);
+[[nodiscard]] bool read_real(Checker& chk, const toml::node* node, const KeyPath& path,
+                             const Range& range, double& out);
 
 /// A whole number of milliseconds inside [lo, hi], converted to microseconds;
 /// @p note says where a bound comes from ("" when it is the key's own).
-bool read_ms(Checker& chk, const toml::table& table, const KeyPath& parent, const char* key,
-             std::int64_t lo, std::int64_t hi, const char* note, std::uint32_t& out_us);
+[[nodiscard]] bool read_ms(Checker& chk, const toml::table& table, const KeyPath& parent,
+                           const char* key, std::int64_t lo, std::int64_t hi, const char* note,
+                           std::uint32_t& out_us);
 
 /// The real under @p key (see read_real).
-bool read_real_key(Checker& chk, const toml::table& table, const KeyPath& parent, const char* key,
-                   const Range& range, double& out);
+[[nodiscard]] bool read_real_key(Checker& chk, const toml::table& table, const KeyPath& parent,
+                                 const char* key, const Range& range, double& out);
 
 /// A fixed-length array of reals; @p scale converts file units to SI.
 template <std::size_t N>
-bool read_real_array(Checker& chk, const toml::table& table, const KeyPath& parent, const char* key,
-                     const Range& range, double scale, std::array<double, N>& out) {
+[[nodiscard]] bool read_real_array(Checker& chk, const toml::table& table, const KeyPath& parent,
+                                   const char* key, const Range& range, double scale,
+                                   std::array<double, N>& out) {
   const KeyPath path{parent, key};
   const toml::array* arr = require_array(chk, table, path, key, N);
   if (arr == nullptr) {
@@ -147,10 +150,11 @@ bool read_real_array(Checker& chk, const toml::table& table, const KeyPath& pare
 }
 
 /// A network interface name: 1 to kIfNameCapacity - 1 bytes of [A-Za-z0-9_.-].
-bool read_ifname(Checker& chk, const toml::table& table, const KeyPath& parent, const char* key,
-                 std::array<char, kIfNameCapacity>& out);
+[[nodiscard]] bool read_ifname(Checker& chk, const toml::table& table, const KeyPath& parent,
+                               const char* key, std::array<char, kIfNameCapacity>& out);
 
 /// The table under @p key of the root, or nullptr with the problem recorded.
-const toml::table* require_table(Checker& chk, const toml::table& root, const char* key);
+[[nodiscard]] const toml::table* require_table(Checker& chk, const toml::table& root,
+                                               const char* key);
 
 }  // namespace plc::cellfile

@@ -20,7 +20,7 @@ class LineLog final : public EventSink {
 
   [[nodiscard]] bool emit(const EngineEvent& e) override;
   /// Write the held rest of a line. @return true when nothing is held
-  bool flush();
+  [[nodiscard]] bool flush();
   /// False once a line was lost.
   [[nodiscard]] bool good() const { return !line_.failed(); }
 

@@ -63,7 +63,7 @@ class FlashedPlc {
   /// Front-end context: the fault, the health figures when due (@return
   /// true when they were logged: the board starts its next period), then
   /// the engine's events; nothing while log_held().
-  bool drain(EventSink& log, const Health& health, std::uint64_t now_us);
+  [[nodiscard]] bool drain(EventSink& log, const Health& health, std::uint64_t now_us);
 
   /// The log waits: the STO half of a decided cycle waits for the peer's
   /// verdict, and no UART byte may delay it (the board's loop holds its

@@ -79,8 +79,8 @@ bool log_after_wake(CycleEngine& engine, JsonEventLog& log) {
   if (engine.vote_pending()) {
     return false;
   }
-  (void)engine.drain_events(log);
-  (void)log.commit();
+  (void)engine.drain_events(log);  // what the sink refused stays in the ring
+  (void)log.commit();              // a full pipe keeps the rest for the next wake
   return true;
 }
 

@@ -42,7 +42,7 @@ class JsonEventLog final : public EventSink {
 
   /// Write what was gathered since the last commit, with one write(2),
   /// never waiting. @return true when nothing is left to write
-  bool commit();
+  [[nodiscard]] bool commit();
 
   /// At shutdown: wait at most 10 ms for the reader, then write what is held.
   /// @return true when nothing is left to write
@@ -61,7 +61,7 @@ class JsonEventLog final : public EventSink {
     explicit FdBuffer(int fd) : fd_{fd} {}
     /// Gather; @return the bytes that fitted (0: full until the next commit)
     [[nodiscard]] long try_write(const char* data, std::size_t size) override;
-    bool commit();
+    [[nodiscard]] bool commit();
     [[nodiscard]] int fd() const { return fd_; }
     [[nodiscard]] bool empty() const { return size_ == 0U; }
     [[nodiscard]] bool failed() const { return failed_; }
@@ -86,6 +86,6 @@ class JsonEventLog final : public EventSink {
  * verdict (CycleEngine::vote_pending()), which the write would delay.
  * @return whether the log was drained
  */
-bool log_after_wake(CycleEngine& engine, JsonEventLog& log);
+[[nodiscard]] bool log_after_wake(CycleEngine& engine, JsonEventLog& log);
 
 }  // namespace plc

@@ -168,6 +168,8 @@ extern "C" void target_main() {
   if (can.fault != nullptr || can.field == nullptr || can.link == nullptr) {
     plc.refuse("can_controller", can.fault != nullptr ? can.fault : "none", clock.now_us());
   } else {
+    // A refused boot leaves the channel in safe torque off with the fault
+    // logged and its STO half still sent each period: the loop is the same.
     (void)plc.boot(target::param_block(), target::param_block_bytes(), id, target::image_core(),
                    *can.field, *can.link, clock.now_us());
   }
@@ -195,13 +197,13 @@ extern "C" void target_main() {
       if (plc.drain(log, health, stepped)) {
         health.longest_step_us = 0U;
       }
-      (void)log.flush();
+      (void)log.flush();  // a full UART keeps the rest for the next pass
     }
     const std::uint64_t due = plc.next_deadline_us(now);
     const std::uint64_t poll = stepped + poll_us;
     const std::uint64_t until = due < poll ? due : poll;
     if (!can.rx_interrupt) {
-      (void)clock.wait_until(until);
+      (void)clock.wait_until(until);  // early or cut short: the next pass judges the time
     } else if (!rx_waiting(can.field, can.link)) {
       // A frame stored after this check raises the line, and WFI does not
       // sleep on a pending interrupt: none is missed between check and sleep.

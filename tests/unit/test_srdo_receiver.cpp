@@ -301,8 +301,9 @@ void a_producer_never_heard_times_out_sct_after_the_reset(void** /*state*/) {
 void an_sct_outage_is_counted_once(void** /*state*/) {
   canp::SrdoReceiver rx = axis1();
   (void)feed(rx, encoder_pair(1U, 7U), kT0, 0U);
-  rx.poll(kT0 + kSct + 1U);
-  rx.poll(kT0 + kSct + 5000U);
+  // Counted in the diagnostics, not reported as a rejected pair: there is none.
+  assert_int_equal(rx.poll(kT0 + kSct + 1U).kind, canp::PairEvent::Kind::kNone);
+  assert_int_equal(rx.poll(kT0 + kSct + 5000U).kind, canp::PairEvent::Kind::kNone);
   assert_int_equal(rx.diagnostics().count(Rejection::kSctTimeout), 1U);
 }
 
