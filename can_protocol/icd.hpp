@@ -71,6 +71,23 @@ enum class PlcState : std::uint8_t { kRun = 0U, kTripped = 1U, kFault = 2U, kSta
   return static_cast<std::uint8_t>(state);
 }
 
+/// The stable name of a state byte as logs and tables print it ("run",
+/// "tripped", "fault", "startup"); "invalid" for a byte the ICD gives no meaning.
+[[nodiscard]] constexpr const char* state_name(std::uint8_t byte) {
+  switch (byte) {
+    case state_byte(PlcState::kRun):
+      return "run";
+    case state_byte(PlcState::kTripped):
+      return "tripped";
+    case state_byte(PlcState::kFault):
+      return "fault";
+    case state_byte(PlcState::kStartup):
+      return "startup";
+    default:
+      return "invalid";
+  }
+}
+
 /// The STO command as the PLC decided it for one cycle.
 struct StoSample {
   std::uint8_t command{kSafeTorqueOff};

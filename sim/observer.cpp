@@ -23,21 +23,6 @@ constexpr std::array<const char*, kCauseCount> kCauseNames{
     "estop",        "inputs",           "tcp_speed", "joint_velocity", "joint_acceleration",
     "min_distance", "approach_velocity"};
 
-const char* state_label(std::uint8_t s) {
-  switch (s) {
-    case 0U:
-      return "run";
-    case 1U:
-      return "tripped";
-    case 2U:
-      return "fault";
-    case 3U:
-      return "startup";
-    default:
-      return "invalid";
-  }
-}
-
 }  // namespace
 
 void Simulation::on_sto_pair(const StoSeen& pair) {
@@ -343,7 +328,7 @@ std::string summary_line(const Scenario& s, const Observed& o, bool matches,
                         "trip %s at %.3f s, cycle %u (counter %u), PLC state %s, value %.4f "
                         "(bound %.4f)",
                         o.trip_check.c_str(), o.trip_time_s, o.trip_cycle,
-                        static_cast<unsigned>(o.trip_counter), detail::state_label(o.trip_state),
+                        static_cast<unsigned>(o.trip_counter), canp::state_name(o.trip_state),
                         o.trip_value, o.trip_bound);
     line += buf;
     if (o.resumed) {
@@ -356,7 +341,7 @@ std::string summary_line(const Scenario& s, const Observed& o, bool matches,
   } else {
     line += o.torque_released ? "no trip" : "torque never released";
   }
-  (void)std::snprintf(buf, sizeof buf, ", final PLC state %s", detail::state_label(o.final_state));
+  (void)std::snprintf(buf, sizeof buf, ", final PLC state %s", canp::state_name(o.final_state));
   line += buf;
   if (o.stopped) {
     (void)std::snprintf(buf, sizeof buf, "; standstill %.3f s after", o.stop_s);

@@ -7,6 +7,7 @@
 #include "firmware/engine/cycle_engine.hpp"
 
 #include <cstdio>
+#include <iterator>
 #include <limits>
 
 namespace plc {
@@ -18,6 +19,24 @@ constexpr double kNoValue = std::numeric_limits<double>::quiet_NaN();
 constexpr hal::CanFilter kInputFilters[] = {
     {0x103U, 0x7FFU}, {0x104U, 0x7FCU}, {0x108U, 0x7F8U}, {0x110U, 0x7FFU}};
 
+/// True when the filters pass exactly the ICD's encoder and handle COB-IDs,
+/// the first axis's normal frame to the handle's inverted one, of all 11-bit IDs.
+constexpr bool filters_pass_exactly_the_inputs() {
+  const std::uint32_t first = canp::encoder_cob_id(1U);
+  const std::uint32_t last = canp::inverted_cob_id(canp::kHandleCobId);
+  for (std::uint32_t id = 0U; id <= 0x7FFU; ++id) {
+    bool passed = false;
+    for (const hal::CanFilter& f : kInputFilters) {
+      passed = passed || (id & f.mask) == (f.id & f.mask);
+    }
+    if (passed != (id >= first && id <= last)) {
+      return false;
+    }
+  }
+  return true;
+}
+static_assert(filters_pass_exactly_the_inputs(), "the field filters and the ICD's inputs disagree");
+
 /// When the watchdog decides the next counter as incomplete: 1.5 T after
 /// the last decision, late enough for a slow cycle, early enough that the
 /// drive's SCT (> 2 T) never expires while the engine runs.
@@ -27,19 +46,7 @@ constexpr std::uint64_t watchdog_due_us(std::uint64_t decided_us, std::uint32_t 
 
 }  // namespace
 
-const char* state_name(PlcState s) {
-  switch (s) {
-    case PlcState::kRun:
-      return "run";
-    case PlcState::kTripped:
-      return "tripped";
-    case PlcState::kFault:
-      return "fault";
-    case PlcState::kStartup:
-      return "startup";
-  }
-  return "unknown";
-}
+const char* state_name(PlcState s) { return canp::state_name(canp::state_byte(s)); }
 
 hal::CanStatus send_sto_half(hal::CanPort& field, ChannelId id, const canp::StoSample& sto) {
   canp::FramePair pair;
@@ -73,7 +80,7 @@ hal::Expected<void, StartRefusal> CycleEngine::init(const CellConfig& cell, Chan
         false, ChannelRefusal{}, "the SRDO receivers refused cycle.srvt_ms or cycle.sct_ms"}};
   }
   const hal::CanFilter peer = peer_.peer_filter();
-  if (field.set_filters(kInputFilters, 4U) != hal::CanStatus::kOk ||
+  if (field.set_filters(kInputFilters, std::size(kInputFilters)) != hal::CanStatus::kOk ||
       link.set_filters(&peer, 1U) != hal::CanStatus::kOk) {
     return hal::Unexpected{
         StartRefusal{false, ChannelRefusal{}, "a CAN port refused the input filters"}};

@@ -35,21 +35,6 @@ const char* verdict_bit_name(unsigned bit) {
   return "inputs";
 }
 
-const char* state_name(std::uint8_t state) {
-  switch (state) {
-    case canp::state_byte(canp::PlcState::kRun):
-      return "run";
-    case canp::state_byte(canp::PlcState::kTripped):
-      return "tripped";
-    case canp::state_byte(canp::PlcState::kFault):
-      return "fault";
-    case canp::state_byte(canp::PlcState::kStartup):
-      return "startup";
-    default:
-      return "unknown";
-  }
-}
-
 bool is_trip_state(std::uint8_t state) {
   return state == canp::state_byte(canp::PlcState::kTripped) ||
          state == canp::state_byte(canp::PlcState::kFault);
@@ -312,7 +297,7 @@ void Timeline::fill(Sample& out, std::uint64_t t_us) {
   out.sto_a = half_view(sto_a_, t_us);
   out.sto_b = half_view(sto_b_, t_us);
   out.torque_permitted = pair_permits(t_us);
-  out.state = state_name(state_byte(t_us));
+  out.state = canp::state_name(state_byte(t_us));
   if (out.torque_permitted) {
     out.cause = nullptr;
   } else {
