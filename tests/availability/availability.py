@@ -64,7 +64,7 @@ import randomized  # noqa: E402
 
 SHIPPED = "config/ga_ol.toml"
 ENVELOPE = 0.97
-DEFAULT_SEED = "issue7-availability"
+DEFAULT_SEED = "availability"
 MAX_ATTEMPTS = 12
 TIMING_CAUSES = {"peer_missing", "handle_missing", "inputs", "discrepancy", "signature"}
 
@@ -88,9 +88,9 @@ def ratios(o: avlib.Outcome, cell: avlib.Cell) -> dict:
 
 # Part 1 is a series of runs of at most --walk-run seconds (the simulator runs
 # no scenario longer than 4000 s), each from its own power-up, at most --jobs
-# at a time. The first walks the block at the speeds of the one-hour run this
-# part used to be; every other one at its own speeds (horizontal raster,
-# vertical raster, diagonal strokes, m/s), drawn from the seed, so that no two
+# at a time. The first walks the block at FIRST_WALK_SPEEDS; every other one
+# at its own speeds (horizontal raster, vertical raster, diagonal strokes,
+# m/s), drawn from the seed, so that no two
 # runs simulate the same hour (virtual time is deterministic).
 FIRST_WALK_SPEEDS = (1.2, 1.0, 1.0)
 WALK_SPEED_RANGE = (0.8, 1.2)  # m/s; the TCP bound is 1.30
