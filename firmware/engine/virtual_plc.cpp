@@ -78,16 +78,18 @@ bool VirtualPlc::inject(const hal::CanFrame& frame, std::uint64_t at_us) {
   return field_.inject(frame, at_us);
 }
 
-void VirtualPlc::on_drive_frame(const hal::RxFrame& rx) {
-  const canp::PairEvent e = drive_rx_.on_frame(rx.frame, rx.rx_time_us);
+void VirtualPlc::on_drive_event(const canp::PairEvent& e) {
+  if (e.kind == canp::PairEvent::Kind::kRejected || e.half_expired) {
+    // The ICD: a rejected pair means torque off, also a half left alone past
+    // SRVT, whatever the frame that revealed it brings.
+    drive_.command = canp::kSafeTorqueOff;
+  }
   if (e.kind == canp::PairEvent::Kind::kAccepted) {
     const canp::StoSample s = canp::decode_sto(e.payload.data());
     drive_.command = s.command;
     drive_.state = s.state;
     drive_.counter = s.counter;
     drive_.pair_time_us = e.time_us;
-  } else if (e.kind == canp::PairEvent::Kind::kRejected) {
-    drive_.command = canp::kSafeTorqueOff;  // the ICD: a rejected pair means torque off
   }
 }
 
@@ -96,14 +98,16 @@ void VirtualPlc::drain(std::uint64_t now_us) {
   deliver(*b_field_, b_alive_, [this](const hal::RxFrame& rx) { b_.on_field_frame(rx); });
   deliver(*a_link_, a_alive_, [this](const hal::RxFrame& rx) { a_.on_link_frame(rx); });
   deliver(*b_link_, b_alive_, [this](const hal::RxFrame& rx) { b_.on_link_frame(rx); });
-  deliver(*drive_port_, true, [this](const hal::RxFrame& rx) { on_drive_frame(rx); });
+  deliver(*drive_port_, true, [this](const hal::RxFrame& rx) {
+    on_drive_event(drive_rx_.on_frame(rx.frame, rx.rx_time_us));
+  });
   if (a_alive_) {
     a_.poll(now_us);
   }
   if (b_alive_) {
     b_.poll(now_us);
   }
-  (void)drive_rx_.poll(now_us);
+  on_drive_event(drive_rx_.poll(now_us));
   if (drive_rx_.timed_out(now_us) && drive_rx_.has_accepted()) {
     // A drive resynchronises after an STO timeout (can_protocol/ICD.md): the
     // PLC's counter may have jumped when its producer (re)started.

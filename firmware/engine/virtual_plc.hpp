@@ -69,8 +69,8 @@ class VirtualPlc {
 
  private:
   void drain(std::uint64_t now_us);
-  /// What the drive makes of one frame of the STO pair.
-  void on_drive_frame(const hal::RxFrame& rx);
+  /// What the drive makes of what its STO receiver reports (a frame taken, or time passed).
+  void on_drive_event(const canp::PairEvent& e);
   /// The front end's step: each engine's events to its sink (if any).
   void drain_events();
 

@@ -204,6 +204,32 @@ void a_silenced_channel_takes_torque_off_at_the_drive_within_sct(void** /*state*
   assert_true(off_at - killed <= 10000U + kT);
 }
 
+void a_lone_sto_half_takes_torque_off_at_the_drive_when_srvt_passes(void** /*state*/) {
+  // Both channels fall silent after a torque-permitting pair; one lone half
+  // permitting torque follows (its partner lost): the drive must not hold the
+  // last pair until SCT, the lone half is a rejected pair at SRVT.
+  Rig r;
+  r.start_running();
+  const std::uint64_t last_pair_us = r.plc->drive().pair_time_us;
+  r.plc->silence(plc::ChannelId::kA);
+  r.plc->silence(plc::ChannelId::kB);
+  canp::StoSample permit;
+  permit.command = canp::kTorquePermitted;
+  permit.state = kRun;
+  permit.counter = static_cast<std::uint8_t>(r.plc->drive().counter + 1U);
+  canp::FramePair pair;
+  canp::encode_sto(permit, pair);
+  const std::uint64_t lone_us = r.plc->now_us() + 500U;
+  assert_true(r.plc->inject(pair.normal, lone_us));
+  const std::uint64_t srvt_us = testcells::shipped().cycle.srvt_us;
+  // Well before the held pair's SCT runs out, which would take torque off anyway.
+  assert_true(lone_us + srvt_us + 1U < last_pair_us + testcells::shipped().cycle.sct_us);
+  r.plc->run_until(lone_us + srvt_us);
+  assert_true(r.plc->drive().torque_permitted);  // SRVT is inclusive
+  r.plc->run_until(lone_us + srvt_us + 1U);
+  assert_false(r.plc->drive().torque_permitted);
+}
+
 void a_peer_verdict_exactly_at_the_deadline_counts(void** /*state*/) {
   Rig r{kT / 4U * 3U};  // the link takes exactly the peer deadline (3T/4)
   r.start_running();
@@ -888,6 +914,7 @@ int main() {
       cmocka_unit_test(after_a_panic_torque_needs_the_device_to_pass_through_released),
       cmocka_unit_test(an_emergency_stop_latches_like_a_trip),
       cmocka_unit_test(a_silenced_channel_takes_torque_off_at_the_drive_within_sct),
+      cmocka_unit_test(a_lone_sto_half_takes_torque_off_at_the_drive_when_srvt_passes),
       cmocka_unit_test(a_peer_verdict_exactly_at_the_deadline_counts),
       cmocka_unit_test(a_peer_verdict_1_us_after_the_deadline_is_missing),
       cmocka_unit_test(a_channels_vote_is_pending_from_its_verdict_until_the_peers_verdict_arrives),
