@@ -21,6 +21,9 @@ enum FrameFlag : std::uint8_t {
   kFlagFd = 1U << 3U,        ///< CAN FD frame
   kFlagFdBrs = 1U << 4U,     ///< CAN FD bit-rate switch
   kFlagFdEsi = 1U << 5U,     ///< CAN FD error state indicator
+  /// Classic frame whose DLC code is 9..15 (it carries 8 bytes, len is 8): a
+  /// DLC no ICD frame has, kept so that receivers can refuse it.
+  kFlagDlcAbove8 = 1U << 6U,
 };
 
 /// A CAN or CAN FD frame. For error frames `id` holds the error class bits.

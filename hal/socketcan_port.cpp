@@ -75,7 +75,8 @@ CanStatus wait_readable(int fd, std::uint32_t timeout_us) {
 /// the socket cannot send
 CanStatus to_socketcan(const CanFrame& frame, bool fd_frames, canfd_frame& out) {
   const bool is_fd = (frame.flags & kFlagFd) != 0U;
-  if ((is_fd && !fd_frames) || (frame.flags & kFlagError) != 0U ||
+  // A DLC code above 8 is not kept in the frame: it cannot leave as it came.
+  if ((is_fd && !fd_frames) || (frame.flags & (kFlagError | kFlagDlcAbove8)) != 0U ||
       frame.len > (is_fd ? kMaxPayload : kClassicMaxPayload)) {
     return CanStatus::kBadFrame;
   }

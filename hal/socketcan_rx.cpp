@@ -47,6 +47,16 @@ void from_socketcan(const canfd_frame& in, bool is_fd, CanFrame& out) {
   }
   const std::uint8_t limit = is_fd ? kMaxPayload : kClassicMaxPayload;
   out.len = in.len > limit ? limit : in.len;
+  if (!is_fd) {
+    // The DLC code of an 8-byte classic frame, where the interface reports it
+    // (CAN_CTRLMODE_CC_LEN8_DLC; vcan passes the sender's on).
+    can_frame classic{};
+    std::memcpy(&classic, &in, sizeof classic);
+    if (classic.len == CAN_MAX_DLEN && classic.len8_dlc > CAN_MAX_DLEN &&
+        classic.len8_dlc <= CAN_MAX_RAW_DLC) {
+      out.flags = static_cast<std::uint8_t>(out.flags | kFlagDlcAbove8);
+    }
+  }
   std::memcpy(out.data.data(), in.data, out.len);
 }
 

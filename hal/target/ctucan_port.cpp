@@ -417,7 +417,8 @@ hal::CanStatus CtuCanPort::read_one(hal::RxFrame& out) {
       flag_if((ffw & kFfwEsi) != 0U, hal::kFlagFdEsi));
   std::uint8_t len = kDlcToLength[ffw & kFfwDlcMask];
   if (!fd && len > hal::kClassicMaxPayload) {
-    len = hal::kClassicMaxPayload;
+    len = hal::kClassicMaxPayload;  // a classic DLC code of 9..15 carries 8 bytes
+    f.flags = static_cast<std::uint8_t>(f.flags | hal::kFlagDlcAbove8);
   }
   f.len = (f.flags & hal::kFlagRemote) != 0U ? 0U : len;
   // Read every word the frame occupies, whatever its DLC says, to keep the

@@ -182,6 +182,31 @@ void an_fd_frame_keeps_its_payload_and_flags(void** /*state*/) {
   assert_int_equal(rx.frame.data[63], static_cast<std::uint8_t>(0xA0U + 63U));
 }
 
+void a_classic_frame_whose_dlc_code_is_above_8_is_marked(void** /*state*/) {
+  KernelMessage m{0x103U, 8U};
+  can_frame classic{};
+  std::memcpy(&classic, &m.frame, sizeof classic);
+  classic.len8_dlc = 15U;
+  std::memcpy(&m.frame, &classic, sizeof classic);
+  hal::RxFrame rx;
+  hal::BusHealth h;
+  (void)hal::decode_rx_message(m.msg, CAN_MTU, 0, rx, h);
+  assert_int_equal(rx.frame.len, 8U);
+  assert_int_equal(rx.frame.flags, hal::kFlagDlcAbove8);
+}
+
+void a_classic_frame_with_dlc_8_carries_no_flag(void** /*state*/) {
+  KernelMessage m{0x103U, 8U};
+  can_frame classic{};
+  std::memcpy(&classic, &m.frame, sizeof classic);
+  classic.len8_dlc = 8U;  // what a sender that sets it writes for DLC 8
+  std::memcpy(&m.frame, &classic, sizeof classic);
+  hal::RxFrame rx;
+  hal::BusHealth h;
+  (void)hal::decode_rx_message(m.msg, CAN_MTU, 0, rx, h);
+  assert_int_equal(rx.frame.flags, 0U);
+}
+
 void a_bus_off_error_frame_is_noted_in_the_ports_health(void** /*state*/) {
   KernelMessage m{CAN_ERR_FLAG | CAN_ERR_BUSOFF, CAN_ERR_DLC};
   hal::RxFrame rx;
@@ -206,6 +231,8 @@ int main() {
       cmocka_unit_test(control_data_the_kernel_cut_off_counts_as_a_lost_frame),
       cmocka_unit_test(a_message_that_is_neither_a_classic_nor_an_fd_frame_is_refused),
       cmocka_unit_test(an_fd_frame_keeps_its_payload_and_flags),
+      cmocka_unit_test(a_classic_frame_whose_dlc_code_is_above_8_is_marked),
+      cmocka_unit_test(a_classic_frame_with_dlc_8_carries_no_flag),
       cmocka_unit_test(a_bus_off_error_frame_is_noted_in_the_ports_health),
   };
   return cmocka_run_group_tests_name("SocketCAN without an interface", tests, nullptr, nullptr);

@@ -107,6 +107,15 @@ void an_fd_frame_on_the_cob_id_is_rejected_as_wrong_format(void** /*state*/) {
   expect_rejected(rx.on_frame(p.inverted, kT0 + 5U), Rejection::kWrongFormat);
 }
 
+void a_frame_whose_dlc_code_is_above_8_is_rejected_as_wrong_format(void** /*state*/) {
+  // Eight bytes, but the DLC the ICD asks for is 8, not 9..15.
+  canp::SrdoReceiver rx = axis1();
+  canp::FramePair p = encoder_pair(1U, 7U);
+  p.inverted.flags = hal::kFlagDlcAbove8;
+  (void)rx.on_frame(p.normal, kT0);
+  expect_rejected(rx.on_frame(p.inverted, kT0 + 5U), Rejection::kWrongFormat);
+}
+
 void a_frame_with_any_flag_is_no_classic_frame_and_is_rejected(void** /*state*/) {
   // A bit-rate-switch flag without FD (found by tests/fuzz): not classic either.
   canp::SrdoReceiver rx = axis1();
@@ -414,6 +423,7 @@ int main() {
       cmocka_unit_test(a_remote_frame_on_the_cob_id_is_rejected_as_wrong_format),
       cmocka_unit_test(a_frame_with_any_flag_is_no_classic_frame_and_is_rejected),
       cmocka_unit_test(an_fd_frame_on_the_cob_id_is_rejected_as_wrong_format),
+      cmocka_unit_test(a_frame_whose_dlc_code_is_above_8_is_rejected_as_wrong_format),
       cmocka_unit_test(a_pair_whose_bytes_are_not_inverted_is_rejected),
       cmocka_unit_test(a_pair_with_a_wrong_crc_is_rejected),
       cmocka_unit_test(a_crc_made_for_another_cob_id_is_rejected),
