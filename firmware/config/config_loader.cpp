@@ -59,6 +59,10 @@ bool load_bus(Checker& chk, const toml::table& t, BusConfig& b) {
 constexpr Range kLength{-5.0, 5.0, false};
 constexpr Range kAngleDeg{-360.0, 360.0, false};
 constexpr Range kJointDeg{-720.0, 720.0, false};
+/// Below the largest speed the ICD's velocity field (int16 mrad/s) reports,
+/// 32.767 rad/s (1877 deg/s): a bound at or above it would pass a reading
+/// that saturated there.
+constexpr Range kJointSpeedDegS{0.0, 1800.0, true};
 
 bool load_dh(Checker& chk, const toml::table& robot, const KeyPath& parent,
              std::array<DhRow, kJointCount>& dh) {
@@ -102,7 +106,7 @@ bool load_robot(Checker& chk, const toml::table& t, RobotConfig& r) {
                     read_real_array(chk, t, p, "tool_m", Range{-2.0, 2.0, false}, 1.0, r.tool_m) &&
                     read_real_array(chk, t, p, "q_min_deg", kJointDeg, kDegToRad, r.q_min_rad) &&
                     read_real_array(chk, t, p, "q_max_deg", kJointDeg, kDegToRad, r.q_max_rad) &&
-                    read_real_array(chk, t, p, "qdot_max_deg_s", Range{0.0, 3600.0, true},
+                    read_real_array(chk, t, p, "qdot_max_deg_s", kJointSpeedDegS,
                                     kDegToRad, r.qdot_max_rad_s) &&
                     read_real_array(chk, t, p, "qddot_max_deg_s2", Range{0.0, 36000.0, true},
                                     kDegToRad, r.qddot_max_rad_s2) &&

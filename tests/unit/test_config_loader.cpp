@@ -191,7 +191,10 @@ REFUSED(an_sct_of_one_period_is_refused_naming_the_period, "sct_of_one_period", 
 REFUSED(a_negative_capsule_radius_is_refused_with_value_and_range, "negative_radius", kOutOfRange,
         "robot.capsule_radius_m[1]", "-0.2 is out of range [0, 2]")
 REFUSED(a_zero_joint_speed_limit_is_refused_against_an_open_range, "zero_joint_speed", kOutOfRange,
-        "robot.qdot_max_deg_s[0]", "0 is out of range (0, 3600]")
+        "robot.qdot_max_deg_s[0]", "0 is out of range (0, 1800]")
+REFUSED(a_joint_speed_limit_beyond_the_icds_velocity_field_is_refused,
+        "joint_speed_beyond_velocity_field", kOutOfRange, "robot.qdot_max_deg_s[0]",
+        "1900 is out of range (0, 1800]")
 REFUSED(an_empty_joint_range_is_refused_with_both_ends, "empty_joint_range", kInconsistent,
         "robot.q_max_deg[0]", "-170 must be greater than q_min_deg of the same joint (-170)")
 REFUSED(a_reference_pose_outside_the_range_is_refused_with_the_range, "reference_outside_range",
@@ -248,6 +251,7 @@ int main() {
       cmocka_unit_test(an_sct_of_one_period_is_refused_naming_the_period),
       cmocka_unit_test(a_negative_capsule_radius_is_refused_with_value_and_range),
       cmocka_unit_test(a_zero_joint_speed_limit_is_refused_against_an_open_range),
+      cmocka_unit_test(a_joint_speed_limit_beyond_the_icds_velocity_field_is_refused),
       cmocka_unit_test(an_empty_joint_range_is_refused_with_both_ends),
       cmocka_unit_test(a_reference_pose_outside_the_range_is_refused_with_the_range),
       cmocka_unit_test(an_unknown_offset_frame_is_refused_quoting_it),
