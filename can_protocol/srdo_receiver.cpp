@@ -46,7 +46,9 @@ bool SrdoReceiver::timed_out(std::uint64_t now_us) const {
   return !valid_ || elapsed(now_us, last_accept_us_) > config_.sct_us;
 }
 
-void SrdoReceiver::count(Rejection cause) { ++diag_.rejected[static_cast<std::size_t>(cause)]; }
+void SrdoReceiver::count(Rejection cause) {
+  ++diag_.rejected[static_cast<std::size_t>(cause)];
+}
 
 PairEvent SrdoReceiver::reject(Rejection cause, std::uint64_t time_us) {
   count(cause);

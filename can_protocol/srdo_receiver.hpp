@@ -171,7 +171,7 @@ class SrdoReceiver {
   /// Count @p cause and report the rejection at @p time_us.
   [[nodiscard]] PairEvent reject(Rejection cause, std::uint64_t time_us);
   [[nodiscard]] PairEvent complete(const hal::CanFrame& normal, const hal::CanFrame& inverted,
-                     std::uint64_t time_us);
+                                   std::uint64_t time_us);
   [[nodiscard]] PairEvent expire(std::uint64_t now_us);
   /// SCT passed since the last accepted pair (or reset), not yet counted.
   [[nodiscard]] bool outage_uncounted(std::uint64_t now_us) const;

@@ -102,17 +102,17 @@ bool load_robot(Checker& chk, const toml::table& t, RobotConfig& r) {
                         "qddot_max_deg_s2", "q_ref_deg", "capsule_radius_m"})) {
     return false;
   }
-  const bool read = load_dh(chk, t, p, r.dh) &&
-                    read_real_array(chk, t, p, "tool_m", Range{-2.0, 2.0, false}, 1.0, r.tool_m) &&
-                    read_real_array(chk, t, p, "q_min_deg", kJointDeg, kDegToRad, r.q_min_rad) &&
-                    read_real_array(chk, t, p, "q_max_deg", kJointDeg, kDegToRad, r.q_max_rad) &&
-                    read_real_array(chk, t, p, "qdot_max_deg_s", kJointSpeedDegS,
-                                    kDegToRad, r.qdot_max_rad_s) &&
-                    read_real_array(chk, t, p, "qddot_max_deg_s2", Range{0.0, 36000.0, true},
-                                    kDegToRad, r.qddot_max_rad_s2) &&
-                    read_real_array(chk, t, p, "q_ref_deg", kJointDeg, kDegToRad, r.q_ref_rad) &&
-                    read_real_array(chk, t, p, "capsule_radius_m", Range{0.0, 2.0, false}, 1.0,
-                                    r.capsule_radius_m);
+  const bool read =
+      load_dh(chk, t, p, r.dh) &&
+      read_real_array(chk, t, p, "tool_m", Range{-2.0, 2.0, false}, 1.0, r.tool_m) &&
+      read_real_array(chk, t, p, "q_min_deg", kJointDeg, kDegToRad, r.q_min_rad) &&
+      read_real_array(chk, t, p, "q_max_deg", kJointDeg, kDegToRad, r.q_max_rad) &&
+      read_real_array(chk, t, p, "qdot_max_deg_s", kJointSpeedDegS, kDegToRad, r.qdot_max_rad_s) &&
+      read_real_array(chk, t, p, "qddot_max_deg_s2", Range{0.0, 36000.0, true}, kDegToRad,
+                      r.qddot_max_rad_s2) &&
+      read_real_array(chk, t, p, "q_ref_deg", kJointDeg, kDegToRad, r.q_ref_rad) &&
+      read_real_array(chk, t, p, "capsule_radius_m", Range{0.0, 2.0, false}, 1.0,
+                      r.capsule_radius_m);
   if (!read) {
     return false;
   }

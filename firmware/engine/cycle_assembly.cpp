@@ -32,31 +32,42 @@ CycleAssembly::Slot& CycleAssembly::slot_for(std::uint8_t counter) {
   return *slot;
 }
 
-bool CycleAssembly::add(std::size_t axis_index, const canp::EncoderSample& s,
-                        EncoderCycle& complete) {
+CycleAssembly::Added CycleAssembly::add(std::size_t axis_index, const canp::EncoderSample& s,
+                                        EncoderCycle& complete) {
   if (axis_index >= canp::kAxisCount) {
-    return false;
+    return Added::kPartial;
   }
   if (have_data_decision_ &&
       static_cast<std::uint8_t>(last_data_counter_ - s.counter) < kLateWindow) {
-    return false;
+    return Added::kPartial;
   }
+  const std::uint8_t past_data = static_cast<std::uint8_t>(s.counter - last_data_counter_);
+  const bool decided_without_data = have_data_decision_ && past_data >= 1U && past_data <= ahead_;
   Slot& slot = slot_for(s.counter);
   slot.data.position_urad[axis_index] = s.position_urad;
   slot.data.velocity_mrad_s[axis_index] = s.velocity_mrad_s;
   slot.have = static_cast<std::uint8_t>(slot.have | (1U << axis_index));
   if (slot.have != kAllAxes) {
-    return false;
+    return Added::kPartial;
+  }
+  if (decided_without_data) {
+    slot.used = false;  // decided already: its STO half left, with its counter
+    return Added::kLate;
   }
   complete = slot.data;
   complete.complete = true;
-  return true;
+  return Added::kComplete;
 }
 
 void CycleAssembly::decided(std::uint8_t counter, bool from_data) {
   if (from_data) {
     have_data_decision_ = true;
     last_data_counter_ = counter;
+    ahead_ = 0U;
+    ahead_closed_ = false;
+  } else if (have_data_decision_ && !ahead_closed_ && ahead_ < kLateWindow &&
+             counter == static_cast<std::uint8_t>(last_data_counter_ + ahead_ + 1U)) {
+    ++ahead_;
   }
   for (Slot& slot : slots_) {
     if (slot.used && counter_not_after(slot.counter, counter)) {

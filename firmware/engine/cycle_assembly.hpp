@@ -5,9 +5,12 @@
  *
  * A cycle is complete when every axis has an accepted pair with its counter.
  * Two counters are assembled at a time (the current one and a head start on
- * the next); a third evicts the older. Late data of a counter already decided
- * from data is dropped; only a few counters back count as late, anything else
- * is a producer (re)starting with its own counter, which is followed.
+ * the next); a third evicts the older. Late data is dropped, never decided a
+ * second time: data of a counter already decided from data (a few counters
+ * back), and data of a counter the watchdog decided without data since then
+ * (its producers were late, not restarted). Anything else, and anything after
+ * a producer's restart, is a producer (re)starting with its own counter,
+ * which is followed.
  * No allocation, fixed storage.
  */
 #pragma once
@@ -27,20 +30,36 @@ namespace plc {
 
 class CycleAssembly {
  public:
-  /// Counters this far behind the last data-based decision are late data.
+  /// Counters this far behind the last data-based decision are late data;
+  /// as many decided without data after it are too.
   static constexpr std::uint8_t kLateWindow = 8U;
+
+  /// What one axis's sample did.
+  enum class Added : std::uint8_t {
+    kPartial,   ///< taken; its cycle still misses an axis (or the sample is late)
+    kComplete,  ///< it completed the cycle of its counter: decide it
+    kLate,      ///< it completed a cycle the watchdog decided already: dropped
+  };
 
   /**
    * @brief Take axis @p axis_index (0..5) of @p s.
-   * @return true when this completed the cycle of s.counter: @p complete
-   * holds it (complete = true)
+   * @return kComplete when this completed the cycle of s.counter: @p
+   * complete holds it (complete = true)
    */
-  [[nodiscard]] bool add(std::size_t axis_index, const canp::EncoderSample& s,
-                         EncoderCycle& complete);
+  [[nodiscard]] Added add(std::size_t axis_index, const canp::EncoderSample& s,
+                          EncoderCycle& complete);
 
   /// Cycle @p counter was decided (from data when @p from_data): older
   /// partial cycles are given up, and data for it from now on is late.
   void decided(std::uint8_t counter, bool from_data);
+
+  /// An encoder's producer restarted (its receiver was reset after SCT):
+  /// the counters decided without data are no longer its sequence, and its
+  /// data for them is followed, not dropped.
+  void producer_restarted() {
+    ahead_ = 0U;
+    ahead_closed_ = true;
+  }
 
   /// The handle producer's latest accepted sample.
   void take_handle(const canp::HandleSample& h) {
@@ -65,6 +84,10 @@ class CycleAssembly {
   std::array<Slot, 2> slots_{};
   bool have_data_decision_{false};
   std::uint8_t last_data_counter_{0U};
+  /// Counters the watchdog decided since the last data-based decision, at
+  /// most kLateWindow, none counted after a producer restarted.
+  std::uint8_t ahead_{0U};
+  bool ahead_closed_{false};
   bool have_handle_{false};
   canp::HandleSample handle_{};
 };

@@ -6,6 +6,7 @@
  */
 #include "firmware/engine/cycle_engine.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <iterator>
 #include <limits>
@@ -37,16 +38,25 @@ constexpr bool filters_pass_exactly_the_inputs() {
 }
 static_assert(filters_pass_exactly_the_inputs(), "the field filters and the ICD's inputs disagree");
 
-/// When the watchdog decides the next counter as incomplete: 1.5 T after
-/// the last decision, late enough for a slow cycle, early enough that the
-/// drive's SCT (> 2 T) never expires while the engine runs.
-constexpr std::uint64_t watchdog_due_us(std::uint64_t decided_us, std::uint32_t period_us) {
+/// When the watchdog decides the next counter as incomplete. After a
+/// decision from data, 1.5 T: late enough for a slow cycle, so that a late
+/// cycle's STO pair leaves at most 1.5 T after the previous one (a cell whose
+/// SCT is shorter has its drives time out first, into safe torque off too).
+/// After a decision of its own, T: while the inputs stay lost, an STO half
+/// still leaves every cycle, with the next counter.
+constexpr std::uint64_t watchdog_due_us(std::uint64_t decided_us, std::uint32_t period_us,
+                                        bool from_data) {
+  if (!from_data) {
+    return decided_us + period_us;
+  }
   return decided_us + period_us + period_us / 2U;
 }
 
 }  // namespace
 
-const char* state_name(PlcState s) { return canp::state_name(canp::state_byte(s)); }
+const char* state_name(PlcState s) {
+  return canp::state_name(canp::state_byte(s));
+}
 
 hal::CanStatus send_sto_half(hal::CanPort& field, ChannelId id, const canp::StoSample& sto) {
   canp::FramePair pair;
@@ -87,7 +97,7 @@ hal::Expected<void, StartRefusal> CycleEngine::init(const CellConfig& cell, Chan
   }
   field_lost_seen_ = field.health().rx_overflows;
   link_lost_seen_ = link.health().rx_overflows;
-  watchdog_us_ = watchdog_due_us(now_us, cell.cycle.period_us);
+  watchdog_us_ = watchdog_due_us(now_us, cell.cycle.period_us, true);
   emit(now_us, EventKind::kStart, id == ChannelId::kA ? "channel_a" : "channel_b", kNoValue,
        kNoValue, state_name(voter_.state()), core.signature());
   return {};
@@ -178,8 +188,19 @@ bool CycleEngine::on_field_frame_routed(const hal::RxFrame& rx) {
   }
   const canp::EncoderSample s = canp::decode_encoder(ev.event.payload.data());
   EncoderCycle complete;
-  if (assembly_.add(ev.index, s, complete)) {
-    decide(s.counter, complete, rx.rx_time_us);
+  switch (assembly_.add(ev.index, s, complete)) {
+    case CycleAssembly::Added::kComplete:
+      decide(s.counter, complete, rx.rx_time_us);
+      break;
+    case CycleAssembly::Added::kLate:
+      // The producers are alive, late: their next cycle is due within T, so
+      // the watchdog waits for it as after a decision from data instead of
+      // taking its counter too.
+      watchdog_us_ =
+          std::max(watchdog_us_, watchdog_due_us(rx.rx_time_us, cell_.cycle.period_us, true));
+      break;
+    case CycleAssembly::Added::kPartial:
+      break;
   }
   return expired;
 }
@@ -248,7 +269,7 @@ void CycleEngine::decide(std::uint8_t counter, const EncoderCycle& data, std::ui
   last_decided_ = counter;
   assembly_.decided(counter, data.complete);
   next_counter_ = static_cast<std::uint8_t>(counter + 1U);
-  watchdog_us_ = watchdog_due_us(now_us, cell_.cycle.period_us);
+  watchdog_us_ = watchdog_due_us(now_us, cell_.cycle.period_us, data.complete);
   vote_due(now_us);
 }
 
@@ -417,6 +438,8 @@ void CycleEngine::resync_timed_out(std::uint64_t now_us) {
       outage_seen_[i] = true;
       if (i == canp::kHandleSrdoIndex) {
         assembly_.forget_handle();  // a stale handle sample must not count after the reset
+      } else {
+        assembly_.producer_restarted();
       }
       router_.reset_one(i, now_us);
       emit(now_us, EventKind::kResync, "sct_timeout", kNoValue, kNoValue, "",

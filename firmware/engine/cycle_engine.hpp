@@ -23,8 +23,11 @@
  * and deadline, so the STO halves keep counter order and each still leaves
  * by its own deadline.
  * Watchdog: when no cycle has been decided for 1.5 T, the next counter is
- * decided as incomplete (inputs missing), so that an STO half leaves every
- * cycle even when the inputs stop, with contiguous counters.
+ * decided as incomplete (inputs missing), and again every T while none
+ * completes, so that an STO half leaves every cycle even when the inputs
+ * stop, with contiguous counters. The data of a cycle the watchdog decided,
+ * come late, is dropped (CycleAssembly), and the watchdog then waits 1.5 T
+ * for the next cycle instead of taking its counter too.
  * A receiver whose producer exceeded SCT is reset once its outage is seen
  * (the ICD's first pair after a reset is accepted with any counter), so the
  * bus can resynchronise; the outage itself has tripped the PLC already.

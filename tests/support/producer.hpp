@@ -73,10 +73,15 @@ class Producer {
   [[nodiscard]] std::uint8_t last_counter() const { return last_counter_; }
   /// From now on, axis @p axis (1..6; 0 = none) sends nothing.
   void drop_axis(std::size_t axis) { drop_axis_ = axis; }
+  /// From now on, the handle sends nothing.
+  void drop_handle() { drop_handle_ = true; }
 
  private:
   template <typename FieldBus>
   void send_handle(FieldBus& p, std::uint64_t at_us, const Handle& h) const {
+    if (drop_handle_) {
+      return;
+    }
     canp::FramePair pair;
     canp::encode_handle(canp::HandleSample{h.enabling, h.estop_healthy, h.reset_pressed, counter_},
                         pair);
@@ -89,6 +94,7 @@ class Producer {
   std::uint8_t last_counter_{0U};
   double q1_rad_{0.0};
   std::size_t drop_axis_{0U};
+  bool drop_handle_{false};
   HandleOrder order_;
 };
 

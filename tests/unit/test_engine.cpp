@@ -300,17 +300,29 @@ void a_vote_waiting_for_the_peer_is_due_from_its_deadline_on(void** /*state*/) {
   assert_true(a.due_at(deadline));
 }
 
+/// Running, then two more cycles without the handle, to @p until_us: the
+/// handle's last pair came at the start of the last cycle before (returned).
+/// The encoders go on, so neither a vote nor the watchdog is due between
+/// the cycles, where the handle's SCT runs out.
+std::uint64_t handle_silent_until(Rig& r, std::uint64_t until_us) {
+  r.start_running();
+  const std::uint64_t last = r.t - kT;
+  r.producer.drop_handle();
+  r.producer.cycle(*r.plc, r.t, Handle{}, kSafe_rad_s);
+  r.producer.cycle(*r.plc, r.t + kT, Handle{}, kSafe_rad_s);
+  r.plc->run_until(last + until_us);
+  return last;
+}
+
 void a_silent_producer_is_due_sct_after_its_last_pair_until_its_receiver_is_reset(
     void** /*state*/) {
   Rig r;
-  r.start_running();
-  const std::uint64_t last = r.t - kT;  // the last cycle's frames, within 0.3 ms of it
   const std::uint64_t sct = testcells::shipped().cycle.sct_us;
+  const std::uint64_t last = handle_silent_until(r, sct);
   plc::CycleEngine& a = r.plc->engine(plc::ChannelId::kA);
-  r.plc->run_until(last + sct);  // the watchdog has decided once since
   assert_false(a.due_at(last + sct));
-  const std::uint64_t past = last + sct + 301U;
-  assert_true(a.next_deadline_us() > past);  // neither a vote nor the watchdog
+  const std::uint64_t past = last + sct + 301U;  // the pair took at most 0.3 ms
+  assert_true(a.next_deadline_us() > past);      // neither a vote nor the watchdog
   assert_true(a.due_at(past));
   r.plc->run_until(past);  // counted and reset
   assert_false(a.due_at(past));
@@ -319,17 +331,12 @@ void a_silent_producer_is_due_sct_after_its_last_pair_until_its_receiver_is_rese
 void a_producer_whose_late_half_counted_its_outage_is_due_until_its_receiver_is_reset(
     void** /*state*/) {
   Rig r;
-  r.start_running();
-  const std::uint64_t last = r.t - kT;
   const std::uint64_t sct = testcells::shipped().cycle.sct_us;
+  const std::uint64_t last = handle_silent_until(r, sct);
   plc::CycleEngine& a = r.plc->engine(plc::ChannelId::kA);
-  r.plc->run_until(last + sct);
   const std::uint64_t past = last + sct + 301U;
-  // One half of every object, after SCT: each receiver counts its outage on
-  // it, so only the resynchronisation of the receivers is left to poll.
-  for (std::size_t axis = 1U; axis <= canp::kAxisCount; ++axis) {
-    a.on_field_frame(hal::RxFrame{testframes::encoder_pair(axis, 0U).normal, past, 0U});
-  }
+  // One half of the handle, after SCT: its receiver counts its outage on it,
+  // so only the resynchronisation of the receiver is left to poll.
   a.on_field_frame(hal::RxFrame{testframes::frame(canp::kHandleCobId, "01012768"), past, 0U});
   assert_true(a.next_deadline_us() > past);
   assert_true(a.due_at(past));
@@ -380,8 +387,8 @@ void a_missing_axis_trips_on_inputs_and_the_sto_keeps_flowing(void** /*state*/) 
   assert_false(d.torque_permitted);
   assert_int_equal(d.state, kTripped);
   assert_true(r.ev_a.has("trip:inputs"));
-  // The watchdog decides every 1.5 T without inputs: at least 6 halves in 10 cycles.
-  assert_true(r.plc->engine(plc::ChannelId::kA).cycles_voted() - voted >= 6U);
+  // The watchdog decides 1.5 T after the last cycle, then every T: 9 halves in 10 cycles.
+  assert_true(r.plc->engine(plc::ChannelId::kA).cycles_voted() - voted >= 9U);
 }
 
 /// Every vote of both engines, as each sent its STO half.
@@ -562,12 +569,14 @@ void an_sto_half_leaves_every_cycle_while_torque_is_off(void** /*state*/) {
 
 void a_producer_starting_with_any_counter_is_taken_up_at_once(void** /*state*/) {
   // The watchdog has counted on its own for 60 ms; the producer starts at a
-  // counter just behind the watchdog's: the PLC follows the producer.
+  // counter behind the watchdog's: the PLC follows the producer. (Just
+  // behind the four verdicts the link holds: a verdict for one of those
+  // counters again would be a repetition on the link, a trip of its own.)
   Rig r;
   r.plc->run_until(r.t + 60000U);
   r.t += 60000U;
   const std::uint8_t watchdog = r.plc->engine(plc::ChannelId::kA).last_cycle().counter;
-  testrig::Producer behind{kT, static_cast<std::uint8_t>(watchdog - 3U)};
+  testrig::Producer behind{kT, static_cast<std::uint8_t>(watchdog - 6U)};
   for (int i = 0; i < 4; ++i) {
     behind.cycle(*r.plc, r.t, Handle{}, kSafe_rad_s);
     r.t += kT;
@@ -578,6 +587,82 @@ void a_producer_starting_with_any_counter_is_taken_up_at_once(void** /*state*/) 
   r.plc->run_until(r.t);
   assert_int_equal(r.plc->drive().state, kRun);
   assert_int_equal(r.plc->drive().counter, behind.last_counter());
+}
+
+/// Each vote's counter is the one before it + 1: none twice, none skipped.
+void expect_contiguous_counters(const std::vector<plc::CycleRecord>& votes, const char* channel) {
+  for (std::size_t i = 1U; i < votes.size(); ++i) {
+    if (votes[i].counter != static_cast<std::uint8_t>(votes[i - 1U].counter + 1U)) {
+      print_error("channel %s: vote %zu has counter %u after %u\n", channel, i, votes[i].counter,
+                  votes[i - 1U].counter);
+      fail();
+    }
+  }
+}
+
+void while_the_inputs_stay_lost_an_sto_half_leaves_every_cycle_with_the_next_counter(
+    void** /*state*/) {
+  Rig r;
+  r.start_running();
+  Votes votes;
+  r.plc->engine(plc::ChannelId::kA).set_listener(&votes);
+  r.plc->engine(plc::ChannelId::kB).set_listener(&votes);
+  const std::uint64_t lost_us = r.t;  // the next cycle's frames never come
+  r.plc->run_until(lost_us + 10U * kT);
+  // The first 1.5 T after the last cycle, then one every T.
+  assert_true(votes.a.size() >= 9U);
+  for (std::size_t i = 1U; i < votes.a.size(); ++i) {
+    assert_true(votes.a[i].time_us - votes.a[i - 1U].time_us <= kT);
+  }
+  expect_contiguous_counters(votes.a, "A");
+  expect_contiguous_counters(votes.b, "B");
+  assert_int_equal(r.plc->drive().counter, votes.a.back().counter);  // the drive took each pair
+  assert_false(r.plc->drive().torque_permitted);
+}
+
+void a_cycle_the_watchdog_decided_before_its_late_data_came_is_not_decided_again(void** /*state*/) {
+  // From the next cycle on, every frame comes 2.5 ms late (within SCT): the
+  // watchdog decides the first late cycle at 1.5 T; its data is dropped, the
+  // later cycles are decided from their data, and no counter goes out twice.
+  Rig r;
+  r.start_running();
+  Votes votes;
+  r.plc->engine(plc::ChannelId::kA).set_listener(&votes);
+  r.plc->engine(plc::ChannelId::kB).set_listener(&votes);
+  const std::uint8_t first_late = static_cast<std::uint8_t>(r.producer.last_counter() + 1U);
+  for (int i = 0; i < 6; ++i) {
+    r.producer.cycle(*r.plc, r.t + 2500U, Handle{}, kSafe_rad_s);
+    r.t += kT;
+    r.plc->run_until(r.t + 2500U);
+  }
+  expect_contiguous_counters(votes.a, "A");
+  expect_contiguous_counters(votes.b, "B");
+  assert_int_equal(votes.a.front().counter, first_late);
+  assert_int_equal(votes.a.front().cause, plc::VoteCause::kInputs);  // the watchdog's
+  assert_int_equal(votes.a.back().counter, r.producer.last_counter());
+  assert_true((votes.a.back().own_bits & canp::kVerdictInputs) != 0U);  // decided from its data
+  assert_int_equal(r.plc->drive().counter, r.producer.last_counter());
+}
+
+void a_producer_restarted_after_sct_is_followed_on_a_counter_the_watchdog_decided(
+    void** /*state*/) {
+  // Every producer silent for 8 T (past SCT: the receivers are reset), the
+  // watchdog deciding on its own; they restart on a counter it decided
+  // 6 cycles ago (not among the four verdicts the link holds): that is a
+  // new sequence, decided at once, not late data.
+  Rig r;
+  r.start_running();
+  const std::uint8_t last_data = r.producer.last_counter();
+  r.plc->run_until(r.t + 8U * kT);
+  r.t += 8U * kT;
+  Votes votes;
+  r.plc->engine(plc::ChannelId::kA).set_listener(&votes);
+  const std::uint8_t restart = static_cast<std::uint8_t>(last_data + 2U);
+  testrig::Producer again{kT, restart};
+  again.cycle(*r.plc, r.t, Handle{}, kSafe_rad_s);
+  r.plc->run_until(r.t + 1000U);
+  assert_int_equal(votes.a.size(), 1U);
+  assert_int_equal(votes.a[0].counter, restart);
 }
 
 void with_no_inputs_at_all_the_watchdog_still_sends_sto(void** /*state*/) {
@@ -939,6 +1024,11 @@ int main() {
       cmocka_unit_test(an_sto_half_leaves_every_cycle_while_torque_is_off),
       cmocka_unit_test(a_producer_starting_with_any_counter_is_taken_up_at_once),
       cmocka_unit_test(with_no_inputs_at_all_the_watchdog_still_sends_sto),
+      cmocka_unit_test(
+          while_the_inputs_stay_lost_an_sto_half_leaves_every_cycle_with_the_next_counter),
+      cmocka_unit_test(a_cycle_the_watchdog_decided_before_its_late_data_came_is_not_decided_again),
+      cmocka_unit_test(
+          a_producer_restarted_after_sct_is_followed_on_a_counter_the_watchdog_decided),
       cmocka_unit_test(a_repeated_encoder_pair_trips_though_the_genuine_pair_arrived),
       cmocka_unit_test(a_forged_pair_with_a_valid_crc_and_a_stale_counter_trips),
       cmocka_unit_test(a_lone_inserted_half_that_expires_trips),
