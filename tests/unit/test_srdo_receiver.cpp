@@ -99,30 +99,27 @@ void a_remote_frame_on_the_cob_id_is_rejected_as_wrong_format(void** /*state*/) 
   expect_rejected(rx.on_frame(p.normal, kT0), Rejection::kWrongFormat);
 }
 
-void an_fd_frame_on_the_cob_id_is_rejected_as_wrong_format(void** /*state*/) {
+/// The normal half as sent, then the inverted half carrying @p flags: wrong_format.
+void expect_inverted_with_flags_refused(std::uint8_t flags) {
   canp::SrdoReceiver rx = axis1();
   canp::FramePair p = encoder_pair(1U, 7U);
-  p.inverted.flags = hal::kFlagFd;
+  p.inverted.flags = flags;
   (void)rx.on_frame(p.normal, kT0);
   expect_rejected(rx.on_frame(p.inverted, kT0 + 5U), Rejection::kWrongFormat);
+}
+
+void an_fd_frame_on_the_cob_id_is_rejected_as_wrong_format(void** /*state*/) {
+  expect_inverted_with_flags_refused(hal::kFlagFd);
 }
 
 void a_frame_whose_dlc_code_is_above_8_is_rejected_as_wrong_format(void** /*state*/) {
   // Eight bytes, but the DLC the ICD asks for is 8, not 9..15.
-  canp::SrdoReceiver rx = axis1();
-  canp::FramePair p = encoder_pair(1U, 7U);
-  p.inverted.flags = hal::kFlagDlcAbove8;
-  (void)rx.on_frame(p.normal, kT0);
-  expect_rejected(rx.on_frame(p.inverted, kT0 + 5U), Rejection::kWrongFormat);
+  expect_inverted_with_flags_refused(hal::kFlagDlcAbove8);
 }
 
 void a_frame_with_any_flag_is_no_classic_frame_and_is_rejected(void** /*state*/) {
   // A bit-rate-switch flag without FD (found by tests/fuzz): not classic either.
-  canp::SrdoReceiver rx = axis1();
-  canp::FramePair p = encoder_pair(1U, 7U);
-  p.inverted.flags = hal::kFlagFdBrs;
-  (void)rx.on_frame(p.normal, kT0);
-  expect_rejected(rx.on_frame(p.inverted, kT0 + 5U), Rejection::kWrongFormat);
+  expect_inverted_with_flags_refused(hal::kFlagFdBrs);
 }
 
 void a_pair_whose_bytes_are_not_inverted_is_rejected(void** /*state*/) {
