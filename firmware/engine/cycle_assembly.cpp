@@ -37,12 +37,11 @@ CycleAssembly::Added CycleAssembly::add(std::size_t axis_index, const canp::Enco
   if (axis_index >= canp::kAxisCount) {
     return Added::kPartial;
   }
-  if (have_data_decision_ &&
-      static_cast<std::uint8_t>(last_data_counter_ - s.counter) < kLateWindow) {
-    return Added::kPartial;
+  // Before the first decision from data the producers are starting: the
+  // watchdog's counters are no sequence of theirs.
+  if (have_data_decision_ && static_cast<std::uint8_t>(last_decided_ - s.counter) < kLateWindow) {
+    return Added::kLate;
   }
-  const std::uint8_t past_data = static_cast<std::uint8_t>(s.counter - last_data_counter_);
-  const bool decided_without_data = have_data_decision_ && past_data >= 1U && past_data <= ahead_;
   Slot& slot = slot_for(s.counter);
   slot.data.position_urad[axis_index] = s.position_urad;
   slot.data.velocity_mrad_s[axis_index] = s.velocity_mrad_s;
@@ -50,25 +49,14 @@ CycleAssembly::Added CycleAssembly::add(std::size_t axis_index, const canp::Enco
   if (slot.have != kAllAxes) {
     return Added::kPartial;
   }
-  if (decided_without_data) {
-    slot.used = false;  // decided already: its STO half left, with its counter
-    return Added::kLate;
-  }
   complete = slot.data;
   complete.complete = true;
   return Added::kComplete;
 }
 
 void CycleAssembly::decided(std::uint8_t counter, bool from_data) {
-  if (from_data) {
-    have_data_decision_ = true;
-    last_data_counter_ = counter;
-    ahead_ = 0U;
-    ahead_closed_ = false;
-  } else if (have_data_decision_ && !ahead_closed_ && ahead_ < kLateWindow &&
-             counter == static_cast<std::uint8_t>(last_data_counter_ + ahead_ + 1U)) {
-    ++ahead_;
-  }
+  have_data_decision_ = have_data_decision_ || from_data;
+  last_decided_ = counter;
   for (Slot& slot : slots_) {
     if (slot.used && counter_not_after(slot.counter, counter)) {
       slot.used = false;

@@ -5,12 +5,11 @@
  *
  * A cycle is complete when every axis has an accepted pair with its counter.
  * Two counters are assembled at a time (the current one and a head start on
- * the next); a third evicts the older. Late data is dropped, never decided a
- * second time: data of a counter already decided from data (a few counters
- * back), and data of a counter the watchdog decided without data since then
- * (its producers were late, not restarted). Anything else, and anything after
- * a producer's restart, is a producer (re)starting with its own counter,
- * which is followed.
+ * the next); a third evicts the older. Once a cycle has been decided from
+ * data, a sample of a counter at most a few counters up to the last decided
+ * one, from data or by the watchdog, is late: it is dropped, and no counter
+ * is decided twice. Anything else is a producer (re)starting with its own
+ * counter, which is followed.
  * No allocation, fixed storage.
  */
 #pragma once
@@ -30,15 +29,14 @@ namespace plc {
 
 class CycleAssembly {
  public:
-  /// Counters this far behind the last data-based decision are late data;
-  /// as many decided without data after it are too.
+  /// A sample this many counters up to the last decided one is late.
   static constexpr std::uint8_t kLateWindow = 8U;
 
   /// What one axis's sample did.
   enum class Added : std::uint8_t {
-    kPartial,   ///< taken; its cycle still misses an axis (or the sample is late)
+    kPartial,   ///< taken; its cycle still misses an axis
     kComplete,  ///< it completed the cycle of its counter: decide it
-    kLate,      ///< it completed a cycle the watchdog decided already: dropped
+    kLate,      ///< its counter was decided already: dropped
   };
 
   /**
@@ -50,16 +48,8 @@ class CycleAssembly {
                           EncoderCycle& complete);
 
   /// Cycle @p counter was decided (from data when @p from_data): older
-  /// partial cycles are given up, and data for it from now on is late.
+  /// partial cycles are given up, and samples for it from now on are late.
   void decided(std::uint8_t counter, bool from_data);
-
-  /// An encoder's producer restarted (its receiver was reset after SCT):
-  /// the counters decided without data are no longer its sequence, and its
-  /// data for them is followed, not dropped.
-  void producer_restarted() {
-    ahead_ = 0U;
-    ahead_closed_ = true;
-  }
 
   /// The handle producer's latest accepted sample.
   void take_handle(const canp::HandleSample& h) {
@@ -83,11 +73,7 @@ class CycleAssembly {
 
   std::array<Slot, 2> slots_{};
   bool have_data_decision_{false};
-  std::uint8_t last_data_counter_{0U};
-  /// Counters the watchdog decided since the last data-based decision, at
-  /// most kLateWindow, none counted after a producer restarted.
-  std::uint8_t ahead_{0U};
-  bool ahead_closed_{false};
+  std::uint8_t last_decided_{0U};
   bool have_handle_{false};
   canp::HandleSample handle_{};
 };

@@ -43,7 +43,8 @@ static_assert(filters_pass_exactly_the_inputs(), "the field filters and the ICD'
 /// cycle's STO pair leaves at most 1.5 T after the previous one (a cell whose
 /// SCT is shorter has its drives time out first, into safe torque off too).
 /// After a decision of its own, T: while the inputs stay lost, an STO half
-/// still leaves every cycle, with the next counter.
+/// still leaves every cycle, with the next counter (1.5 T again once late
+/// data shows the producers are alive: see on_field_frame_routed).
 constexpr std::uint64_t watchdog_due_us(std::uint64_t decided_us, std::uint32_t period_us,
                                         bool from_data) {
   if (!from_data) {
@@ -193,11 +194,12 @@ bool CycleEngine::on_field_frame_routed(const hal::RxFrame& rx) {
       decide(s.counter, complete, rx.rx_time_us);
       break;
     case CycleAssembly::Added::kLate:
-      // The producers are alive, late: their next cycle is due within T, so
-      // the watchdog waits for it as after a decision from data instead of
-      // taking its counter too.
+      // The producers are alive, behind the watchdog's counters: it keeps
+      // 1.5 T from its last decision, as after one from data, so that they
+      // gain on it and are taken up again (at T it could take every counter
+      // just before their data, for good).
       watchdog_us_ =
-          std::max(watchdog_us_, watchdog_due_us(rx.rx_time_us, cell_.cycle.period_us, true));
+          std::max(watchdog_us_, watchdog_due_us(last_decided_us_, cell_.cycle.period_us, true));
       break;
     case CycleAssembly::Added::kPartial:
       break;
@@ -267,6 +269,7 @@ void CycleEngine::decide(std::uint8_t counter, const EncoderCycle& data, std::ui
       handle_now};
   ++pending_count_;
   last_decided_ = counter;
+  last_decided_us_ = now_us;
   assembly_.decided(counter, data.complete);
   next_counter_ = static_cast<std::uint8_t>(counter + 1U);
   watchdog_us_ = watchdog_due_us(now_us, cell_.cycle.period_us, data.complete);
@@ -438,8 +441,6 @@ void CycleEngine::resync_timed_out(std::uint64_t now_us) {
       outage_seen_[i] = true;
       if (i == canp::kHandleSrdoIndex) {
         assembly_.forget_handle();  // a stale handle sample must not count after the reset
-      } else {
-        assembly_.producer_restarted();
       }
       router_.reset_one(i, now_us);
       emit(now_us, EventKind::kResync, "sct_timeout", kNoValue, kNoValue, "",

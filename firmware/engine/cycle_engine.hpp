@@ -25,9 +25,10 @@
  * Watchdog: when no cycle has been decided for 1.5 T, the next counter is
  * decided as incomplete (inputs missing), and again every T while none
  * completes, so that an STO half leaves every cycle even when the inputs
- * stop, with contiguous counters. The data of a cycle the watchdog decided,
- * come late, is dropped (CycleAssembly), and the watchdog then waits 1.5 T
- * for the next cycle instead of taking its counter too.
+ * stop, with contiguous counters. Data of a counter already decided, come
+ * late, is dropped (CycleAssembly: no counter is decided twice), and while
+ * such data comes the watchdog keeps 1.5 T, so that the producers gain on
+ * its counters and their data is decided again.
  * A receiver whose producer exceeded SCT is reset once its outage is seen
  * (the ICD's first pair after a reset is accepted with any counter), so the
  * bus can resynchronise; the outage itself has tripped the PLC already.
@@ -274,6 +275,7 @@ class CycleEngine {
   static constexpr std::size_t kLookFrames = 4U;
   bool looking_{false};
   std::uint8_t last_decided_{0U};
+  std::uint64_t last_decided_us_{0U};
   std::uint8_t next_counter_{0U};
   std::uint64_t watchdog_us_{0U};
   /// Decided cycles waiting for their votes, oldest first. Two: a cycle

@@ -644,25 +644,59 @@ void a_cycle_the_watchdog_decided_before_its_late_data_came_is_not_decided_again
   assert_int_equal(r.plc->drive().counter, r.producer.last_counter());
 }
 
-void a_producer_restarted_after_sct_is_followed_on_a_counter_the_watchdog_decided(
-    void** /*state*/) {
-  // Every producer silent for 8 T (past SCT: the receivers are reset), the
-  // watchdog deciding on its own; they restart on a counter it decided
-  // 6 cycles ago (not among the four verdicts the link holds): that is a
-  // new sequence, decided at once, not late data.
-  Rig r;
+/// The longest time between two votes of @p votes.
+std::uint64_t longest_gap_us(const std::vector<plc::CycleRecord>& votes) {
+  std::uint64_t longest = 0U;
+  for (std::size_t i = 1U; i < votes.size(); ++i) {
+    longest = std::max(longest, votes[i].time_us - votes[i - 1U].time_us);
+  }
+  return longest;
+}
+
+/// After a pause of @p pause cycles, the producers go on with their own
+/// sequence for @p cycles, each cycle's frames @p late_us after its time.
+/// The votes of channel A from the pause on.
+std::vector<plc::CycleRecord> resume_after_pause(Rig& r, std::uint32_t pause, int cycles,
+                                                 std::uint64_t late_us) {
   r.start_running();
-  const std::uint8_t last_data = r.producer.last_counter();
-  r.plc->run_until(r.t + 8U * kT);
-  r.t += 8U * kT;
   Votes votes;
   r.plc->engine(plc::ChannelId::kA).set_listener(&votes);
-  const std::uint8_t restart = static_cast<std::uint8_t>(last_data + 2U);
-  testrig::Producer again{kT, restart};
-  again.cycle(*r.plc, r.t, Handle{}, kSafe_rad_s);
-  r.plc->run_until(r.t + 1000U);
-  assert_int_equal(votes.a.size(), 1U);
-  assert_int_equal(votes.a[0].counter, restart);
+  r.plc->engine(plc::ChannelId::kB).set_listener(&votes);
+  r.plc->run_until(r.t + pause * kT);
+  r.t += pause * kT;
+  for (int i = 0; i < cycles; ++i) {
+    r.producer.cycle(*r.plc, r.t + late_us, Handle{}, kSafe_rad_s);
+    r.t += kT;
+    r.plc->run_until(r.t + late_us);
+  }
+  expect_contiguous_counters(votes.a, "A");
+  expect_contiguous_counters(votes.b, "B");
+  r.plc->engine(plc::ChannelId::kA).set_listener(nullptr);
+  r.plc->engine(plc::ChannelId::kB).set_listener(nullptr);
+  return votes.a;
+}
+
+void producers_resuming_their_sequence_after_a_pause_are_taken_up_again_with_no_counter_twice(
+    void** /*state*/) {
+  // Three cycles silent, then the producers' next counters: the watchdog
+  // has decided those already, so their data is late until it passes the
+  // watchdog's counter; meanwhile STO halves go on at most 1.5 T apart.
+  Rig r;
+  const std::vector<plc::CycleRecord> votes = resume_after_pause(r, 3U, 20, 0U);
+  assert_true(longest_gap_us(votes) <= kT + kT / 2U);
+  assert_true((votes.back().own_bits & canp::kVerdictInputs) != 0U);  // from its data
+  assert_int_equal(votes.back().counter, r.producer.last_counter());
+}
+
+void producers_whose_frames_straddle_the_watchdog_are_taken_up_again(void** /*state*/) {
+  // From one cycle on every frame comes 2.05 ms late: the watchdog falls
+  // inside a cycle's frames (1.5 T after the last decision); the samples
+  // after it are late and keep it at 1.5 T until the data is ahead again.
+  Rig r;
+  const std::vector<plc::CycleRecord> votes = resume_after_pause(r, 0U, 20, 2050U);
+  assert_true(longest_gap_us(votes) <= kT + kT / 2U);
+  assert_true((votes.back().own_bits & canp::kVerdictInputs) != 0U);
+  assert_int_equal(votes.back().counter, r.producer.last_counter());
 }
 
 void with_no_inputs_at_all_the_watchdog_still_sends_sto(void** /*state*/) {
@@ -1028,7 +1062,8 @@ int main() {
           while_the_inputs_stay_lost_an_sto_half_leaves_every_cycle_with_the_next_counter),
       cmocka_unit_test(a_cycle_the_watchdog_decided_before_its_late_data_came_is_not_decided_again),
       cmocka_unit_test(
-          a_producer_restarted_after_sct_is_followed_on_a_counter_the_watchdog_decided),
+          producers_resuming_their_sequence_after_a_pause_are_taken_up_again_with_no_counter_twice),
+      cmocka_unit_test(producers_whose_frames_straddle_the_watchdog_are_taken_up_again),
       cmocka_unit_test(a_repeated_encoder_pair_trips_though_the_genuine_pair_arrived),
       cmocka_unit_test(a_forged_pair_with_a_valid_crc_and_a_stale_counter_trips),
       cmocka_unit_test(a_lone_inserted_half_that_expires_trips),
