@@ -32,31 +32,37 @@ CycleAssembly::Slot& CycleAssembly::slot_for(std::uint8_t counter) {
   return *slot;
 }
 
-CycleAssembly::Added CycleAssembly::add(std::size_t axis_index, const canp::EncoderSample& s,
-                                        EncoderCycle& complete) {
+bool CycleAssembly::add(std::size_t axis_index, const canp::EncoderSample& s,
+                        EncoderCycle& complete) {
   if (axis_index >= canp::kAxisCount) {
-    return Added::kPartial;
+    return false;
   }
-  // Before the first decision from data the producers are starting: the
-  // watchdog's counters are no sequence of theirs.
-  if (have_data_decision_ && static_cast<std::uint8_t>(last_decided_ - s.counter) < kLateWindow) {
-    return Added::kLate;
+  if (have_data_decision_ &&
+      static_cast<std::uint8_t>(last_data_counter_ - s.counter) < kLateWindow) {
+    return false;
+  }
+  if (watchdog_last_ && s.counter == watchdog_counter_) {
+    return false;
   }
   Slot& slot = slot_for(s.counter);
   slot.data.position_urad[axis_index] = s.position_urad;
   slot.data.velocity_mrad_s[axis_index] = s.velocity_mrad_s;
   slot.have = static_cast<std::uint8_t>(slot.have | (1U << axis_index));
   if (slot.have != kAllAxes) {
-    return Added::kPartial;
+    return false;
   }
   complete = slot.data;
   complete.complete = true;
-  return Added::kComplete;
+  return true;
 }
 
 void CycleAssembly::decided(std::uint8_t counter, bool from_data) {
-  have_data_decision_ = have_data_decision_ || from_data;
-  last_decided_ = counter;
+  if (from_data) {
+    have_data_decision_ = true;
+    last_data_counter_ = counter;
+  }
+  watchdog_last_ = !from_data;
+  watchdog_counter_ = counter;
   for (Slot& slot : slots_) {
     if (slot.used && counter_not_after(slot.counter, counter)) {
       slot.used = false;

@@ -5,11 +5,11 @@
  *
  * A cycle is complete when every axis has an accepted pair with its counter.
  * Two counters are assembled at a time (the current one and a head start on
- * the next); a third evicts the older. Once a cycle has been decided from
- * data, a sample of a counter at most a few counters up to the last decided
- * one, from data or by the watchdog, is late: it is dropped, and no counter
- * is decided twice. Anything else is a producer (re)starting with its own
- * counter, which is followed.
+ * the next); a third evicts the older. Late data is dropped: a sample of a
+ * counter already decided from data (only a few counters back), and a sample
+ * of the counter the watchdog decided last (its producers came late, and its
+ * STO half has left with that counter). Anything else is a producer
+ * (re)starting with its own counter, which is followed.
  * No allocation, fixed storage.
  */
 #pragma once
@@ -29,26 +29,19 @@ namespace plc {
 
 class CycleAssembly {
  public:
-  /// A sample this many counters up to the last decided one is late.
+  /// Counters this far behind the last data-based decision are late data.
   static constexpr std::uint8_t kLateWindow = 8U;
-
-  /// What one axis's sample did.
-  enum class Added : std::uint8_t {
-    kPartial,   ///< taken; its cycle still misses an axis
-    kComplete,  ///< it completed the cycle of its counter: decide it
-    kLate,      ///< its counter was decided already: dropped
-  };
 
   /**
    * @brief Take axis @p axis_index (0..5) of @p s.
-   * @return kComplete when this completed the cycle of s.counter: @p
-   * complete holds it (complete = true)
+   * @return true when this completed the cycle of s.counter: @p complete
+   * holds it (complete = true)
    */
-  [[nodiscard]] Added add(std::size_t axis_index, const canp::EncoderSample& s,
-                          EncoderCycle& complete);
+  [[nodiscard]] bool add(std::size_t axis_index, const canp::EncoderSample& s,
+                         EncoderCycle& complete);
 
   /// Cycle @p counter was decided (from data when @p from_data): older
-  /// partial cycles are given up, and samples for it from now on are late.
+  /// partial cycles are given up, and data for it from now on is late.
   void decided(std::uint8_t counter, bool from_data);
 
   /// The handle producer's latest accepted sample.
@@ -73,7 +66,10 @@ class CycleAssembly {
 
   std::array<Slot, 2> slots_{};
   bool have_data_decision_{false};
-  std::uint8_t last_decided_{0U};
+  std::uint8_t last_data_counter_{0U};
+  /// The last decision was the watchdog's, for watchdog_counter_.
+  bool watchdog_last_{false};
+  std::uint8_t watchdog_counter_{0U};
   bool have_handle_{false};
   canp::HandleSample handle_{};
 };

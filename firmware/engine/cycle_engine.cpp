@@ -6,7 +6,6 @@
  */
 #include "firmware/engine/cycle_engine.hpp"
 
-#include <algorithm>
 #include <cstdio>
 #include <iterator>
 #include <limits>
@@ -38,18 +37,11 @@ constexpr bool filters_pass_exactly_the_inputs() {
 }
 static_assert(filters_pass_exactly_the_inputs(), "the field filters and the ICD's inputs disagree");
 
-/// When the watchdog decides the next counter as incomplete. After a
-/// decision from data, 1.5 T: late enough for a slow cycle, so that a late
-/// cycle's STO pair leaves at most 1.5 T after the previous one (a cell whose
-/// SCT is shorter has its drives time out first, into safe torque off too).
-/// After a decision of its own, T: while the inputs stay lost, an STO half
-/// still leaves every cycle, with the next counter (1.5 T again once late
-/// data shows the producers are alive: see on_field_frame_routed).
-constexpr std::uint64_t watchdog_due_us(std::uint64_t decided_us, std::uint32_t period_us,
-                                        bool from_data) {
-  if (!from_data) {
-    return decided_us + period_us;
-  }
+/// When the watchdog decides the next counter as incomplete: 1.5 T after
+/// the last decision, late enough for a slow cycle, and early enough that a
+/// drive's SCT at the defaults (2.5 T) does not run out between two STO
+/// halves (1.5 T apart, and the up to 3T/4 a vote waits for the peer).
+constexpr std::uint64_t watchdog_due_us(std::uint64_t decided_us, std::uint32_t period_us) {
   return decided_us + period_us + period_us / 2U;
 }
 
@@ -98,7 +90,7 @@ hal::Expected<void, StartRefusal> CycleEngine::init(const CellConfig& cell, Chan
   }
   field_lost_seen_ = field.health().rx_overflows;
   link_lost_seen_ = link.health().rx_overflows;
-  watchdog_us_ = watchdog_due_us(now_us, cell.cycle.period_us, true);
+  watchdog_us_ = watchdog_due_us(now_us, cell.cycle.period_us);
   emit(now_us, EventKind::kStart, id == ChannelId::kA ? "channel_a" : "channel_b", kNoValue,
        kNoValue, state_name(voter_.state()), core.signature());
   return {};
@@ -189,20 +181,8 @@ bool CycleEngine::on_field_frame_routed(const hal::RxFrame& rx) {
   }
   const canp::EncoderSample s = canp::decode_encoder(ev.event.payload.data());
   EncoderCycle complete;
-  switch (assembly_.add(ev.index, s, complete)) {
-    case CycleAssembly::Added::kComplete:
-      decide(s.counter, complete, rx.rx_time_us);
-      break;
-    case CycleAssembly::Added::kLate:
-      // The producers are alive, behind the watchdog's counters: it keeps
-      // 1.5 T from its last decision, as after one from data, so that they
-      // gain on it and are taken up again (at T it could take every counter
-      // just before their data, for good).
-      watchdog_us_ =
-          std::max(watchdog_us_, watchdog_due_us(last_decided_us_, cell_.cycle.period_us, true));
-      break;
-    case CycleAssembly::Added::kPartial:
-      break;
+  if (assembly_.add(ev.index, s, complete)) {
+    decide(s.counter, complete, rx.rx_time_us);
   }
   return expired;
 }
@@ -269,10 +249,9 @@ void CycleEngine::decide(std::uint8_t counter, const EncoderCycle& data, std::ui
       handle_now};
   ++pending_count_;
   last_decided_ = counter;
-  last_decided_us_ = now_us;
   assembly_.decided(counter, data.complete);
   next_counter_ = static_cast<std::uint8_t>(counter + 1U);
-  watchdog_us_ = watchdog_due_us(now_us, cell_.cycle.period_us, data.complete);
+  watchdog_us_ = watchdog_due_us(now_us, cell_.cycle.period_us);
   vote_due(now_us);
 }
 

@@ -23,12 +23,11 @@
  * and deadline, so the STO halves keep counter order and each still leaves
  * by its own deadline.
  * Watchdog: when no cycle has been decided for 1.5 T, the next counter is
- * decided as incomplete (inputs missing), and again every T while none
- * completes, so that an STO half leaves every cycle even when the inputs
- * stop, with contiguous counters. Data of a counter already decided, come
- * late, is dropped (CycleAssembly: no counter is decided twice), and while
- * such data comes the watchdog keeps 1.5 T, so that the producers gain on
- * its counters and their data is decided again.
+ * decided as incomplete (inputs missing), so that STO halves keep leaving
+ * (every 1.5 T) when the inputs stop, with contiguous counters. Not every
+ * T: producers that come late gain 0.5 T a cycle on it and are decided from
+ * data again. Their data for the counter it decided last is dropped
+ * (CycleAssembly), not decided a second time.
  * A receiver whose producer exceeded SCT is reset once its outage is seen
  * (the ICD's first pair after a reset is accepted with any counter), so the
  * bus can resynchronise; the outage itself has tripped the PLC already.
@@ -275,7 +274,6 @@ class CycleEngine {
   static constexpr std::size_t kLookFrames = 4U;
   bool looking_{false};
   std::uint8_t last_decided_{0U};
-  std::uint64_t last_decided_us_{0U};
   std::uint8_t next_counter_{0U};
   std::uint64_t watchdog_us_{0U};
   /// Decided cycles waiting for their votes, oldest first. Two: a cycle

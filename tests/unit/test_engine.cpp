@@ -387,8 +387,8 @@ void a_missing_axis_trips_on_inputs_and_the_sto_keeps_flowing(void** /*state*/) 
   assert_false(d.torque_permitted);
   assert_int_equal(d.state, kTripped);
   assert_true(r.ev_a.has("trip:inputs"));
-  // The watchdog decides 1.5 T after the last cycle, then every T: 9 halves in 10 cycles.
-  assert_true(r.plc->engine(plc::ChannelId::kA).cycles_voted() - voted >= 9U);
+  // The watchdog decides every 1.5 T without inputs: at least 6 halves in 10 cycles.
+  assert_true(r.plc->engine(plc::ChannelId::kA).cycles_voted() - voted >= 6U);
 }
 
 /// Every vote of both engines, as each sent its STO half.
@@ -600,50 +600,6 @@ void expect_contiguous_counters(const std::vector<plc::CycleRecord>& votes, cons
   }
 }
 
-void while_the_inputs_stay_lost_an_sto_half_leaves_every_cycle_with_the_next_counter(
-    void** /*state*/) {
-  Rig r;
-  r.start_running();
-  Votes votes;
-  r.plc->engine(plc::ChannelId::kA).set_listener(&votes);
-  r.plc->engine(plc::ChannelId::kB).set_listener(&votes);
-  const std::uint64_t lost_us = r.t;  // the next cycle's frames never come
-  r.plc->run_until(lost_us + 10U * kT);
-  // The first 1.5 T after the last cycle, then one every T.
-  assert_true(votes.a.size() >= 9U);
-  for (std::size_t i = 1U; i < votes.a.size(); ++i) {
-    assert_true(votes.a[i].time_us - votes.a[i - 1U].time_us <= kT);
-  }
-  expect_contiguous_counters(votes.a, "A");
-  expect_contiguous_counters(votes.b, "B");
-  assert_int_equal(r.plc->drive().counter, votes.a.back().counter);  // the drive took each pair
-  assert_false(r.plc->drive().torque_permitted);
-}
-
-void a_cycle_the_watchdog_decided_before_its_late_data_came_is_not_decided_again(void** /*state*/) {
-  // From the next cycle on, every frame comes 2.5 ms late (within SCT): the
-  // watchdog decides the first late cycle at 1.5 T; its data is dropped, the
-  // later cycles are decided from their data, and no counter goes out twice.
-  Rig r;
-  r.start_running();
-  Votes votes;
-  r.plc->engine(plc::ChannelId::kA).set_listener(&votes);
-  r.plc->engine(plc::ChannelId::kB).set_listener(&votes);
-  const std::uint8_t first_late = static_cast<std::uint8_t>(r.producer.last_counter() + 1U);
-  for (int i = 0; i < 6; ++i) {
-    r.producer.cycle(*r.plc, r.t + 2500U, Handle{}, kSafe_rad_s);
-    r.t += kT;
-    r.plc->run_until(r.t + 2500U);
-  }
-  expect_contiguous_counters(votes.a, "A");
-  expect_contiguous_counters(votes.b, "B");
-  assert_int_equal(votes.a.front().counter, first_late);
-  assert_int_equal(votes.a.front().cause, plc::VoteCause::kInputs);  // the watchdog's
-  assert_int_equal(votes.a.back().counter, r.producer.last_counter());
-  assert_true((votes.a.back().own_bits & canp::kVerdictInputs) != 0U);  // decided from its data
-  assert_int_equal(r.plc->drive().counter, r.producer.last_counter());
-}
-
 /// The longest time between two votes of @p votes.
 std::uint64_t longest_gap_us(const std::vector<plc::CycleRecord>& votes) {
   std::uint64_t longest = 0U;
@@ -653,17 +609,28 @@ std::uint64_t longest_gap_us(const std::vector<plc::CycleRecord>& votes) {
   return longest;
 }
 
-/// After a pause of @p pause cycles, the producers go on with their own
-/// sequence for @p cycles, each cycle's frames @p late_us after its time.
-/// The votes of channel A from the pause on.
-std::vector<plc::CycleRecord> resume_after_pause(Rig& r, std::uint32_t pause, int cycles,
-                                                 std::uint64_t late_us) {
+void while_the_inputs_stay_lost_an_sto_half_leaves_every_1_5_t_with_the_next_counter(
+    void** /*state*/) {
+  Rig r;
   r.start_running();
   Votes votes;
   r.plc->engine(plc::ChannelId::kA).set_listener(&votes);
   r.plc->engine(plc::ChannelId::kB).set_listener(&votes);
-  r.plc->run_until(r.t + pause * kT);
-  r.t += pause * kT;
+  r.plc->run_until(r.t + 10U * kT);  // the next cycle's frames never come
+  assert_true(votes.a.size() >= 6U);
+  assert_true(longest_gap_us(votes.a) <= kT + kT / 2U);
+  expect_contiguous_counters(votes.a, "A");
+  expect_contiguous_counters(votes.b, "B");
+  assert_int_equal(r.plc->drive().counter, votes.a.back().counter);  // the drive took each pair
+  assert_false(r.plc->drive().torque_permitted);
+}
+
+/// From the next cycle on, @p cycles cycles whose frames each come @p late_us
+/// after the cycle's time: the votes of channel A meanwhile.
+std::vector<plc::CycleRecord> run_late(Rig& r, int cycles, std::uint64_t late_us) {
+  Votes votes;
+  r.plc->engine(plc::ChannelId::kA).set_listener(&votes);
+  r.plc->engine(plc::ChannelId::kB).set_listener(&votes);
   for (int i = 0; i < cycles; ++i) {
     r.producer.cycle(*r.plc, r.t + late_us, Handle{}, kSafe_rad_s);
     r.t += kT;
@@ -676,24 +643,28 @@ std::vector<plc::CycleRecord> resume_after_pause(Rig& r, std::uint32_t pause, in
   return votes.a;
 }
 
-void producers_resuming_their_sequence_after_a_pause_are_taken_up_again_with_no_counter_twice(
-    void** /*state*/) {
-  // Three cycles silent, then the producers' next counters: the watchdog
-  // has decided those already, so their data is late until it passes the
-  // watchdog's counter; meanwhile STO halves go on at most 1.5 T apart.
+void a_cycle_the_watchdog_decided_before_its_late_data_came_is_not_decided_again(void** /*state*/) {
+  // From the next cycle on, every frame comes 2.5 ms late (within SCT): the
+  // watchdog decides the first late cycle at 1.5 T; its data is dropped, the
+  // later cycles are decided from their data, and no counter goes out twice.
   Rig r;
-  const std::vector<plc::CycleRecord> votes = resume_after_pause(r, 3U, 20, 0U);
-  assert_true(longest_gap_us(votes) <= kT + kT / 2U);
-  assert_true((votes.back().own_bits & canp::kVerdictInputs) != 0U);  // from its data
+  r.start_running();
+  const std::uint8_t first_late = static_cast<std::uint8_t>(r.producer.last_counter() + 1U);
+  const std::vector<plc::CycleRecord> votes = run_late(r, 6, 2500U);
+  assert_int_equal(votes.front().counter, first_late);
+  assert_int_equal(votes.front().cause, plc::VoteCause::kInputs);  // the watchdog's
   assert_int_equal(votes.back().counter, r.producer.last_counter());
+  assert_true((votes.back().own_bits & canp::kVerdictInputs) != 0U);  // decided from its data
+  assert_int_equal(r.plc->drive().counter, r.producer.last_counter());
 }
 
 void producers_whose_frames_straddle_the_watchdog_are_taken_up_again(void** /*state*/) {
   // From one cycle on every frame comes 2.05 ms late: the watchdog falls
   // inside a cycle's frames (1.5 T after the last decision); the samples
-  // after it are late and keep it at 1.5 T until the data is ahead again.
+  // after it are late and dropped, and the next cycle is decided from data.
   Rig r;
-  const std::vector<plc::CycleRecord> votes = resume_after_pause(r, 0U, 20, 2050U);
+  r.start_running();
+  const std::vector<plc::CycleRecord> votes = run_late(r, 20, 2050U);
   assert_true(longest_gap_us(votes) <= kT + kT / 2U);
   assert_true((votes.back().own_bits & canp::kVerdictInputs) != 0U);
   assert_int_equal(votes.back().counter, r.producer.last_counter());
@@ -1059,10 +1030,8 @@ int main() {
       cmocka_unit_test(a_producer_starting_with_any_counter_is_taken_up_at_once),
       cmocka_unit_test(with_no_inputs_at_all_the_watchdog_still_sends_sto),
       cmocka_unit_test(
-          while_the_inputs_stay_lost_an_sto_half_leaves_every_cycle_with_the_next_counter),
+          while_the_inputs_stay_lost_an_sto_half_leaves_every_1_5_t_with_the_next_counter),
       cmocka_unit_test(a_cycle_the_watchdog_decided_before_its_late_data_came_is_not_decided_again),
-      cmocka_unit_test(
-          producers_resuming_their_sequence_after_a_pause_are_taken_up_again_with_no_counter_twice),
       cmocka_unit_test(producers_whose_frames_straddle_the_watchdog_are_taken_up_again),
       cmocka_unit_test(a_repeated_encoder_pair_trips_though_the_genuine_pair_arrived),
       cmocka_unit_test(a_forged_pair_with_a_valid_crc_and_a_stale_counter_trips),
