@@ -41,9 +41,6 @@ bool CycleAssembly::add(std::size_t axis_index, const canp::EncoderSample& s,
       static_cast<std::uint8_t>(last_data_counter_ - s.counter) < kLateWindow) {
     return false;
   }
-  if (watchdog_last_ && s.counter == watchdog_counter_) {
-    return false;
-  }
   Slot& slot = slot_for(s.counter);
   slot.data.position_urad[axis_index] = s.position_urad;
   slot.data.velocity_mrad_s[axis_index] = s.velocity_mrad_s;
@@ -61,8 +58,6 @@ void CycleAssembly::decided(std::uint8_t counter, bool from_data) {
     have_data_decision_ = true;
     last_data_counter_ = counter;
   }
-  watchdog_last_ = !from_data;
-  watchdog_counter_ = counter;
   for (Slot& slot : slots_) {
     if (slot.used && counter_not_after(slot.counter, counter)) {
       slot.used = false;

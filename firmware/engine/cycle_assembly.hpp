@@ -5,11 +5,9 @@
  *
  * A cycle is complete when every axis has an accepted pair with its counter.
  * Two counters are assembled at a time (the current one and a head start on
- * the next); a third evicts the older. Late data is dropped: a sample of a
- * counter already decided from data (only a few counters back), and a sample
- * of the counter the watchdog decided last (its producers came late, and its
- * STO half has left with that counter). Anything else is a producer
- * (re)starting with its own counter, which is followed.
+ * the next); a third evicts the older. Late data of a counter already decided
+ * from data is dropped; only a few counters back count as late, anything else
+ * is a producer (re)starting with its own counter, which is followed.
  * No allocation, fixed storage.
  */
 #pragma once
@@ -67,9 +65,6 @@ class CycleAssembly {
   std::array<Slot, 2> slots_{};
   bool have_data_decision_{false};
   std::uint8_t last_data_counter_{0U};
-  /// The last decision was the watchdog's, for watchdog_counter_.
-  bool watchdog_last_{false};
-  std::uint8_t watchdog_counter_{0U};
   bool have_handle_{false};
   canp::HandleSample handle_{};
 };

@@ -26,8 +26,8 @@
  * decided as incomplete (inputs missing), so that STO halves keep leaving
  * (every 1.5 T) when the inputs stop, with contiguous counters. Not every
  * T: producers that come late gain 0.5 T a cycle on it and are decided from
- * data again. Their data for the counter it decided last is dropped
- * (CycleAssembly), not decided a second time.
+ * data again. A cycle it decided whose data then completes is decided a
+ * second time, from that data (can_protocol/ICD.md: its counter repeats).
  * A receiver whose producer exceeded SCT is reset once its outage is seen
  * (the ICD's first pair after a reset is accepted with any counter), so the
  * bus can resynchronise; the outage itself has tripped the PLC already.

@@ -643,25 +643,11 @@ std::vector<plc::CycleRecord> run_late(Rig& r, int cycles, std::uint64_t late_us
   return votes.a;
 }
 
-void a_cycle_the_watchdog_decided_before_its_late_data_came_is_not_decided_again(void** /*state*/) {
-  // From the next cycle on, every frame comes 2.5 ms late (within SCT): the
-  // watchdog decides the first late cycle at 1.5 T; its data is dropped, the
-  // later cycles are decided from their data, and no counter goes out twice.
-  Rig r;
-  r.start_running();
-  const std::uint8_t first_late = static_cast<std::uint8_t>(r.producer.last_counter() + 1U);
-  const std::vector<plc::CycleRecord> votes = run_late(r, 6, 2500U);
-  assert_int_equal(votes.front().counter, first_late);
-  assert_int_equal(votes.front().cause, plc::VoteCause::kInputs);  // the watchdog's
-  assert_int_equal(votes.back().counter, r.producer.last_counter());
-  assert_true((votes.back().own_bits & canp::kVerdictInputs) != 0U);  // decided from its data
-  assert_int_equal(r.plc->drive().counter, r.producer.last_counter());
-}
-
 void producers_whose_frames_straddle_the_watchdog_are_taken_up_again(void** /*state*/) {
   // From one cycle on every frame comes 2.05 ms late: the watchdog falls
-  // inside a cycle's frames (1.5 T after the last decision); the samples
-  // after it are late and dropped, and the next cycle is decided from data.
+  // inside a cycle's frames (1.5 T after the last decision) and decides that
+  // counter; the samples after it never complete it again, and the next
+  // cycle is decided from data (1.5 T later, the watchdog is behind them).
   Rig r;
   r.start_running();
   const std::vector<plc::CycleRecord> votes = run_late(r, 20, 2050U);
@@ -1031,7 +1017,6 @@ int main() {
       cmocka_unit_test(with_no_inputs_at_all_the_watchdog_still_sends_sto),
       cmocka_unit_test(
           while_the_inputs_stay_lost_an_sto_half_leaves_every_1_5_t_with_the_next_counter),
-      cmocka_unit_test(a_cycle_the_watchdog_decided_before_its_late_data_came_is_not_decided_again),
       cmocka_unit_test(producers_whose_frames_straddle_the_watchdog_are_taken_up_again),
       cmocka_unit_test(a_repeated_encoder_pair_trips_though_the_genuine_pair_arrived),
       cmocka_unit_test(a_forged_pair_with_a_valid_crc_and_a_stale_counter_trips),
