@@ -188,6 +188,9 @@ REFUSED(an_srvt_longer_than_the_cycle_is_refused_naming_the_period, "srvt_beyond
         kOutOfRange, "cycle.srvt_ms", "5 is out of range [1, 4]: at most cycle.period_ms = 4")
 REFUSED(an_sct_of_one_period_is_refused_naming_the_period, "sct_of_one_period", kOutOfRange,
         "cycle.sct_ms", "4 is out of range [5, 1000]: more than cycle.period_ms = 4")
+REFUSED(a_discrepancy_time_under_three_periods_is_refused_naming_them,
+        "discrepancy_under_three_periods", kOutOfRange, "cycle.discrepancy_ms",
+        "8 is out of range [12, 1000]: at least 3 x cycle.period_ms = 12")
 REFUSED(a_negative_capsule_radius_is_refused_with_value_and_range, "negative_radius", kOutOfRange,
         "robot.capsule_radius_m[1]", "-0.2 is out of range [0, 2]")
 REFUSED(a_zero_joint_speed_limit_is_refused_against_an_open_range, "zero_joint_speed", kOutOfRange,
@@ -251,6 +254,7 @@ int main() {
       cmocka_unit_test(an_sct_of_one_period_is_refused_naming_the_period),
       cmocka_unit_test(a_negative_capsule_radius_is_refused_with_value_and_range),
       cmocka_unit_test(a_zero_joint_speed_limit_is_refused_against_an_open_range),
+      cmocka_unit_test(a_discrepancy_time_under_three_periods_is_refused_naming_them),
       cmocka_unit_test(a_joint_speed_limit_beyond_the_icds_velocity_field_is_refused),
       cmocka_unit_test(an_empty_joint_range_is_refused_with_both_ends),
       cmocka_unit_test(a_reference_pose_outside_the_range_is_refused_with_the_range),

@@ -22,6 +22,7 @@ constexpr std::size_t kVersionAt = 4U;
 constexpr std::size_t kHeaderSizeAt = 6U;
 constexpr std::size_t kPayloadLengthAt = 8U;
 constexpr std::size_t kPeriodAt = 12U;
+constexpr std::size_t kDiscrepancyAt = 24U;
 constexpr std::size_t kDhA0At = 28U;
 constexpr std::size_t kMinDistanceGivenAt = 564U;
 constexpr std::size_t kOffsetFrameAt = 598U;
@@ -313,6 +314,17 @@ void a_cycle_period_of_zero_is_refused_even_with_a_good_crc(void** /*state*/) {
   assert_int_equal(refusal(b), plc::ParamError::kBadValue);
 }
 
+void a_discrepancy_time_under_three_periods_is_refused(void** /*state*/) {
+  plc::ParamBuffer b = shipped_image();
+  const std::uint32_t period_us = testcells::shipped().cycle.period_us;
+  put_le32(b, kDiscrepancyAt, 3U * period_us - 1U);
+  reseal(b);
+  assert_int_equal(refusal(b), plc::ParamError::kBadValue);
+  put_le32(b, kDiscrepancyAt, 3U * period_us);
+  reseal(b);
+  assert_true(plc::decode(b.data(), plc::kParamImageSize).has_value());  // 3 T itself is taken
+}
+
 void a_flag_byte_other_than_0_or_1_is_refused(void** /*state*/) {
   plc::ParamBuffer b = shipped_image();
   b[kMinDistanceGivenAt] = 2U;
@@ -385,6 +397,7 @@ int main() {
       cmocka_unit_test(a_nan_value_is_refused_even_with_a_good_crc),
       cmocka_unit_test(an_infinite_value_is_refused_even_with_a_good_crc),
       cmocka_unit_test(a_cycle_period_of_zero_is_refused_even_with_a_good_crc),
+      cmocka_unit_test(a_discrepancy_time_under_three_periods_is_refused),
       cmocka_unit_test(a_flag_byte_other_than_0_or_1_is_refused),
       cmocka_unit_test(an_unknown_offset_frame_is_refused),
       cmocka_unit_test(encode_refuses_a_cell_with_a_nan_value),
