@@ -47,12 +47,13 @@ bool load_cycle(Checker& chk, const toml::table& t, CycleConfig& c) {
   (void)std::snprintf(within.data(), within.size(), ": at most cycle.period_ms = %lld",
                       static_cast<long long>(period_ms));
   std::array<char, 64> at_least{};
+  const std::int64_t discrepancy_min_ms = kDiscrepancyPeriods * period_ms;
   (void)std::snprintf(at_least.data(), at_least.size(), ": at least 3 x cycle.period_ms = %lld",
-                      static_cast<long long>(kDiscrepancyPeriods * period_ms));
+                      static_cast<long long>(discrepancy_min_ms));
   return read_ms(chk, t, p, "sct_ms", period_ms + 1, 1000, above.data(), c.sct_us) &&
          read_ms(chk, t, p, "srvt_ms", 1, period_ms, within.data(), c.srvt_us) &&
-         read_ms(chk, t, p, "discrepancy_ms", kDiscrepancyPeriods * period_ms, 1000,
-                 at_least.data(), c.discrepancy_us);
+         read_ms(chk, t, p, "discrepancy_ms", discrepancy_min_ms, 1000, at_least.data(),
+                 c.discrepancy_us);
 }
 
 bool load_bus(Checker& chk, const toml::table& t, BusConfig& b) {
