@@ -656,6 +656,36 @@ void producers_whose_frames_straddle_the_watchdog_are_taken_up_again(void** /*st
   assert_int_equal(votes.back().counter, r.producer.last_counter());
 }
 
+/// Running; then every producer silent for 4 T (past SCT: the receivers are
+/// reset and take any counter) and restarting on @p behind counters before
+/// the last cycle decided from data: channel A's votes from the restart on,
+/// within 1 ms of it.
+std::vector<plc::CycleRecord> restart_behind(Rig& r, std::uint8_t behind) {
+  r.start_running();
+  const std::uint8_t last_data = r.producer.last_counter();
+  r.plc->run_until(r.t + 4U * kT);
+  r.t += 4U * kT;
+  Votes votes;
+  r.plc->engine(plc::ChannelId::kA).set_listener(&votes);
+  testrig::Producer again{kT, static_cast<std::uint8_t>(last_data - behind)};
+  again.cycle(*r.plc, r.t, Handle{}, kSafe_rad_s);
+  r.plc->run_until(r.t + 1000U);
+  r.plc->engine(plc::ChannelId::kA).set_listener(nullptr);
+  return votes.a;
+}
+
+void data_of_a_cycle_decided_from_data_again_after_a_restart_is_late_and_dropped(void** /*state*/) {
+  Rig r;
+  assert_int_equal(restart_behind(r, 3U).size(), 0U);
+}
+
+void a_producer_restarting_more_than_8_counters_behind_is_followed_at_once(void** /*state*/) {
+  Rig r;
+  const std::vector<plc::CycleRecord> votes = restart_behind(r, 20U);
+  assert_int_equal(votes.size(), 1U);
+  assert_int_equal(votes[0].counter, static_cast<std::uint8_t>(r.producer.last_counter() - 20U));
+}
+
 void with_no_inputs_at_all_the_watchdog_still_sends_sto(void** /*state*/) {
   Rig r;
   r.plc->run_until(r.t + 60000U);
@@ -1015,6 +1045,8 @@ int main() {
       cmocka_unit_test(an_sto_half_leaves_every_cycle_while_torque_is_off),
       cmocka_unit_test(a_producer_starting_with_any_counter_is_taken_up_at_once),
       cmocka_unit_test(with_no_inputs_at_all_the_watchdog_still_sends_sto),
+      cmocka_unit_test(data_of_a_cycle_decided_from_data_again_after_a_restart_is_late_and_dropped),
+      cmocka_unit_test(a_producer_restarting_more_than_8_counters_behind_is_followed_at_once),
       cmocka_unit_test(
           while_the_inputs_stay_lost_an_sto_half_leaves_every_1_5_t_with_the_next_counter),
       cmocka_unit_test(producers_whose_frames_straddle_the_watchdog_are_taken_up_again),
