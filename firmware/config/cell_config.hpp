@@ -20,6 +20,13 @@ inline constexpr std::size_t kCapsuleCount = 7U;     ///< 6 links + the tool
 inline constexpr std::size_t kIfNameCapacity = 16U;  ///< IFNAMSIZ on Linux
 
 /// Cycle timing of the field bus and of the channels (CONFIG.md [cycle]).
+/// The shortest discrepancy time, in cycle periods: one late cycle lets the
+/// channels disagree for about 2 T (each channel's watchdog runs on its own
+/// clock, and channel A's input stage needs one more cycle of history than
+/// B's), so a shorter one would latch a fault. The loader and the parameter
+/// image both refuse less.
+inline constexpr std::uint32_t kDiscrepancyMinPeriods = 3U;
+
 struct CycleConfig {
   std::uint32_t period_us{4000U};        ///< cycle period T
   std::uint32_t sct_us{10000U};          ///< safeguard cycle time

@@ -36,10 +36,6 @@ bool load_cycle(Checker& chk, const toml::table& t, CycleConfig& c) {
   const std::int64_t period_ms = c.period_us / 1000U;
   // A producer sends once per period, so SCT must leave room for one late pair;
   // a pair's two frames belong to one cycle, so SRVT cannot exceed the period.
-  // One late cycle lets the channels disagree for about 2 T (their watchdogs
-  // run on their own clocks, and channel A's input stage needs one more cycle
-  // of history than B's): a discrepancy time under 3 T would latch a fault.
-  constexpr std::int64_t kDiscrepancyPeriods = 3;
   std::array<char, 64> above{};
   std::array<char, 64> within{};
   (void)std::snprintf(above.data(), above.size(), ": more than cycle.period_ms = %lld",
@@ -47,8 +43,9 @@ bool load_cycle(Checker& chk, const toml::table& t, CycleConfig& c) {
   (void)std::snprintf(within.data(), within.size(), ": at most cycle.period_ms = %lld",
                       static_cast<long long>(period_ms));
   std::array<char, 64> at_least{};
-  const std::int64_t discrepancy_min_ms = kDiscrepancyPeriods * period_ms;
-  (void)std::snprintf(at_least.data(), at_least.size(), ": at least 3 x cycle.period_ms = %lld",
+  const std::int64_t discrepancy_min_ms = kDiscrepancyMinPeriods * period_ms;
+  (void)std::snprintf(at_least.data(), at_least.size(), ": at least %u x cycle.period_ms = %lld",
+                      static_cast<unsigned>(kDiscrepancyMinPeriods),
                       static_cast<long long>(discrepancy_min_ms));
   return read_ms(chk, t, p, "sct_ms", period_ms + 1, 1000, above.data(), c.sct_us) &&
          read_ms(chk, t, p, "srvt_ms", 1, period_ms, within.data(), c.srvt_us) &&

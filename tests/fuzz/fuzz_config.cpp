@@ -65,7 +65,8 @@ void check_accepted(const plc::CellConfig& c) {
   FUZZ_CHECK(cy.period_us >= 2000U && cy.period_us <= 20000U);
   FUZZ_CHECK(cy.sct_us > cy.period_us && cy.sct_us <= 1000000U);
   FUZZ_CHECK(cy.srvt_us >= 1000U && cy.srvt_us <= cy.period_us);
-  FUZZ_CHECK(cy.discrepancy_us >= cy.period_us && cy.discrepancy_us <= 1000000U);
+  FUZZ_CHECK(cy.discrepancy_us >= plc::kDiscrepancyMinPeriods * cy.period_us &&
+             cy.discrepancy_us <= 1000000U);
   FUZZ_CHECK(good_ifname(c.bus.field) && good_ifname(c.bus.link));
 
   const plc::RobotConfig& r = c.robot;
@@ -82,7 +83,7 @@ void check_accepted(const plc::CellConfig& c) {
     FUZZ_CHECK(within(r.q_max_rad[k], -720.0 * kDeg, 720.0 * kDeg));
     FUZZ_CHECK(r.q_min_rad[k] < r.q_max_rad[k]);
     FUZZ_CHECK(r.q_ref_rad[k] >= r.q_min_rad[k] && r.q_ref_rad[k] <= r.q_max_rad[k]);
-    FUZZ_CHECK(positive_within(r.qdot_max_rad_s[k], 3600.0 * kDeg));
+    FUZZ_CHECK(positive_within(r.qdot_max_rad_s[k], 1800.0 * kDeg));
     FUZZ_CHECK(positive_within(r.qddot_max_rad_s2[k], 36000.0 * kDeg));
   }
   for (const double v : r.capsule_radius_m) {
