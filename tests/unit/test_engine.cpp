@@ -300,48 +300,53 @@ void a_vote_waiting_for_the_peer_is_due_from_its_deadline_on(void** /*state*/) {
   assert_true(a.due_at(deadline));
 }
 
-/// Running, then two more cycles without the handle, to @p until_us: the
-/// handle's last pair came at the start of the last cycle before (returned).
+/// When the handle's SCT runs out, after its last pair: at the latest, and
+/// just past it (the pair took at most 0.3 ms).
+struct HandleSct {
+  std::uint64_t at_us;
+  std::uint64_t past_us;
+};
+
+/// Running, then two more cycles without the handle, to the handle's SCT
+/// after its last pair (which came at the start of the last cycle before).
 /// The encoders go on, so neither a vote nor the watchdog is due between
 /// the cycles, where the handle's SCT runs out.
-std::uint64_t handle_silent_until(Rig& r, std::uint64_t until_us) {
+HandleSct handle_silent_to_sct(Rig& r) {
   r.start_running();
   const std::uint64_t last = r.t - kT;
   r.producer.drop_handle();
   r.producer.cycle(*r.plc, r.t, Handle{}, kSafe_rad_s);
   r.producer.cycle(*r.plc, r.t + kT, Handle{}, kSafe_rad_s);
-  r.plc->run_until(last + until_us);
-  return last;
+  const std::uint64_t sct_at = last + testcells::shipped().cycle.sct_us;
+  r.plc->run_until(sct_at);
+  return HandleSct{sct_at, sct_at + 301U};
 }
 
 void a_silent_producer_is_due_sct_after_its_last_pair_until_its_receiver_is_reset(
     void** /*state*/) {
   Rig r;
-  const std::uint64_t sct = testcells::shipped().cycle.sct_us;
-  const std::uint64_t last = handle_silent_until(r, sct);
+  const HandleSct sct = handle_silent_to_sct(r);
   plc::CycleEngine& a = r.plc->engine(plc::ChannelId::kA);
-  assert_false(a.due_at(last + sct));
-  const std::uint64_t past = last + sct + 301U;  // the pair took at most 0.3 ms
-  assert_true(a.next_deadline_us() > past);      // neither a vote nor the watchdog
-  assert_true(a.due_at(past));
-  r.plc->run_until(past);  // counted and reset
-  assert_false(a.due_at(past));
+  assert_false(a.due_at(sct.at_us));
+  assert_true(a.next_deadline_us() > sct.past_us);  // neither a vote nor the watchdog
+  assert_true(a.due_at(sct.past_us));
+  r.plc->run_until(sct.past_us);  // counted and reset
+  assert_false(a.due_at(sct.past_us));
 }
 
 void a_producer_whose_late_half_counted_its_outage_is_due_until_its_receiver_is_reset(
     void** /*state*/) {
   Rig r;
-  const std::uint64_t sct = testcells::shipped().cycle.sct_us;
-  const std::uint64_t last = handle_silent_until(r, sct);
+  const HandleSct sct = handle_silent_to_sct(r);
   plc::CycleEngine& a = r.plc->engine(plc::ChannelId::kA);
-  const std::uint64_t past = last + sct + 301U;
   // One half of the handle, after SCT: its receiver counts its outage on it,
   // so only the resynchronisation of the receiver is left to poll.
-  a.on_field_frame(hal::RxFrame{testframes::frame(canp::kHandleCobId, "01012768"), past, 0U});
-  assert_true(a.next_deadline_us() > past);
-  assert_true(a.due_at(past));
-  a.poll(past);
-  assert_false(a.due_at(past));
+  a.on_field_frame(
+      hal::RxFrame{testframes::frame(canp::kHandleCobId, "01012768"), sct.past_us, 0U});
+  assert_true(a.next_deadline_us() > sct.past_us);
+  assert_true(a.due_at(sct.past_us));
+  a.poll(sct.past_us);
+  assert_false(a.due_at(sct.past_us));
 }
 
 /// The counter on which a reset sent after cycle data (as the handle's COB-ID
