@@ -5,6 +5,12 @@
  * core 0 receives (through its filters) is sent back with identifier + 1.
  * What it did is printed on the UART; tests/target/board_smoke.sh checks it
  * and the bus from outside.
+ *
+ * A parameter block that starts with "PROB" and a probe's number (put there
+ * by QEMU's loader device; tests/cli/memory_protection.sh) makes the image
+ * do one forbidden access instead, right after its greeting: the fault it
+ * must cause shows the memory map start.S built. A fault halts the core, so
+ * one probe per boot.
  */
 #include <array>
 #include <cstddef>
@@ -86,10 +92,12 @@ void report_core(const char* name, const hal::target::CtuCanPort& port) {
 }
 
 /// Where QEMU put the device tree (it must not be where the image lives);
-/// the stack's guard page, which faults, is skipped.
+/// the pages start.S leaves unmapped, which fault, are skipped.
 std::uintptr_t find_device_tree() {
+  const auto param = reinterpret_cast<std::uintptr_t>(target::param_block());
   for (std::uintptr_t at = kRamBase; at < kRamBase + kRamBytes; at += 4096U) {
-    if (at == target::stack_guard_page()) {
+    if ((at >= target::loaded_image_end() && at < param) || at == target::stack_guard_page() ||
+        at == target::exception_stack_guard_page()) {
       continue;
     }
     if (hal::target::mmio_read32(at) == kFdtMagicLe) {
@@ -113,6 +121,101 @@ hal::CanFrame make_frame(std::uint32_t id, std::uint8_t first) {
   return f;
 }
 
+// The memory map's probes, by number: each names the fault it must cause.
+enum class Probe : std::uint32_t {
+  kNone = 0U,
+  kWriteCode = 1U,
+  kWriteConstant = 2U,
+  kExecuteVariable = 3U,
+  kExecuteStack = 4U,
+  kWriteParamBlock = 5U,
+  kReadPastImage = 6U,
+  kReadExceptionStackGuard = 7U,
+};
+constexpr std::uint32_t kProbeMagicLe = 0x424F5250U;  // "PROB"
+constexpr std::uint32_t kRetInstruction = 0xD65F03C0U;
+
+// An initialised variable (.data, in the loaded image) that holds an
+// instruction, and is written at run time as well (so that the compiler
+// keeps it a variable): executing it must fault.
+std::uint32_t g_code_in_variable = kRetInstruction;
+
+Probe selected_probe() {
+  const auto param = reinterpret_cast<std::uintptr_t>(target::param_block());
+  if (hal::target::mmio_read32(param) != kProbeMagicLe) {
+    return Probe::kNone;
+  }
+  return static_cast<Probe>(hal::target::mmio_read32(param + 4U));
+}
+
+void announce_probe(const char* what, std::uintptr_t at) {
+  put("probe ");
+  put(what);
+  put(" at ");
+  put_hex(at);
+  put("\r\n");
+}
+
+void execute_at(std::uintptr_t at) {
+  // NOLINTNEXTLINE(performance-no-int-to-ptr): the probe branches to a data address on purpose
+  reinterpret_cast<void (*)()>(at)();
+}
+
+/// The probe's forbidden access; halts when it did not fault.
+[[noreturn]] void run_probe(Probe probe) {
+  switch (probe) {
+    case Probe::kWriteCode: {
+      const auto at = reinterpret_cast<std::uintptr_t>(&target_main);
+      announce_probe("write code", at);
+      hal::target::mmio_write32(at, kRetInstruction);
+      break;
+    }
+    case Probe::kWriteConstant: {
+      const auto at = reinterpret_cast<std::uintptr_t>(kEchoFilters.data());
+      announce_probe("write constant", at);
+      hal::target::mmio_write32(at, 0U);
+      break;
+    }
+    case Probe::kExecuteVariable: {
+      const auto at = reinterpret_cast<std::uintptr_t>(&g_code_in_variable);
+      hal::target::mmio_write32(at, kRetInstruction);
+      announce_probe("execute variable", at);
+      execute_at(at);
+      break;
+    }
+    case Probe::kExecuteStack: {
+      std::array<std::uint32_t, 1> code{};
+      const auto at = reinterpret_cast<std::uintptr_t>(code.data());
+      hal::target::mmio_write32(at, kRetInstruction);
+      announce_probe("execute stack", at);
+      execute_at(at);
+      break;
+    }
+    case Probe::kWriteParamBlock: {
+      const auto at = reinterpret_cast<std::uintptr_t>(target::param_block());
+      announce_probe("write parameter block", at);
+      hal::target::mmio_write32(at, 0U);
+      break;
+    }
+    case Probe::kReadPastImage:
+      announce_probe("read past image", target::loaded_image_end());
+      static_cast<void>(hal::target::mmio_read32(target::loaded_image_end()));
+      break;
+    case Probe::kReadExceptionStackGuard:
+      announce_probe("read exception stack guard", target::exception_stack_guard_page());
+      static_cast<void>(hal::target::mmio_read32(target::exception_stack_guard_page()));
+      break;
+    case Probe::kNone:
+    default:
+      put("probe: unknown number ");
+      put_dec(static_cast<std::uint32_t>(probe));
+      put("\r\n");
+      target::halt();
+  }
+  put("probe: no fault\r\n");
+  target::halt();
+}
+
 }  // namespace
 
 void target_main() {
@@ -124,6 +227,9 @@ void target_main() {
   put(" us, counter ");
   put_dec(clock.frequency_hz());
   put(" Hz\r\n");
+  if (const Probe probe = selected_probe(); probe != Probe::kNone) {
+    run_probe(probe);
+  }
   clock.enable_wakeup(hal::target::kVirtGicdBase, hal::target::kVirtGiccBase);
 
   hal::target::PciWindow window{kPciWindowBase, kPciWindowEnd};

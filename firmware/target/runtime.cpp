@@ -16,10 +16,13 @@
 
 extern "C" {
 // target.ld
-// The linker's names (target.ld): the stack's two ends.
+// The linker's names (target.ld): the stack's two ends, the guard pages,
+// the loaded image's end.
 // NOLINTBEGIN(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp)
 extern std::uint64_t __stack_bottom[];
 extern std::uint64_t __stack_guard[];
+extern std::uint64_t __exception_stack_guard[];
+extern const std::uint8_t __loaded_end[];
 extern std::uint64_t __stack_top[];
 extern const std::uint8_t __param_image_start[];
 extern const std::uint8_t __param_image_end[];
@@ -76,6 +79,14 @@ std::size_t stack_size_bytes() {
 
 std::uintptr_t stack_guard_page() {
   return reinterpret_cast<std::uintptr_t>(__stack_guard);
+}
+
+std::uintptr_t exception_stack_guard_page() {
+  return reinterpret_cast<std::uintptr_t>(__exception_stack_guard);
+}
+
+std::uintptr_t loaded_image_end() {
+  return reinterpret_cast<std::uintptr_t>(__loaded_end);
 }
 
 std::size_t stack_high_water_bytes() {

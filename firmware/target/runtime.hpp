@@ -47,6 +47,15 @@ inline constexpr std::size_t kStackReserveBytes = 512U;
 /// The unmapped page below the stack (start.S): any access to it faults.
 [[nodiscard]] std::uintptr_t stack_guard_page();
 
+/// The unmapped page below the exception stack (start.S), above the
+/// translation tables, which an overflowing exception report would
+/// otherwise overwrite.
+[[nodiscard]] std::uintptr_t exception_stack_guard_page();
+
+/// The first page after the loaded image (code, constants, variables):
+/// from here to the parameter block nothing is mapped.
+[[nodiscard]] std::uintptr_t loaded_image_end();
+
 /// @p value as 0x-prefixed hexadecimal into @p out (NUL-terminated); returns @p out.
 const char* format_hex(char (&out)[19], std::uint64_t value);
 

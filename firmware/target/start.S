@@ -12,14 +12,20 @@
  *      4 KiB granule, T0SZ 25 (39-bit addresses), tables built here:
  *        0x00000000..0x3FFFFFFF  Device-nGnRE, never executable (GIC, UART,
  *                                PCIe ECAM and its MMIO window): 1 GiB
- *        0x40000000..0x401FFFFF  Normal write-back, inner shareable: the
- *                                loaded image (code and .data), 2 MiB
+ *        0x40000000..0x401FFFFF  Normal write-back, inner shareable, in
+ *                                4 KiB pages: the loaded image's code
+ *                                read-only, its constants read-only and
+ *                                its variables writable, both never
+ *                                executable; the rest unmapped
  *        0x40200000..0x403FFFFF  the same, never executable, in 4 KiB pages:
  *                                the parameter block read-only, the page
- *                                below the main stack (__stack_guard)
- *                                unmapped, so an overflow faults at once
+ *                                below each stack (__stack_guard,
+ *                                __exception_stack_guard) unmapped, so an
+ *                                overflow faults at once
  *        0x40400000..0x7FFFFFFF  the same, never executable, 2 MiB blocks
  *        above                   unmapped: an access faults
+ *      and SCTLR_EL1.WXN set: a writable page is never executed, whatever
+ *      its entry says.
  *   5. .bss zeroed, .data copied when its load address differs
  *   6. the stack painted (stack_high_water_bytes() finds the deepest use)
  *   7. C++ static constructors (.init_array), then target_main(); should it
@@ -51,25 +57,57 @@ _start:
 	isb
 
 	/* The translation tables (.pagetables, not loaded): every entry
-	 * written. Level 2: 512 blocks of 2 MiB from 0x40000000. */
+	 * written. Level 2: 512 blocks of 2 MiB from 0x40000000, never
+	 * executable; the image's block and the stacks' are replaced below
+	 * by level 3 tables. */
 	adrp	x10, l2_table
 	add	x10, x10, :lo12:l2_table
-	adrp	x11, l3_table
-	add	x11, x11, :lo12:l3_table
 	mov	x12, #0x40000000
-	ldr	x13, =0x0000000000000705	// Normal (AttrIndx 1), inner shareable, AF, block
-	ldr	x14, =0x0020000000000705	// the same, PXN: never executable
+	ldr	x14, =0x0020000000000705	// Normal (AttrIndx 1), inner shareable, AF, PXN, block
 	mov	x15, #0
-10:	cmp	x15, #0
-	csel	x16, x13, x14, eq		// only the first block holds code
-	orr	x16, x16, x12
+10:	orr	x16, x14, x12
 	str	x16, [x10, x15, lsl #3]
 	add	x12, x12, #0x200000
 	add	x15, x15, #1
 	cmp	x15, #512
 	b.lo	10b
+	/* Level 3 for the image's 2 MiB (target.ld puts each part on pages of
+	 * its own): code read-only and executable, constants read-only,
+	 * variables writable, both never executable; the pages after the
+	 * image unmapped. */
+	adrp	x8, l3_image
+	add	x8, x8, :lo12:l3_image
+	adrp	x4, __text_end
+	add	x4, x4, :lo12:__text_end
+	adrp	x5, __rodata_end
+	add	x5, x5, :lo12:__rodata_end
+	adrp	x6, __loaded_end
+	add	x6, x6, :lo12:__loaded_end
+	ldr	x13, =0x0000000000000787	// Normal, inner shareable, AF, AP[2] read-only, page
+	ldr	x14, =0x0020000000000787	// the same, PXN
+	ldr	x7, =0x0020000000000707		// Normal, inner shareable, AF, PXN, writable, page
+	mov	x12, #0x40000000
+	mov	x15, #0
+13:	mov	x16, xzr
+	cmp	x12, x6
+	csel	x16, x7, x16, lo
+	cmp	x12, x5
+	csel	x16, x14, x16, lo
+	cmp	x12, x4
+	csel	x16, x13, x16, lo
+	cbz	x16, 14f			// past the image: invalid
+	orr	x16, x16, x12
+14:	str	x16, [x8, x15, lsl #3]
+	add	x12, x12, #0x1000
+	add	x15, x15, #1
+	cmp	x15, #512
+	b.lo	13b
+	orr	x13, x8, #3			// the image block's level 2 entry: its table
+	str	x13, [x10]
 	/* Level 3: the 2 MiB holding the parameter block and the stacks
 	 * (target.ld asserts they share it), 512 pages, never executable. */
+	adrp	x11, l3_table
+	add	x11, x11, :lo12:l3_table
 	adrp	x12, __param_image_start
 	add	x12, x12, :lo12:__param_image_start
 	and	x17, x12, #0xffffffffffe00000	// the block's base
@@ -89,8 +127,13 @@ _start:
 	ldr	x13, =0x0020000000000787
 	orr	x13, x13, x12
 	str	x13, [x11, x16, lsl #3]
-	adrp	x12, __stack_guard		// the guard page: invalid
+	adrp	x12, __stack_guard		// the main stack's guard page: invalid
 	add	x12, x12, :lo12:__stack_guard
+	sub	x16, x12, x17
+	lsr	x16, x16, #12
+	str	xzr, [x11, x16, lsl #3]
+	adrp	x12, __exception_stack_guard	// the exception stack's: invalid
+	add	x12, x12, :lo12:__exception_stack_guard
 	sub	x16, x12, x17
 	lsr	x16, x16, #12
 	str	xzr, [x11, x16, lsl #3]
@@ -130,7 +173,7 @@ _start:
 	orr	x9, x9, #(1 << 2)		// C: data cache on
 	orr	x9, x9, #(1 << 12)		// I: instruction cache on
 	bic	x9, x9, #(1 << 1)		// A: no alignment faults on Normal memory
-	bic	x9, x9, #(1 << 19)		// WXN off: RAM holds code and data
+	orr	x9, x9, #(1 << 19)		// WXN: a writable page is never executable
 	msr	sctlr_el1, x9
 	isb
 
@@ -229,12 +272,14 @@ exception_vectors:
 	VECTOR 14
 	VECTOR 15
 
-/* The three translation tables, 512 entries each, filled by _start. */
+/* The four translation tables, 512 entries each, filled by _start. */
 	.section .pagetables, "aw", %nobits
 	.balign 4096
 translation_table:
 	.skip	4096
 l2_table:
+	.skip	4096
+l3_image:
 	.skip	4096
 l3_table:
 	.skip	4096

@@ -3,8 +3,12 @@
  * 0x40000000; `-kernel image.elf` loads the ELF's segments at their
  * addresses and starts at _start).
  *
- *   0x40000000  .text .rodata .init_array .data   loaded from the ELF; must
- *                                                 end below the parameter block
+ *   0x40000000  .text                             loaded from the ELF, each
+ *               .rodata .got .init_array          part on whole 4 KiB pages
+ *               .data                             (start.S maps them read-only
+ *                                                 and executable, read-only,
+ *                                                 and writable); must end
+ *                                                 below the parameter block
  *   0x40200000  parameter block, 4 KiB            NOT in the ELF: the cell's
  *                                                 parameter image is put here
  *                                                 separately (a real board: its
@@ -12,7 +16,8 @@
  *                                                 never carries a cell
  *   0x40201000  .bss, translation tables, stacks  zeroed or written by start.S,
  *                                                 not loaded; a 4 KiB guard page
- *                                                 below the main stack is unmapped
+ *                                                 below each of the two stacks
+ *                                                 is unmapped
  *   ..0x48000000 end of RAM (QEMU 7.2 puts no device tree in RAM for an
  *                ELF that starts at the RAM's base: board-smoke looked at
  *                every 4 KiB boundary and found none)
@@ -29,13 +34,24 @@ STACK_SIZE = 64K;
 EXCEPTION_STACK_SIZE = 4K;
 
 SECTIONS {
+  /* Code, constants and variables on pages of their own: start.S maps
+   * code read-only, constants read-only and never executable, variables
+   * never executable, and nothing else of the 2 MiB. */
   .text : {
     KEEP(*(.text.boot))
     *(.text .text.*)
   } > LOADED
+  __text_end = ALIGN(4096);
 
-  .rodata : ALIGN(16) {
+  .rodata : ALIGN(4096) {
+    __rodata_start = .;
     *(.rodata .rodata.*)
+  } > LOADED
+
+  /* Addresses the linker resolved: constant in an image that is not
+   * relocated. */
+  .got : ALIGN(8) {
+    *(.got .got.*)
   } > LOADED
 
   .init_array : ALIGN(8) {
@@ -44,18 +60,19 @@ SECTIONS {
     KEEP(*(.init_array))
     __init_array_end = .;
   } > LOADED
+  __rodata_end = ALIGN(4096);
 
   /* Loaded where it runs (LMA = VMA): QEMU writes it in place. A board
    * booting from flash would give it an AT> flash address; start.S copies
    * from __data_load to __data_start whenever the two differ. */
-  .data : ALIGN(16) {
+  .data : ALIGN(4096) {
     __data_start = .;
     *(.data .data.*)
     . = ALIGN(16);
     __data_end = .;
   } > LOADED
   __data_load = LOADADDR(.data);
-  __loaded_end = .;
+  __loaded_end = ALIGN(4096);
 
   /* The parameter block is no output section at all: a NOBITS section
    * would still sit in a PT_LOAD segment, which QEMU's loader zero-fills,
@@ -76,6 +93,8 @@ SECTIONS {
   } > RAM
 
   .stack (NOLOAD) : ALIGN(4096) {
+    __exception_stack_guard = .;
+    . += 4K;
     __exception_stack_bottom = .;
     . += EXCEPTION_STACK_SIZE;
     __exception_stack_top = .;
@@ -93,7 +112,11 @@ SECTIONS {
 
 ASSERT(__loaded_end <= __param_image_start, "the loaded image reaches the parameter block")
 ASSERT(__bss_start >= __param_image_end, ".bss overlaps the parameter block")
-ASSERT(__stack_guard % 4096 == 0, "the stack guard is not a whole page")
-ASSERT(__stack_guard / 0x200000 == __param_image_start / 0x200000 &&
+ASSERT(__text_end <= __rodata_start && __rodata_end <= __data_start &&
+       __rodata_start % 4096 == 0 && __data_start % 4096 == 0,
+       "code, constants and variables must each start a page (start.S maps them apart)")
+ASSERT(__stack_guard % 4096 == 0 && __exception_stack_guard % 4096 == 0,
+       "a stack's guard is not a whole page")
+ASSERT(__exception_stack_guard / 0x200000 == __param_image_start / 0x200000 &&
        (__stack_top - 1) / 0x200000 == __param_image_start / 0x200000,
-       "the parameter block, the guard and the stacks must share the 2 MiB that start.S maps in pages")
+       "the parameter block, the guards and the stacks must share the 2 MiB that start.S maps in pages")

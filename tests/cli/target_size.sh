@@ -6,7 +6,10 @@
 #  - target-size reports both images and exits 0: every call from
 #    target_main reaches code in the image (or one of the two it names);
 #  - each image's worst stack, with the stack's last reserve
-#    (kStackReserveBytes), fits the stack the linker script gives it;
+#    (kStackReserveBytes), fits the stack the linker script gives it, and
+#    its exception entry's fits the exception stack;
+#  - the analysis is given the objects the image was linked from and no
+#    other (not the smoke image's, whose target_main is another);
 #  - a call into code not in the image makes target-size exit 1, naming it
 #    (a stack-usage that reports one).
 # Ends with "target_size.sh: N passed, M failed"; exit status 0 only if M = 0.
@@ -38,11 +41,38 @@ for elf in "$build/target/plc-a.elf" "$build/target/plc-b.elf"; do
     fail "$(basename "$elf"): worst stack $worst + reserve $reserve_bytes exceeds the stack's $size bytes"
   fi
   echo "  $(basename "$elf"): worst stack $worst of $size bytes"
+  exception=$(awk -v e="$(basename "$elf")" '$1 == e {print $6}' <<<"$out")
+  ebottom=$(awk '$3 == "__exception_stack_bottom" {print $1}' <<<"$syms")
+  etop=$(awk '$3 == "__exception_stack_top" {print $1}' <<<"$syms")
+  if [[ $exception =~ ^[0-9]+$ ]] && [ -n "$ebottom" ] && [ -n "$etop" ] &&
+    [ "$exception" -le "$((16#$etop - 16#$ebottom))" ]; then
+    pass
+  else
+    fail "$(basename "$elf"): exception stack ${exception:-?} does not fit [0x$ebottom, 0x$etop)" <(echo "$out")
+  fi
 done
 
-# A stack-usage that reports a call into code not given.
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+
+# A stack-usage that records what it was given.
+cat >"$tmp/record-args" <<'SU'
+#!/usr/bin/env bash
+printf '%s\n' "$@" >"$RECORD"
+printf '   4096  target_main\n    160  exception_common\n\nReached from the roots but not in the given code: none\n'
+SU
+chmod +x "$tmp/record-args"
+if [ -f "$build/target/plc-a.elf" ]; then
+  RECORD=$tmp/args STACK_USAGE="$tmp/record-args" scripts/target-size "$build/target/plc-a.elf" >/dev/null 2>&1
+  if grep -q '/firmware/target/main\.o$' "$tmp/args" && grep -q '/channel_a/checks\.o$' "$tmp/args" &&
+    ! grep -q 'board_smoke\.o$' "$tmp/args"; then
+    pass
+  else
+    fail "target-size gives stack-usage other objects than the image's" "$tmp/args"
+  fi
+fi
+
+# A stack-usage that reports a call into code not given.
 cat >"$tmp/stack-usage" <<'SU'
 #!/usr/bin/env bash
 printf '   4096  target_main\n\nReached from the roots but not in the given code: .text (from exception_vectors); virtual send() (from plc::X::y(int, int))\n'
