@@ -26,7 +26,7 @@ BOARD_SMOKE := $(TARGET_OUT)/board-smoke.elf
 # The same image from clang++ and libboard-b.a: channel B's board layer links and runs too.
 BOARD_SMOKE_B := $(TARGET_OUT)/board-smoke-b.elf
 TARGET_LD_SCRIPT := firmware/target/target.ld
-TARGET_LDFLAGS := -T $(TARGET_LD_SCRIPT) --gc-sections -static -nostdlib
+TARGET_LDFLAGS := -T $(TARGET_LD_SCRIPT) --gc-sections -static -nostdlib --orphan-handling=error
 
 target-board: $(LIB_BOARD_A) $(LIB_BOARD_B) $(BOARD_SMOKE) $(BOARD_SMOKE_B)
 

@@ -131,6 +131,10 @@ enum class Probe : std::uint32_t {
   kWriteParamBlock = 5U,
   kReadPastImage = 6U,
   kReadExceptionStackGuard = 7U,
+  kExecuteConstant = 8U,
+  kExecuteParamBlock = 9U,
+  kWriteTranslationTable = 10U,
+  kReadPastRam = 11U,
 };
 constexpr std::uint32_t kProbeMagicLe = 0x424F5250U;  // "PROB"
 constexpr std::uint32_t kRetInstruction = 0xD65F03C0U;
@@ -146,6 +150,13 @@ Probe selected_probe() {
     return Probe::kNone;
   }
   return static_cast<Probe>(hal::target::mmio_read32(param + 4U));
+}
+
+/// SCTLR_EL1 as start.S left it (MMU, caches, WXN).
+std::uint64_t system_control() {
+  std::uint64_t value = 0U;
+  asm volatile("mrs %0, sctlr_el1" : "=r"(value));
+  return value;
 }
 
 void announce_probe(const char* what, std::uintptr_t at) {
@@ -205,6 +216,26 @@ void execute_at(std::uintptr_t at) {
       announce_probe("read exception stack guard", target::exception_stack_guard_page());
       static_cast<void>(hal::target::mmio_read32(target::exception_stack_guard_page()));
       break;
+    case Probe::kExecuteConstant: {
+      const auto at = reinterpret_cast<std::uintptr_t>(kEchoFilters.data());
+      announce_probe("execute constant", at);
+      execute_at(at);
+      break;
+    }
+    case Probe::kExecuteParamBlock: {
+      const auto at = reinterpret_cast<std::uintptr_t>(target::param_block());
+      announce_probe("execute parameter block", at);
+      execute_at(at);
+      break;
+    }
+    case Probe::kWriteTranslationTable:
+      announce_probe("write translation table", target::translation_tables());
+      hal::target::mmio_write32(target::translation_tables(), 0U);
+      break;
+    case Probe::kReadPastRam:
+      announce_probe("read past RAM", target::ram_end());
+      static_cast<void>(hal::target::mmio_read32(target::ram_end()));
+      break;
     case Probe::kNone:
     default:
       put("probe: unknown number ");
@@ -226,7 +257,9 @@ void target_main() {
   put_dec(boot_us);
   put(" us, counter ");
   put_dec(clock.frequency_hz());
-  put(" Hz\r\n");
+  put(" Hz, sctlr_el1 ");
+  put_hex(system_control());
+  put("\r\n");
   if (const Probe probe = selected_probe(); probe != Probe::kNone) {
     run_probe(probe);
   }

@@ -17,12 +17,14 @@
 extern "C" {
 // target.ld
 // The linker's names (target.ld): the stack's two ends, the guard pages,
-// the loaded image's end.
+// the loaded image's end, the translation tables, the end of RAM.
 // NOLINTBEGIN(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp)
 extern std::uint64_t __stack_bottom[];
 extern std::uint64_t __stack_guard[];
 extern std::uint64_t __exception_stack_guard[];
 extern const std::uint8_t __loaded_end[];
+extern const std::uint8_t __pagetables_start[];
+extern const std::uint8_t __ram_end[];
 extern std::uint64_t __stack_top[];
 extern const std::uint8_t __param_image_start[];
 extern const std::uint8_t __param_image_end[];
@@ -87,6 +89,14 @@ std::uintptr_t exception_stack_guard_page() {
 
 std::uintptr_t loaded_image_end() {
   return reinterpret_cast<std::uintptr_t>(__loaded_end);
+}
+
+std::uintptr_t translation_tables() {
+  return reinterpret_cast<std::uintptr_t>(__pagetables_start);
+}
+
+std::uintptr_t ram_end() {
+  return reinterpret_cast<std::uintptr_t>(__ram_end);
 }
 
 std::size_t stack_high_water_bytes() {

@@ -56,6 +56,12 @@ inline constexpr std::size_t kStackReserveBytes = 512U;
 /// from here to the parameter block nothing is mapped.
 [[nodiscard]] std::uintptr_t loaded_image_end();
 
+/// The translation tables start.S built (read-only once the MMU is on).
+[[nodiscard]] std::uintptr_t translation_tables();
+
+/// The end of RAM (target.ld): nothing is mapped from here on.
+[[nodiscard]] std::uintptr_t ram_end();
+
 /// @p value as 0x-prefixed hexadecimal into @p out (NUL-terminated); returns @p out.
 const char* format_hex(char (&out)[19], std::uint64_t value);
 

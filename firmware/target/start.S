@@ -18,12 +18,14 @@
  *                                its variables writable, both never
  *                                executable; the rest unmapped
  *        0x40200000..0x403FFFFF  the same, never executable, in 4 KiB pages:
- *                                the parameter block read-only, the page
- *                                below each stack (__stack_guard,
+ *                                the parameter block and the translation
+ *                                tables read-only, the page below each
+ *                                stack (__stack_guard,
  *                                __exception_stack_guard) unmapped, so an
  *                                overflow faults at once
- *        0x40400000..0x7FFFFFFF  the same, never executable, 2 MiB blocks
- *        above                   unmapped: an access faults
+ *        0x40400000..0x47FFFFFF  the same, never executable, 2 MiB blocks
+ *        above                   unmapped (past the 128 MiB of RAM): an
+ *                                access faults
  *      and SCTLR_EL1.WXN set: a writable page is never executed, whatever
  *      its entry says.
  *   5. .bss zeroed, .data copied when its load address differs
@@ -57,15 +59,20 @@ _start:
 	isb
 
 	/* The translation tables (.pagetables, not loaded): every entry
-	 * written. Level 2: 512 blocks of 2 MiB from 0x40000000, never
-	 * executable; the image's block and the stacks' are replaced below
-	 * by level 3 tables. */
+	 * written. Level 2: blocks of 2 MiB from 0x40000000 to the end of
+	 * RAM (__ram_end), never executable, the rest of the 1 GiB invalid;
+	 * the image's block and the stacks' are replaced below by level 3
+	 * tables. UXN everywhere: nothing runs at EL0. */
 	adrp	x10, l2_table
 	add	x10, x10, :lo12:l2_table
+	adrp	x6, __ram_end
+	add	x6, x6, :lo12:__ram_end
 	mov	x12, #0x40000000
-	ldr	x14, =0x0020000000000705	// Normal (AttrIndx 1), inner shareable, AF, PXN, block
+	ldr	x14, =0x0060000000000705	// Normal (AttrIndx 1), inner shareable, AF, UXN, PXN, block
 	mov	x15, #0
 10:	orr	x16, x14, x12
+	cmp	x12, x6
+	csel	x16, x16, xzr, lo		// past RAM: invalid
 	str	x16, [x10, x15, lsl #3]
 	add	x12, x12, #0x200000
 	add	x15, x15, #1
@@ -83,9 +90,9 @@ _start:
 	add	x5, x5, :lo12:__rodata_end
 	adrp	x6, __loaded_end
 	add	x6, x6, :lo12:__loaded_end
-	ldr	x13, =0x0000000000000787	// Normal, inner shareable, AF, AP[2] read-only, page
-	ldr	x14, =0x0020000000000787	// the same, PXN
-	ldr	x7, =0x0020000000000707		// Normal, inner shareable, AF, PXN, writable, page
+	ldr	x13, =0x0040000000000787	// Normal, inner shareable, AF, AP[2] read-only, UXN, page
+	ldr	x14, =0x0060000000000787	// the same, PXN
+	ldr	x7, =0x0060000000000707		// Normal, inner shareable, AF, UXN, PXN, writable, page
 	mov	x12, #0x40000000
 	mov	x15, #0
 13:	mov	x16, xzr
@@ -104,15 +111,16 @@ _start:
 	b.lo	13b
 	orr	x13, x8, #3			// the image block's level 2 entry: its table
 	str	x13, [x10]
-	/* Level 3: the 2 MiB holding the parameter block and the stacks
-	 * (target.ld asserts they share it), 512 pages, never executable. */
+	/* Level 3: the 2 MiB holding the parameter block, the translation
+	 * tables and the stacks (target.ld asserts they share it), 512 pages,
+	 * never executable. */
 	adrp	x11, l3_table
 	add	x11, x11, :lo12:l3_table
 	adrp	x12, __param_image_start
 	add	x12, x12, :lo12:__param_image_start
 	and	x17, x12, #0xffffffffffe00000	// the block's base
 	mov	x12, x17
-	ldr	x13, =0x0020000000000707	// Normal, inner shareable, AF, PXN, page
+	ldr	x13, =0x0060000000000707	// Normal, inner shareable, AF, UXN, PXN, page
 	mov	x15, #0
 11:	orr	x16, x12, x13
 	str	x16, [x11, x15, lsl #3]
@@ -124,9 +132,25 @@ _start:
 	add	x12, x12, :lo12:__param_image_start
 	sub	x16, x12, x17
 	lsr	x16, x16, #12
-	ldr	x13, =0x0020000000000787
+	ldr	x13, =0x0060000000000787
 	orr	x13, x13, x12
 	str	x13, [x11, x16, lsl #3]
+	/* The translation tables: read-only once the MMU is on (the walker
+	 * reads them whatever AP says), so a stray write cannot remap. */
+	adrp	x12, __pagetables_start
+	add	x12, x12, :lo12:__pagetables_start
+	adrp	x6, __pagetables_end
+	add	x6, x6, :lo12:__pagetables_end
+	ldr	x13, =0x0060000000000787
+15:	cmp	x12, x6
+	b.hs	16f
+	sub	x16, x12, x17
+	lsr	x16, x16, #12
+	orr	x7, x13, x12
+	str	x7, [x11, x16, lsl #3]
+	add	x12, x12, #0x1000
+	b	15b
+16:
 	adrp	x12, __stack_guard		// the main stack's guard page: invalid
 	add	x12, x12, :lo12:__stack_guard
 	sub	x16, x12, x17

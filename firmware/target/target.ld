@@ -15,7 +15,9 @@
  *                                                 own flash sector), so an image
  *                                                 never carries a cell
  *   0x40201000  .bss, translation tables, stacks  zeroed or written by start.S,
- *                                                 not loaded; a 4 KiB guard page
+ *                                                 not loaded; the tables
+ *                                                 read-only once the MMU is
+ *                                                 on; a 4 KiB guard page
  *                                                 below each of the two stacks
  *                                                 is unmapped
  *   ..0x48000000 end of RAM (QEMU 7.2 puts no device tree in RAM for an
@@ -79,6 +81,7 @@ SECTIONS {
    * wiping a block put there before the image. Only its symbols. */
   __param_image_start = ORIGIN(PARAM);
   __param_image_end = ORIGIN(PARAM) + LENGTH(PARAM);
+  __ram_end = ORIGIN(RAM) + LENGTH(RAM);
 
   .bss (NOLOAD) : ALIGN(16) {
     __bss_start = .;
@@ -89,7 +92,10 @@ SECTIONS {
   } > RAM
 
   .pagetables (NOLOAD) : ALIGN(4096) {
+    __pagetables_start = .;
     *(.pagetables)
+    . = ALIGN(4096);
+    __pagetables_end = .;
   } > RAM
 
   .stack (NOLOAD) : ALIGN(4096) {
@@ -106,7 +112,35 @@ SECTIONS {
     __stack_top = .;
   } > RAM
 
-  /* Not for the image: debug sections stay, the rest may not exist. */
+  /* Debug information (DWARF 4 and 5): not loaded, kept for the tools.
+   * The link refuses any section this script does not place
+   * (--orphan-handling=error): the linker would put it after the symbols
+   * start.S maps by, outside the pages meant for it. */
+  .debug_abbrev 0 : { *(.debug_abbrev) }
+  .debug_addr 0 : { *(.debug_addr) }
+  .debug_aranges 0 : { *(.debug_aranges) }
+  .debug_frame 0 : { *(.debug_frame) }
+  .debug_info 0 : { *(.debug_info) }
+  .debug_line 0 : { *(.debug_line) }
+  .debug_line_str 0 : { *(.debug_line_str) }
+  .debug_loc 0 : { *(.debug_loc) }
+  .debug_loclists 0 : { *(.debug_loclists) }
+  .debug_macinfo 0 : { *(.debug_macinfo) }
+  .debug_macro 0 : { *(.debug_macro) }
+  .debug_names 0 : { *(.debug_names) }
+  .debug_pubnames 0 : { *(.debug_pubnames) }
+  .debug_pubtypes 0 : { *(.debug_pubtypes) }
+  .debug_ranges 0 : { *(.debug_ranges) }
+  .debug_rnglists 0 : { *(.debug_rnglists) }
+  .debug_str 0 : { *(.debug_str) }
+  .debug_str_offsets 0 : { *(.debug_str_offsets) }
+  .debug_types 0 : { *(.debug_types) }
+  /* The symbol and section names (lld 14 counts its own as orphans). */
+  .symtab 0 : { *(.symtab) }
+  .strtab 0 : { *(.strtab) }
+  .shstrtab 0 : { *(.shstrtab) }
+
+  /* Not for the image. */
   /DISCARD/ : { *(.note.gnu.build-id) *(.comment) *(.eh_frame) *(.eh_frame_hdr) }
 }
 
@@ -117,6 +151,10 @@ ASSERT(__text_end <= __rodata_start && __rodata_end <= __data_start &&
        "code, constants and variables must each start a page (start.S maps them apart)")
 ASSERT(__stack_guard % 4096 == 0 && __exception_stack_guard % 4096 == 0,
        "a stack's guard is not a whole page")
-ASSERT(__exception_stack_guard / 0x200000 == __param_image_start / 0x200000 &&
+ASSERT(ORIGIN(LOADED) == 0x40000000 && __param_image_start / 0x200000 != ORIGIN(LOADED) / 0x200000,
+       "start.S maps the image as the first 2 MiB of RAM, the parameter block in another")
+ASSERT(__pagetables_start / 0x200000 == __param_image_start / 0x200000 &&
+       __exception_stack_guard / 0x200000 == __param_image_start / 0x200000 &&
        (__stack_top - 1) / 0x200000 == __param_image_start / 0x200000,
-       "the parameter block, the guards and the stacks must share the 2 MiB that start.S maps in pages")
+       "the parameter block, the translation tables, the guards and the stacks must share the 2 MiB that start.S maps in pages")
+ASSERT(__ram_end % 0x200000 == 0, "RAM must end on a 2 MiB boundary (start.S maps it in 2 MiB blocks)")

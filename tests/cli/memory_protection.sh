@@ -4,19 +4,26 @@
 # from the repository root:
 #   bash tests/cli/memory_protection.sh [BUILD_DIR]      (default: build)
 #
-# The board's smoke image does one forbidden access when its parameter
-# block starts with "PROB" and a probe's number (QEMU's loader device puts
-# them there), and the access must fault with the exception report naming
-# its kind (ESR) and its address (FAR):
-#   - a write to code, to a constant, to the parameter block: permission
-#     fault (ESR 0x9600004f: data abort, write, level 3);
-#   - executing a variable or the stack: permission fault (ESR 0x8600000f:
-#     instruction abort, level 3);
+# The board's smoke image, both builds of it (g++ and clang++), does one
+# forbidden access when its parameter block starts with "PROB" and a
+# probe's number (QEMU's loader device puts them there), and the access
+# must fault with the exception report naming its kind (ESR) and its
+# address (FAR):
+#   - a write to code, to a constant, to the parameter block, to the
+#     translation tables: permission fault (ESR 0x9600004f: data abort,
+#     write, level 3), at an instruction in the code;
+#   - executing a variable, the stack, a constant, the parameter block:
+#     permission fault (ESR 0x8600000f: instruction abort, level 3) at that
+#     address;
 #   - a read of the page after the loaded image and of the exception
-#     stack's guard page: translation fault (ESR 0x96000007);
+#     stack's guard page: translation fault (ESR 0x96000007, level 3); a
+#     read past the end of RAM: translation fault at level 2 (0x96000006);
 #   - each probed address lies where the image's symbols say it should
 #     (code below __text_end, and so on), so a probe cannot pass by hitting
 #     some other unmapped page;
+#   - SCTLR_EL1, as the image prints it, has the MMU, both caches and WXN
+#     on (WXN: no writable page executes, whatever its entry says) and
+#     alignment checking off;
 #   - a probe number the image does not know makes no access.
 # The main stack's guard page is probed by tests/target/board_smoke.sh,
 # after the image has run.
@@ -24,20 +31,12 @@
 set -uo pipefail
 build=${1:-build}
 source tests/cli/lib.bash
-elf=$build/target/board-smoke.elf
-if [ ! -f "$elf" ]; then
-  fail "$elf not built (make target-board)"
-  summary memory_protection.sh
-  exit
-fi
 command -v qemu-system-aarch64 >/dev/null || { fail "no qemu-system-aarch64 (scripts/deps)"; summary memory_protection.sh; exit; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-syms=$(llvm-nm "$elf")
-sym() { awk -v n="$1" '$3 == n {print $1}' <<<"$syms"; }
 
-# boot N: run the image with probe N until it halts (at most 20 s); the
-# UART's text in $tmp/uart-N.txt.
+# boot N: run $elf with probe N until it halts (at most 20 s); the UART's
+# text, without carriage returns, in $tmp/uart-N.txt.txt.
 boot() {
   local n=$1 out=$tmp/uart-$1.txt pid waited=0
   qemu-system-aarch64 -M virt,highmem=off -cpu cortex-a53 -m 128M -nodefaults -display none \
@@ -56,62 +55,92 @@ boot() {
   tr -d '\r' <"$out" >"$out.txt"
 }
 
-# probe N NAME ESR LOW HIGH [SAME_PC]: probe N announces NAME at an address
-# in [LOW, HIGH) (hexadecimal, no 0x) and faults there with ESR; SAME_PC:
-# the faulting instruction is that address (an instruction abort).
+# probe N NAME ESR LOW HIGH: probe N announces NAME at an address in
+# [LOW, HIGH) (hexadecimal, no 0x) and faults there with ESR; an
+# instruction abort (ESR 0x86...) at that very instruction, a data abort at
+# an instruction in the code.
 probe() {
-  local n=$1 name=$2 esr=$3 low=$4 high=$5 same_pc=${6:-} out at pattern
+  local n=$1 name=$2 esr=$3 low=$4 high=$5 out at elr
   boot "$n"
   out=$tmp/uart-$n.txt.txt
   at=$(sed -n "s/^probe $name at \(0x[0-9a-f]*\)\$/\1/p" "$out")
   if [ -z "$at" ]; then
-    fail "probe $n ($name): not announced" "$out"
+    fail "$image probe $n ($name): not announced" "$out"
     return
   fi
   if (( 16#${at#0x} >= 16#$low && 16#${at#0x} < 16#$high )); then
     pass
   else
-    fail "probe $n ($name): $at is not in [0x$low, 0x$high)"
+    fail "$image probe $n ($name): $at is not in [0x$low, 0x$high)"
   fi
-  pattern="^EXCEPTION vector 4 esr $esr elr 0x[0-9a-f]+ far $at\$"
-  [ -n "$same_pc" ] && pattern="^EXCEPTION vector 4 esr $esr elr $at far $at\$"
-  if grep -qE "$pattern" "$out"; then
-    pass
+  elr=$(sed -n "s/^EXCEPTION vector 4 esr $esr elr \(0x[0-9a-f]*\) far $at\$/\1/p" "$out")
+  if [ -z "$elr" ]; then
+    fail "$image probe $n ($name) at $at: no fault $esr there" "$out"
+  elif [[ $esr == 0x86* ]] && [ "$elr" != "$at" ]; then
+    fail "$image probe $n ($name): the instruction abort is at $elr, not at $at"
+  elif [[ $esr == 0x96* ]] && ! (( 16#${elr#0x} >= 16#40000000 && 16#${elr#0x} < 16#$text_end )); then
+    fail "$image probe $n ($name): the faulting instruction $elr is not in the code"
   else
-    fail "probe $n ($name) at $at: no fault $esr there" "$out"
+    pass
   fi
 }
 
-text_end=$(sym __text_end)
-rodata_start=$(sym __rodata_start)
-rodata_end=$(sym __rodata_end)
-data_start=$(sym __data_start)
-data_end=$(sym __data_end)
-loaded_end=$(sym __loaded_end)
-param_start=$(sym __param_image_start)
-param_end=$(sym __param_image_end)
-stack_bottom=$(sym __stack_bottom)
-stack_top=$(sym __stack_top)
-eguard=$(sym __exception_stack_guard)
-eguard_end=$(sym __exception_stack_bottom)
-for v in text_end rodata_start rodata_end data_start data_end loaded_end param_start param_end \
-  stack_bottom stack_top eguard eguard_end; do
-  [ -n "${!v}" ] || fail "no symbol for $v in $elf"
+for elf in "$build/target/board-smoke.elf" "$build/target/board-smoke-b.elf"; do
+  image=$(basename "$elf")
+  if [ ! -f "$elf" ]; then
+    fail "$elf not built (make target-board)"
+    continue
+  fi
+  syms=$(llvm-nm "$elf")
+  sym() { awk -v n="$1" '$3 == n {print $1}' <<<"$syms"; }
+
+  text_end=$(sym __text_end)
+  rodata_start=$(sym __rodata_start)
+  rodata_end=$(sym __rodata_end)
+  data_start=$(sym __data_start)
+  data_end=$(sym __data_end)
+  loaded_end=$(sym __loaded_end)
+  param_start=$(sym __param_image_start)
+  param_end=$(sym __param_image_end)
+  stack_bottom=$(sym __stack_bottom)
+  stack_top=$(sym __stack_top)
+  eguard=$(sym __exception_stack_guard)
+  eguard_end=$(sym __exception_stack_bottom)
+  tables=$(sym __pagetables_start)
+  tables_end=$(sym __pagetables_end)
+  ram_end=$(sym __ram_end)
+  for v in text_end rodata_start rodata_end data_start data_end loaded_end param_start param_end \
+    stack_bottom stack_top eguard eguard_end tables tables_end ram_end; do
+    [ -n "${!v}" ] || fail "$image: no symbol for $v"
+  done
+
+  probe 1 "write code" 0x9600004f 40000000 "$text_end"
+  probe 2 "write constant" 0x9600004f "$rodata_start" "$rodata_end"
+  probe 3 "execute variable" 0x8600000f "$data_start" "$data_end"
+  probe 4 "execute stack" 0x8600000f "$stack_bottom" "$stack_top"
+  probe 5 "write parameter block" 0x9600004f "$param_start" "$param_end"
+  probe 6 "read past image" 0x96000007 "$loaded_end" "$param_start"
+  probe 7 "read exception stack guard" 0x96000007 "$eguard" "$eguard_end"
+  probe 8 "execute constant" 0x8600000f "$rodata_start" "$rodata_end"
+  probe 9 "execute parameter block" 0x8600000f "$param_start" "$param_end"
+  probe 10 "write translation table" 0x9600004f "$tables" "$tables_end"
+  probe 11 "read past RAM" 0x96000006 "$ram_end" "$(printf '%x' $((16#$ram_end + 4096)))"
+
+  # M (bit 0), C (2), I (12), WXN (19) set; A (1) clear.
+  sctlr=$(sed -n 's/.*sctlr_el1 \(0x[0-9a-f]*\)$/\1/p' "$tmp/uart-1.txt.txt")
+  if [ -n "$sctlr" ] && (( (sctlr & 0x81005) == 0x81005 && (sctlr & 0x2) == 0 )); then
+    pass
+  else
+    fail "$image: SCTLR_EL1 ${sctlr:-not printed} lacks the MMU, a cache or WXN, or checks alignment" \
+      "$tmp/uart-1.txt.txt"
+  fi
+
+  boot 99
+  if grep -qx 'probe: unknown number 99' "$tmp/uart-99.txt.txt" &&
+    ! grep -q EXCEPTION "$tmp/uart-99.txt.txt"; then
+    pass
+  else
+    fail "$image probe 99 (unknown): not refused without an access" "$tmp/uart-99.txt.txt"
+  fi
 done
-
-probe 1 "write code" 0x9600004f 40000000 "$text_end"
-probe 2 "write constant" 0x9600004f "$rodata_start" "$rodata_end"
-probe 3 "execute variable" 0x8600000f "$data_start" "$data_end" same_pc
-probe 4 "execute stack" 0x8600000f "$stack_bottom" "$stack_top" same_pc
-probe 5 "write parameter block" 0x9600004f "$param_start" "$param_end"
-probe 6 "read past image" 0x96000007 "$loaded_end" "$param_start"
-probe 7 "read exception stack guard" 0x96000007 "$eguard" "$eguard_end"
-
-boot 99
-if grep -qx 'probe: unknown number 99' "$tmp/uart-99.txt.txt" &&
-  ! grep -q EXCEPTION "$tmp/uart-99.txt.txt"; then
-  pass
-else
-  fail "probe 99 (unknown): not refused without an access" "$tmp/uart-99.txt.txt"
-fi
 summary memory_protection.sh

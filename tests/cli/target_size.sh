@@ -9,7 +9,9 @@
 #    (kStackReserveBytes), fits the stack the linker script gives it, and
 #    its exception entry's fits the exception stack;
 #  - the analysis is given the objects the image was linked from and no
-#    other (not the smoke image's, whose target_main is another);
+#    other (not the smoke image's, whose target_main is another; libccd's
+#    for channel B, built apart), the same however the image is named;
+#  - no chain from the exception entry makes target-size exit 1;
 #  - a call into code not in the image makes target-size exit 1, naming it
 #    (a stack-usage that reports one).
 # Ends with "target_size.sh: N passed, M failed"; exit status 0 only if M = 0.
@@ -62,13 +64,46 @@ printf '%s\n' "$@" >"$RECORD"
 printf '   4096  target_main\n    160  exception_common\n\nReached from the roots but not in the given code: none\n'
 SU
 chmod +x "$tmp/record-args"
-if [ -f "$build/target/plc-a.elf" ]; then
-  RECORD=$tmp/args STACK_USAGE="$tmp/record-args" scripts/target-size "$build/target/plc-a.elf" >/dev/null 2>&1
-  if grep -q '/firmware/target/main\.o$' "$tmp/args" && grep -q '/channel_a/checks\.o$' "$tmp/args" &&
-    ! grep -q 'board_smoke\.o$' "$tmp/args"; then
+if [ -f "$build/target/plc-a.elf" ] && [ -f "$build/target/plc-b.elf" ]; then
+  RECORD=$tmp/args-a STACK_USAGE="$tmp/record-args" scripts/target-size "$build/target/plc-a.elf" >/dev/null 2>&1
+  if grep -q '/firmware/target/main\.o$' "$tmp/args-a" && grep -q '/channel_a/checks\.o$' "$tmp/args-a" &&
+    ! grep -q 'board_smoke\.o$' "$tmp/args-a"; then
     pass
   else
-    fail "target-size gives stack-usage other objects than the image's" "$tmp/args"
+    fail "target-size gives stack-usage other objects than plc-a's" "$tmp/args-a"
+  fi
+  # Channel B's image links libccd, whose objects are built elsewhere.
+  RECORD=$tmp/args-b STACK_USAGE="$tmp/record-args" scripts/target-size "$build/target/plc-b.elf" >/dev/null 2>&1
+  if grep -q '/obj-ccd/ccd-mpr\.o$' "$tmp/args-b" && grep -q '/channel_b/' "$tmp/args-b" &&
+    ! grep -q '/channel_a/' "$tmp/args-b"; then
+    pass
+  else
+    fail "target-size gives stack-usage other objects than plc-b's" "$tmp/args-b"
+  fi
+  # The same objects whichever way the image is spelt and wherever it runs.
+  abs=$(realpath "$build/target/plc-a.elf")
+  (cd "$tmp" && RECORD=$tmp/args-abs STACK_USAGE="$tmp/record-args" "$OLDPWD/scripts/target-size" "$abs" >/dev/null 2>&1)
+  RECORD=$tmp/args-dot STACK_USAGE="$tmp/record-args" scripts/target-size "./$build/target/plc-a.elf" >/dev/null 2>&1
+  if [ -s "$tmp/args-abs" ] && cmp -s "$tmp/args-a" "$tmp/args-abs" && cmp -s "$tmp/args-a" "$tmp/args-dot"; then
+    pass
+  else
+    fail "target-size's objects depend on how the image is named" <(diff "$tmp/args-a" "$tmp/args-abs"; diff "$tmp/args-a" "$tmp/args-dot")
+  fi
+fi
+
+# A stack-usage that finds no chain from the exception entry.
+cat >"$tmp/no-exception" <<'SU'
+#!/usr/bin/env bash
+printf '   4096  target_main\n\nReached from the roots but not in the given code: none\n'
+SU
+chmod +x "$tmp/no-exception"
+if [ -f "$build/target/plc-a.elf" ]; then
+  out=$(STACK_USAGE="$tmp/no-exception" scripts/target-size "$build/target/plc-a.elf" 2>&1)
+  rc=$?
+  if [ "$rc" -eq 1 ] && grep -q "exception_common" <<<"$out"; then
+    pass
+  else
+    fail "no chain from the exception entry: target-size exits $rc" <(echo "$out")
   fi
 fi
 
