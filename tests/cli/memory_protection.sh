@@ -24,7 +24,11 @@
 #   - SCTLR_EL1, as the image prints it, has the MMU, both caches and WXN
 #     on (WXN: no writable page executes, whatever its entry says) and
 #     alignment checking off;
-#   - a probe number the image does not know makes no access.
+#   - a probe number the image does not know makes no access;
+#   - the images' link (the Makefile's TARGET_LD and TARGET_LDFLAGS)
+#     refuses a section the linker script does not place, which would land
+#     after the symbols start.S maps by, and takes the same object with
+#     that section named .data.
 # The main stack's guard page is probed by tests/target/board_smoke.sh,
 # after the image has run.
 # Ends with "memory_protection.sh: N passed, M failed"; exit 0 only if M = 0.
@@ -36,9 +40,11 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
 # boot N: run $elf with probe N until it halts (at most 20 s); the UART's
-# text, without carriage returns, in $tmp/uart-N.txt.txt.
+# text, without carriage returns, in $tmp/$image-N.txt. Each boot its own
+# files: the wait must not see an earlier boot's "halted".
 boot() {
-  local n=$1 out=$tmp/uart-$1.txt pid waited=0
+  local n=$1 out=$tmp/$image-$1.raw pid waited=0
+  rm -f "$out"
   qemu-system-aarch64 -M virt,highmem=off -cpu cortex-a53 -m 128M -nodefaults -display none \
     -monitor none -serial file:"$out" \
     -device loader,addr=0x40200000,data="$(printf '0x%08x424f5250' "$n")",data-len=8 \
@@ -52,7 +58,7 @@ boot() {
   sleep 0.1
   kill "$pid" 2>/dev/null
   wait "$pid" 2>/dev/null
-  tr -d '\r' <"$out" >"$out.txt"
+  tr -d '\r' <"$out" >"$tmp/$image-$n.txt"
 }
 
 # probe N NAME ESR LOW HIGH: probe N announces NAME at an address in
@@ -62,7 +68,7 @@ boot() {
 probe() {
   local n=$1 name=$2 esr=$3 low=$4 high=$5 out at elr
   boot "$n"
-  out=$tmp/uart-$n.txt.txt
+  out=$tmp/$image-$n.txt
   at=$(sed -n "s/^probe $name at \(0x[0-9a-f]*\)\$/\1/p" "$out")
   if [ -z "$at" ]; then
     fail "$image probe $n ($name): not announced" "$out"
@@ -127,20 +133,40 @@ for elf in "$build/target/board-smoke.elf" "$build/target/board-smoke-b.elf"; do
   probe 11 "read past RAM" 0x96000006 "$ram_end" "$(printf '%x' $((16#$ram_end + 4096)))"
 
   # M (bit 0), C (2), I (12), WXN (19) set; A (1) clear.
-  sctlr=$(sed -n 's/.*sctlr_el1 \(0x[0-9a-f]*\)$/\1/p' "$tmp/uart-1.txt.txt")
+  sctlr=$(sed -n 's/.*sctlr_el1 \(0x[0-9a-f]*\)$/\1/p' "$tmp/$image-1.txt")
   if [ -n "$sctlr" ] && (( (sctlr & 0x81005) == 0x81005 && (sctlr & 0x2) == 0 )); then
     pass
   else
     fail "$image: SCTLR_EL1 ${sctlr:-not printed} lacks the MMU, a cache or WXN, or checks alignment" \
-      "$tmp/uart-1.txt.txt"
+      "$tmp/$image-1.txt"
   fi
 
   boot 99
-  if grep -qx 'probe: unknown number 99' "$tmp/uart-99.txt.txt" &&
-    ! grep -q EXCEPTION "$tmp/uart-99.txt.txt"; then
+  if grep -qx 'probe: unknown number 99' "$tmp/$image-99.txt" &&
+    ! grep -q EXCEPTION "$tmp/$image-99.txt"; then
     pass
   else
-    fail "$image probe 99 (unknown): not refused without an access" "$tmp/uart-99.txt.txt"
+    fail "$image probe 99 (unknown): not refused without an access" "$tmp/$image-99.txt"
   fi
 done
+
+# link_with SECTION: assemble a _start and a word in SECTION it refers to
+# (so that --gc-sections keeps it), link it as the images are linked; the
+# linker's messages in $tmp/link.txt.
+link_with() {
+  printf '.section .text.boot,"ax"\n.global _start\n_start: adr x0, word\nb _start\n.section %s,"aw"\nword: .word 1\n' \
+    "$1" >"$tmp/stray.S"
+  make -s --no-print-directory -f Makefile -f <(printf 'stray-link:\n\t@$(TARGET_GCC) $(TARGET_ARCH) -c %s -o %s && $(TARGET_LD) $(TARGET_LDFLAGS) %s -o %s\n' \
+    "$tmp/stray.S" "$tmp/stray.o" "$tmp/stray.o" "$tmp/stray.elf") stray-link >"$tmp/link.txt" 2>&1
+}
+if ! link_with .stray && grep -q "(.stray) is being placed in '.stray'" "$tmp/link.txt"; then
+  pass
+else
+  fail "the images' link takes a section the linker script does not place" "$tmp/link.txt"
+fi
+if link_with .data; then
+  pass
+else
+  fail "the images' link refuses a word in .data" "$tmp/link.txt"
+fi
 summary memory_protection.sh

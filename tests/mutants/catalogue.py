@@ -36,6 +36,7 @@ A_INPUT = "channel_a/input_stage.cpp"
 B_INPUT = "channel_b/intake.cpp"
 A_CHECKS = "channel_a/checks.cpp"
 B_CHECKS = "channel_b/monitor.cpp"
+START = "firmware/target/start.S"
 
 # The engine's two reads, in its order and swapped (engine_field_read_before_link).
 _LINK_READ = ('    if (link_ready) {\n      hold_port_failure(\n          link_port_failure_,\n          hal::receive_queued<Batch>(link, max_frames, [this](const hal::RxFrame& rx) {\n            on_link_frame(rx);\n          }).status);\n    }\n')
@@ -587,6 +588,38 @@ MUTANTS = [
            "if (take_state_change(out) || take_error_rise(out) || take_tx_failure(out)) {",
            "if (take_state_change(out) || take_tx_failure(out)) {",
            ("test_ctucan_port",)),
+    # ------------------------------------------------------------ the flashed images' memory map
+    Mutant("start_code_writable", "flashed memory map: the image's code is read-only",
+           START,
+           "ldr	x13, =0x0040000000000787	// Normal, inner shareable, AF, AP[2] read-only, UXN, page",
+           "ldr	x13, =0x0040000000000707	// Normal, inner shareable, AF, AP[2] read-only, UXN, page",
+           ("cli/memory_protection.sh",),
+           more=((START, "orr	x9, x9, #(1 << 19)", "bic	x9, x9, #(1 << 19)"),)),
+    Mutant("start_wxn_off", "flashed memory map: no writable page executes (SCTLR_EL1.WXN)",
+           START,
+           "orr	x9, x9, #(1 << 19)",
+           "bic	x9, x9, #(1 << 19)",
+           ("cli/memory_protection.sh",)),
+    Mutant("start_constants_executable", "flashed memory map: only the code is executable",
+           START,
+           "ldr	x14, =0x0060000000000787	// the same, PXN",
+           "ldr	x14, =0x0040000000000787	// the same, PXN",
+           ("cli/memory_protection.sh",)),
+    Mutant("start_exception_guard_mapped", "flashed memory map: a guard page under each stack",
+           START,
+           "	str	xzr, [x11, x16, lsl #3]\n	mov	x12, #0x40000000",
+           "	mov	x12, #0x40000000",
+           ("cli/memory_protection.sh",)),
+    Mutant("start_tables_writable", "flashed memory map: the translation tables are read-only",
+           START,
+           "	ldr	x13, =0x0060000000000787\n15:",
+           "	ldr	x13, =0x0060000000000707\n15:",
+           ("cli/memory_protection.sh",)),
+    Mutant("link_orphans_placed", "flashed memory map: the link refuses a section the script does not place",
+           "firmware/target/board.mk",
+           " --orphan-handling=error",
+           "",
+           ("cli/memory_protection.sh",)),
 ]
 
 # The three `make test` runs (tests/cli/mutants_short.sh): one killed by a
