@@ -224,12 +224,16 @@ const char* param_error_name(ParamError e) {
   return "param_unknown";
 }
 
-std::uint32_t param_crc32(const std::uint8_t* data, std::size_t length) {
-  std::uint32_t c = kCrc32Init;
+std::uint32_t crc32_continue(std::uint32_t crc, const std::uint8_t* data, std::size_t length) {
+  std::uint32_t c = crc ^ kCrc32Init;
   for (std::size_t i = 0U; i < length; ++i) {
     c = kCrcTable[(c ^ data[i]) & 0xFFU] ^ (c >> 8U);
   }
   return c ^ kCrc32Init;
+}
+
+std::uint32_t param_crc32(const std::uint8_t* data, std::size_t length) {
+  return crc32_continue(0U, data, length);
 }
 
 hal::Expected<std::size_t, ParamError> encode(const CellConfig& cell, std::uint32_t sig_a,

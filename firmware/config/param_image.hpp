@@ -79,6 +79,12 @@ using ParamBuffer = std::array<std::uint8_t, kParamImageCapacity>;
 /// 0xFFFFFFFF); "123456789" gives 0xCBF43926.
 [[nodiscard]] std::uint32_t param_crc32(const std::uint8_t* data, std::size_t length);
 
+/// The same CRC-32 continued over @p length more bytes: @p crc is the CRC-32
+/// of the bytes before (0 for none), so that the CRC-32 of a ++ b is
+/// crc32_continue(param_crc32(a), b). For a check spread over several calls.
+[[nodiscard]] std::uint32_t crc32_continue(std::uint32_t crc, const std::uint8_t* data,
+                                           std::size_t length);
+
 /**
  * @brief Write the image of @p cell with the signatures @p sig_a, @p sig_b.
  * @return the number of bytes written at the start of @p out

@@ -52,20 +52,22 @@ $(LIB_BOARD_A) $(LIB_BOARD_B):
 
 # The whole board library (start-up, vectors and run time have no caller
 # that would pull them out of the archive); --gc-sections drops the unused.
-# link_image OBJECT,LIBRARY: the image, then its symbol check.
+# link_image OBJECT,LIBRARY: the image, its symbol check, then the CRC-32
+# of its code and constants recorded in it (scripts/image-crc).
 define link_image
 	@echo "  TLD   $@"
 	$(Q)$(TARGET_LD) $(TARGET_LDFLAGS) $(1) --whole-archive $(2) --no-whole-archive \
 	  $(TARGET_LIBS) -Map $@.map -o $@.tmp
 	$(Q)scripts/target-symbols-check $@.tmp || { rm -f $@.tmp; exit 1; }
+	$(Q)scripts/image-crc $@.tmp >/dev/null || { rm -f $@.tmp; exit 1; }
 	$(Q)mv $@.tmp $@
 endef
 
 SMOKE_OBJ_A := $(TARGET_OUT)/obj-a/firmware/target/board_smoke.o
 SMOKE_OBJ_B := $(TARGET_OUT)/obj-b/firmware/target/board_smoke.o
-$(BOARD_SMOKE): $(SMOKE_OBJ_A) $(LIB_BOARD_A) $(TARGET_LD_SCRIPT) scripts/target-symbols-check
+$(BOARD_SMOKE): $(SMOKE_OBJ_A) $(LIB_BOARD_A) $(TARGET_LD_SCRIPT) scripts/target-symbols-check scripts/image-crc
 	$(call link_image,$(SMOKE_OBJ_A),$(LIB_BOARD_A))
-$(BOARD_SMOKE_B): $(SMOKE_OBJ_B) $(LIB_BOARD_B) $(TARGET_LD_SCRIPT) scripts/target-symbols-check
+$(BOARD_SMOKE_B): $(SMOKE_OBJ_B) $(LIB_BOARD_B) $(TARGET_LD_SCRIPT) scripts/target-symbols-check scripts/image-crc
 	$(call link_image,$(SMOKE_OBJ_B),$(LIB_BOARD_B))
 
 -include $(shell find $(TARGET_OUT) -name '*.d' 2>/dev/null)

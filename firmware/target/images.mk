@@ -15,7 +15,8 @@
 
 .PHONY: target target-size target-test
 
-TARGET_IMAGE_SRC := firmware/flashed/flashed_plc.cpp firmware/engine/line_log.cpp \
+TARGET_IMAGE_SRC := firmware/flashed/flashed_plc.cpp firmware/flashed/image_check.cpp \
+                    firmware/engine/line_log.cpp \
                     firmware/engine/event_line.cpp firmware/config/param_image.cpp \
                     firmware/target/main.cpp
 IMAGE_A_OBJ := $(patsubst %.cpp,$(TARGET_OUT)/obj-a/%.o,$(TARGET_IMAGE_SRC) firmware/target/image_a.cpp)
@@ -26,10 +27,10 @@ SHIPPED_PARAM := $(TARGET_OUT)/param-ga_ol.bin
 
 target: $(PLC_A_ELF) $(PLC_B_ELF) $(SHIPPED_PARAM)
 
-$(PLC_A_ELF): $(IMAGE_A_OBJ) $(TARGET_LIBPLC_A) $(LIB_BOARD_A) $(TARGET_LD_SCRIPT) scripts/target-symbols-check
+$(PLC_A_ELF): $(IMAGE_A_OBJ) $(TARGET_LIBPLC_A) $(LIB_BOARD_A) $(TARGET_LD_SCRIPT) scripts/target-symbols-check scripts/image-crc
 	$(call link_image,$(IMAGE_A_OBJ) $(TARGET_LIBPLC_A),$(LIB_BOARD_A))
 
-$(PLC_B_ELF): $(IMAGE_B_OBJ) $(TARGET_LIBPLC_B) $(TARGET_LIBCCD) $(LIB_BOARD_B) $(TARGET_LD_SCRIPT) scripts/target-symbols-check
+$(PLC_B_ELF): $(IMAGE_B_OBJ) $(TARGET_LIBPLC_B) $(TARGET_LIBCCD) $(LIB_BOARD_B) $(TARGET_LD_SCRIPT) scripts/target-symbols-check scripts/image-crc
 	$(call link_image,$(IMAGE_B_OBJ) $(TARGET_LIBPLC_B) $(TARGET_LIBCCD),$(LIB_BOARD_B))
 
 $(SHIPPED_PARAM): config/ga_ol.toml $(BIN)/plc-param

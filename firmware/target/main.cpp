@@ -21,9 +21,11 @@
  * board whose controller stamps frames itself would use those stamps
  * (QEMU's model writes zeros).
  * A fault of the core (an exception, among them an access to the unmapped
- * page below the stack), or the stack found written into its last reserve
- * at the end of a pass, halts it: its STO half stops, and the drive
- * times out into safe torque off SCT later.
+ * page below the stack), the stack found written into its last reserve at
+ * the end of a pass, or a sweep of the image's CRC-32 over its code and
+ * constants that no longer matches, halts it: its STO half stops, and the
+ * drive times out into safe torque off SCT later. An image whose code or
+ * constants do not match at boot is refused like a bad parameter block.
  * The console is set up first (8N1, FIFO on), before anything is logged: a
  * PL011 leaves reset with its transmitter off.
  */
@@ -33,6 +35,7 @@
 #include "firmware/config/param_image.hpp"
 #include "firmware/engine/line_log.hpp"
 #include "firmware/flashed/flashed_plc.hpp"
+#include "firmware/flashed/image_check.hpp"
 #include "firmware/target/image.hpp"
 #include "firmware/target/runtime.hpp"
 #include "firmware/target/virt_board.hpp"
@@ -58,6 +61,13 @@ constexpr std::uint64_t kPoll_us = 2000U;
  * second instead of five hundred.
  */
 constexpr std::uint64_t kFallbackPoll_us = 10'000U;
+/**
+ * The image's code and constants read per pass for their CRC-32 (never while
+ * an STO half waits). A pass comes at least every fallback poll, so a sweep
+ * of channel B's 92 KiB takes at most 184 passes, 1.8 s; a table-driven
+ * CRC-32 costs about 4 µs for 512 bytes on a Cortex-A53 at 1 GHz.
+ */
+constexpr std::size_t kImageSliceBytes = 512U;
 
 /// The console line's rate: 115200 baud, 8N1, ten bit times a byte.
 constexpr std::uint64_t kUartByte_ns = 86806U;
@@ -155,11 +165,15 @@ Controller start_controller(const hal::Clock& rx_clock) {
   return Controller{&core0, &core1, nullptr, rx_interrupt};
 }
 
-/// Start the engine, or refuse with what failed: the clock, the controller,
-/// the parameter block (boot() names it).
-void start_plc(plc::FlashedPlc& plc, const hal::target::GenericTimerClock& clock,
-               const Controller& can, plc::ChannelId id) {
-  if (!clock.frequency_plausible()) {
+/// Start the engine, or refuse with what failed: the image's own code and
+/// constants, the clock, the controller, the parameter block (boot() names it).
+void start_plc(plc::FlashedPlc& plc, const plc::ImageCheck& image,
+               const hal::target::GenericTimerClock& clock, const Controller& can,
+               plc::ChannelId id) {
+  if (!image.whole_intact()) {
+    // Not the code the build made: nothing it would compute can be trusted.
+    plc.refuse("image", "crc", clock.now_us());
+  } else if (!clock.frequency_plausible()) {
     // Every SCT, SRVT, deadline and discrepancy time would be scaled by it.
     plc.refuse("clock", "counter_frequency", clock.now_us());
   } else if (can.fault != nullptr || can.field == nullptr || can.link == nullptr) {
@@ -205,7 +219,9 @@ extern "C" void target_main() {
 
   const Controller can = start_controller(pass);
   const std::uint64_t poll_us = can.rx_interrupt ? kFallbackPoll_us : kPoll_us;
-  start_plc(plc, clock, can, id);
+  static plc::ImageCheck image{target::checked_image(), target::checked_image_bytes(),
+                               target::recorded_image_crc(), kImageSliceBytes};
+  start_plc(plc, image, clock, can, id);
   plc::FlashedPlc::Health health{};
   for (;;) {  // the cyclic executive: the MCU's whole life
     const std::uint64_t now = read_now_us(clock);
@@ -225,6 +241,9 @@ extern "C" void target_main() {
     }
     if (!target::stack_reserve_intact()) {
       target::panic("stack overflow: its last reserve is written");
+    }
+    if (!plc.log_held() && image.slice() == plc::ImageCheck::Result::kCorrupt) {
+      target::panic("image_crc: the code or its constants changed");
     }
     log_when_free(plc, log, health, stepped);
     const std::uint64_t due = plc.next_deadline_us(now);

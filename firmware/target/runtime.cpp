@@ -14,10 +14,13 @@
 
 #include <cstdlib>
 
+#include "hal/target/mmio.hpp"
+
 extern "C" {
 // target.ld
 // The linker's names (target.ld): the stack's two ends, the guard pages,
-// the loaded image's end, the translation tables, the end of RAM.
+// the loaded image's end, the translation tables, the end of RAM, the
+// image's checked range and its recorded CRC-32.
 // NOLINTBEGIN(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp)
 extern std::uint64_t __stack_bottom[];
 extern std::uint64_t __stack_guard[];
@@ -25,6 +28,8 @@ extern std::uint64_t __exception_stack_guard[];
 extern const std::uint8_t __loaded_end[];
 extern const std::uint8_t __pagetables_start[];
 extern const std::uint8_t __ram_end[];
+extern const std::uint8_t __image_check[];
+extern const std::uint8_t __image_checked_bytes[];
 extern std::uint64_t __stack_top[];
 extern const std::uint8_t __param_image_start[];
 extern const std::uint8_t __param_image_end[];
@@ -97,6 +102,21 @@ std::uintptr_t translation_tables() {
 
 std::uintptr_t ram_end() {
   return reinterpret_cast<std::uintptr_t>(__ram_end);
+}
+
+const std::uint8_t* checked_image() {
+  return __image_check - checked_image_bytes();
+}
+
+std::size_t checked_image_bytes() {
+  // An absolute symbol: its address is the length.
+  return reinterpret_cast<std::uintptr_t>(__image_checked_bytes);
+}
+
+std::uint32_t recorded_image_crc() {
+  // Volatile: the word is written into the file after the link, so the
+  // compiler must not take it for the 0 the linker script puts there.
+  return hal::target::mmio_read32(reinterpret_cast<std::uintptr_t>(__image_check));
 }
 
 std::size_t stack_high_water_bytes() {

@@ -62,6 +62,15 @@ inline constexpr std::size_t kStackReserveBytes = 512U;
 /// The end of RAM (target.ld): nothing is mapped from here on.
 [[nodiscard]] std::uintptr_t ram_end();
 
+/// What the image checks of itself (target.ld): from its start to the
+/// recorded CRC-32, everything it loads read-only.
+[[nodiscard]] const std::uint8_t* checked_image();
+[[nodiscard]] std::size_t checked_image_bytes();
+
+/// The CRC-32 of checked_image() that the build recorded (scripts/image-crc),
+/// read from memory each call.
+[[nodiscard]] std::uint32_t recorded_image_crc();
+
 /// @p value as 0x-prefixed hexadecimal into @p out (NUL-terminated); returns @p out.
 const char* format_hex(char (&out)[19], std::uint64_t value);
 

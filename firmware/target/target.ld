@@ -4,7 +4,8 @@
  * addresses and starts at _start).
  *
  *   0x40000000  .text                             loaded from the ELF, each
- *               .rodata .got .init_array          part on whole 4 KiB pages
+ *               .rodata .got .init_array          part on whole 4 KiB pages;
+ *               .image_check                      the CRC-32 of all before it
  *               .data                             (start.S maps them read-only
  *                                                 and executable, read-only,
  *                                                 and writable); must end
@@ -42,8 +43,9 @@ SECTIONS {
   .text : {
     KEEP(*(.text.boot))
     *(.text .text.*)
+    . = ALIGN(4096);   /* padding in the file: the checked range has no gap */
   } > LOADED
-  __text_end = ALIGN(4096);
+  __text_end = .;
 
   .rodata : ALIGN(4096) {
     __rodata_start = .;
@@ -62,6 +64,20 @@ SECTIONS {
     KEEP(*(.init_array))
     __init_array_end = .;
   } > LOADED
+
+  /* The CRC-32 of everything loaded before it, from the image's start
+   * (code, constants, addresses, constructors' table): written into the
+   * image after the link (scripts/image-crc), checked by the image itself
+   * at boot and while it runs (firmware/flashed/image_check.hpp). */
+  .image_check : ALIGN(4) {
+    __image_check = .;
+    LONG(0)
+  } > LOADED
+  __image_checked_start = ORIGIN(LOADED);
+  /* The image reads its range as an end and a length: a reference to its
+   * start would name _start's address, which the stack analysis would take
+   * for a function pointer to _start. */
+  __image_checked_bytes = __image_check - ORIGIN(LOADED);
   __rodata_end = ALIGN(4096);
 
   /* Loaded where it runs (LMA = VMA): QEMU writes it in place. A board

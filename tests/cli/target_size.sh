@@ -12,6 +12,7 @@
 #    other (not the smoke image's, whose target_main is another; libccd's
 #    for channel B, built apart), the same however the image is named;
 #  - no chain from the exception entry makes target-size exit 1;
+#  - the figure is the root's own chain, not its frame inside another's;
 #  - a call into code not in the image makes target-size exit 1, naming it
 #    (a stack-usage that reports one).
 # Ends with "target_size.sh: N passed, M failed"; exit status 0 only if M = 0.
@@ -88,6 +89,24 @@ if [ -f "$build/target/plc-a.elf" ] && [ -f "$build/target/plc-b.elf" ]; then
     pass
   else
     fail "target-size's objects depend on how the image is named" <(diff "$tmp/args-a" "$tmp/args-abs"; diff "$tmp/args-a" "$tmp/args-dot")
+  fi
+fi
+
+# A report whose deepest chain passes through target_main: the figure is
+# target_main's own chain, not the frame in the other one.
+cat >"$tmp/nested" <<'SU'
+#!/usr/bin/env bash
+printf '   5392  other_root\n      128     other_root\n      288     target_main\n\n'
+printf '   5264  target_main\n      288     target_main\n\n    160  exception_common\n\n'
+printf 'Reached from the roots but not in the given code: none\n'
+SU
+chmod +x "$tmp/nested"
+if [ -f "$build/target/plc-a.elf" ]; then
+  out=$(STACK_USAGE="$tmp/nested" scripts/target-size "$build/target/plc-a.elf" 2>&1)
+  if [ "$(awk '$1 == "plc-a.elf" {print $5, $6}' <<<"$out")" = "5264 160" ]; then
+    pass
+  else
+    fail "target-size takes a frame inside another root's chain for target_main's figure" <(echo "$out")
   fi
 fi
 

@@ -1,0 +1,169 @@
+#!/usr/bin/env bash
+# The flashed images' check of their own code and constants (the CRC-32
+# scripts/image-crc records after the link; firmware/flashed/image_check.hpp),
+# on QEMU's `virt` board on the host (the CAN controller on buses of its own,
+# no vcan). Run from the repository root:
+#   bash tests/cli/image_integrity.sh [BUILD_DIR]      (default: build)
+#
+#  - every built image's recorded CRC-32 matches its bytes (--check);
+#  - a copy with one byte of its constants flipped does not (exit 1), and an
+#    ELF without the linker script's symbols is refused (exit 2);
+#  - the intact images boot: channel A's and channel B's start events, no
+#    image fault;
+#  - the flipped copy is refused at boot: the "image"/"crc" fault event, no
+#    start event;
+#  - a byte of constants flipped in a running image (through QEMU's gdb
+#    stub, which writes past the MMU's read-only mapping) halts it with
+#    "PANIC: image_crc" within a few seconds (a sweep: at most 1.8 s at the
+#    fallback poll), and not before the flip.
+# Ends with "image_integrity.sh: N passed, M failed"; exit 0 only if M = 0.
+set -uo pipefail
+build=${1:-build}
+source tests/cli/lib.bash
+tmp=$(mktemp -d)
+pids=()
+cleanup() {
+  local p
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
+  wait 2>/dev/null
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+command -v qemu-system-aarch64 >/dev/null || { fail "no qemu-system-aarch64 (scripts/deps)"; summary image_integrity.sh; exit; }
+param=$build/target/param-ga_ol.bin
+for f in "$build/target/plc-a.elf" "$build/target/plc-b.elf" "$param"; do
+  [ -f "$f" ] || { fail "$f not built (make target)"; summary image_integrity.sh; exit; }
+done
+
+# 1. The recorded CRC-32 of every image.
+if scripts/image-crc --check "$build"/target/*.elf >"$tmp/check.txt" 2>&1; then
+  pass
+else
+  fail "a built image's recorded CRC-32 does not match" "$tmp/check.txt"
+fi
+
+# 2. A flipped byte of constants, and an ELF the script did not link.
+sym() { llvm-nm "$1" | awk -v n="$2" '$3 == n {print $1}'; }
+rodata=$(sym "$build/target/plc-a.elf" __rodata_start)
+python3 - "$build/target/plc-a.elf" "$tmp/flipped.elf" "$rodata" <<'PY'
+import struct, sys
+src, dst, rodata = sys.argv[1], sys.argv[2], int(sys.argv[3], 16) + 16
+d = bytearray(open(src, "rb").read())
+phoff, = struct.unpack_from("<Q", d, 0x20)
+phentsize, phnum = struct.unpack_from("<HH", d, 0x36)
+for i in range(phnum):
+    t, _, off, vaddr, _, filesz, _, _ = struct.unpack_from("<IIQQQQQQ", d, phoff + i * phentsize)
+    if t == 1 and vaddr <= rodata < vaddr + filesz:
+        d[off + rodata - vaddr] ^= 0x04
+        break
+else:
+    sys.exit("no segment holds 0x%x" % rodata)
+open(dst, "wb").write(d)
+PY
+scripts/image-crc --check "$tmp/flipped.elf" >"$tmp/flipped.txt" 2>&1
+rc=$?
+if [ "$rc" -eq 1 ] && grep -q MISMATCH "$tmp/flipped.txt"; then
+  pass
+else
+  fail "a flipped byte of constants: image-crc --check exits $rc" "$tmp/flipped.txt"
+fi
+scripts/image-crc --check "$(command -v bash)" >"$tmp/foreign.txt" 2>&1
+rc=$?
+if [ "$rc" -eq 2 ] && grep -q "no symbol __image_checked_start" "$tmp/foreign.txt"; then
+  pass
+else
+  fail "an ELF without the linker script's symbols: image-crc exits $rc" "$tmp/foreign.txt"
+fi
+
+# boot NAME ELF: start ELF with the shipped cell's parameter block, its UART
+# in $tmp/NAME.txt and its gdb stub on $tmp/NAME.gdb; QEMU's pid in $qemu_pid.
+boot() {
+  qemu-system-aarch64 -M virt,highmem=off -cpu cortex-a53 -m 128M -nodefaults -display none \
+    -monitor none -serial file:"$tmp/$1.txt" -gdb unix:"$tmp/$1.gdb",server=on,wait=off \
+    -object can-bus,id=cb0 -object can-bus,id=cb1 -device ctucan_pci,canbus0=cb0,canbus1=cb1 \
+    -device loader,file="$param",addr=0x40200000,force-raw=on -kernel "$2" 2>"$tmp/$1.err" &
+  qemu_pid=$!
+  pids+=("$qemu_pid")
+}
+# wait_for NAME TEXT TENTHS: until TEXT is on NAME's UART (bounded).
+wait_for() {
+  local n=0
+  while [ "$n" -lt "$3" ]; do
+    grep -q "$2" "$tmp/$1.txt" 2>/dev/null && return 0
+    sleep 0.1
+    n=$((n + 1))
+  done
+  return 1
+}
+# poke NAME ADDRESS: flip bit 2 of the byte at ADDRESS through the gdb stub
+# (the remote protocol's m and M packets), then let the core run on.
+poke() {
+  python3 - "$tmp/$1.gdb" "$2" <<'PY'
+import socket, sys
+s = socket.socket(socket.AF_UNIX)
+s.settimeout(10)
+s.connect(sys.argv[1])
+buf = b""
+def reply():
+    """The next packet from the stub (acknowledged); '+' acks skipped."""
+    global buf
+    while True:
+        start = buf.find(b"$")
+        end = buf.find(b"#", start) if start >= 0 else -1
+        if end >= 0 and len(buf) >= end + 3:
+            body, buf = buf[start + 1:end].decode(), buf[end + 3:]
+            s.sendall(b"+")
+            return body
+        buf += s.recv(4096)
+def packet(body, skip_stops=True):
+    s.sendall(b"$%s#%02x" % (body.encode(), sum(body.encode()) & 0xFF))
+    while True:
+        r = reply()
+        if not (skip_stops and r[:1] in ("T", "S")):
+            return r
+addr = int(sys.argv[2], 16)
+packet("?", skip_stops=False)
+old = int(packet("m%x,1" % addr), 16)
+if packet("M%x,1:%02x" % (addr, old ^ 0x04)) != "OK":
+    sys.exit("the stub did not write 0x%x" % addr)
+s.sendall(b"$D#44")
+PY
+}
+
+for elf in "$build/target/plc-a.elf" "$build/target/plc-b.elf"; do
+  ch=$(basename "$elf" .elf)
+  ch=${ch#plc-}
+  boot "$ch" "$elf"
+  if wait_for "$ch" '"event":"start"' 100 && ! grep -q '"check":"image"' "$tmp/$ch.txt"; then
+    pass
+  else
+    fail "plc-$ch.elf: no start event, or an image fault, at boot" "$tmp/$ch.txt"
+  fi
+  # Two sweeps' time at the fallback poll before the flip: no panic.
+  sleep 4
+  if grep -q PANIC "$tmp/$ch.txt"; then
+    fail "plc-$ch.elf: a panic before anything was flipped" "$tmp/$ch.txt"
+  else
+    pass
+  fi
+  flipped_at=$(date +%s%N)
+  if ! poke "$ch" "$(printf '%x' $((16#$(sym "$elf" __rodata_start) + 16)))" 2>"$tmp/poke-$ch.txt"; then
+    fail "plc-$ch.elf: the gdb stub did not take the write" "$tmp/poke-$ch.txt"
+  elif wait_for "$ch" "PANIC: image_crc" 100; then
+    pass
+    echo "  plc-$ch.elf: halted $((($(date +%s%N) - flipped_at) / 1000000)) ms after the flip (bounded wait)"
+  else
+    fail "plc-$ch.elf: no image_crc panic within 10 s of the flip" "$tmp/$ch.txt"
+  fi
+  kill "$qemu_pid" 2>/dev/null
+done
+
+boot flipped "$tmp/flipped.elf"
+if wait_for flipped '"check":"image","value":null,"bound":null,"detail":"crc"' 100 &&
+  ! grep -q '"event":"start"' "$tmp/flipped.txt"; then
+  pass
+else
+  fail "the flipped copy: no image fault at boot, or a start event" "$tmp/flipped.txt"
+fi
+kill "$qemu_pid" 2>/dev/null
+summary image_integrity.sh
