@@ -3,7 +3,8 @@
  * @brief The flashed image's code and constants against the CRC-32 the
  * build recorded in it (scripts/image-crc): once whole at boot, then again
  * and again in slices from the board's loop, so that a bit that flips in
- * them while the channel runs is found within one sweep.
+ * them while the channel runs is found by the end of the next sweep (within
+ * the sweep it flips in when the slices have not passed it yet).
  *
  * The memory is only read; the recorded value is read once, when the check
  * is made. An empty range is no check at all and counts as corrupt.

@@ -63,9 +63,12 @@ constexpr std::uint64_t kPoll_us = 2000U;
 constexpr std::uint64_t kFallbackPoll_us = 10'000U;
 /**
  * The image's code and constants read per pass for their CRC-32 (never while
- * an STO half waits). A pass comes at least every fallback poll, so a sweep
- * of channel B's 92 KiB takes at most 184 passes, 1.8 s; a table-driven
- * CRC-32 costs about 4 µs for 512 bytes on a Cortex-A53 at 1 GHz.
+ * an STO half waits; the pass that ends such a wait reads again). A pass
+ * comes at least every fallback poll after the last one's step, so a sweep
+ * of channel B's 94,560 bytes takes at most 185 passes, about 1.85 s, and a
+ * byte that changes behind the sweep is found by the end of the next: 3.7 s
+ * at most (channel A's 60,376 bytes: 2.4 s). A table-driven CRC-32 costs
+ * about 4 µs for 512 bytes on a Cortex-A53 at 1 GHz.
  */
 constexpr std::size_t kImageSliceBytes = 512U;
 
@@ -166,11 +169,11 @@ Controller start_controller(const hal::Clock& rx_clock) {
 }
 
 /// Start the engine, or refuse with what failed: the image's own code and
-/// constants, the clock, the controller, the parameter block (boot() names it).
-void start_plc(plc::FlashedPlc& plc, const plc::ImageCheck& image,
-               const hal::target::GenericTimerClock& clock, const Controller& can,
-               plc::ChannelId id) {
-  if (!image.whole_intact()) {
+/// constants (checked first thing, @p image_intact), the clock, the
+/// controller, the parameter block (boot() names it).
+void start_plc(plc::FlashedPlc& plc, bool image_intact, const hal::target::GenericTimerClock& clock,
+               const Controller& can, plc::ChannelId id) {
+  if (!image_intact) {
     // Not the code the build made: nothing it would compute can be trusted.
     plc.refuse("image", "crc", clock.now_us());
   } else if (!clock.frequency_plausible()) {
@@ -207,6 +210,11 @@ void log_when_free(plc::FlashedPlc& plc, plc::LineLog& log, plc::FlashedPlc::Hea
 
 extern "C" void target_main() {
   target::console().init();
+  // Before anything else of the image runs that need not (only start.S and
+  // the console did).
+  static plc::ImageCheck image{target::checked_image(), target::checked_image_bytes(),
+                               target::recorded_image_crc(), kImageSliceBytes};
+  const bool image_intact = image.whole_intact();
   static hal::target::GenericTimerClock clock;
   clock.enable_wakeup(hal::target::kVirtGicdBase, hal::target::kVirtGiccBase);
   // The time of the current pass, for the ports' receive stamps and the console.
@@ -219,9 +227,7 @@ extern "C" void target_main() {
 
   const Controller can = start_controller(pass);
   const std::uint64_t poll_us = can.rx_interrupt ? kFallbackPoll_us : kPoll_us;
-  static plc::ImageCheck image{target::checked_image(), target::checked_image_bytes(),
-                               target::recorded_image_crc(), kImageSliceBytes};
-  start_plc(plc, image, clock, can, id);
+  start_plc(plc, image_intact, clock, can, id);
   plc::FlashedPlc::Health health{};
   for (;;) {  // the cyclic executive: the MCU's whole life
     const std::uint64_t now = read_now_us(clock);
@@ -242,7 +248,8 @@ extern "C" void target_main() {
     if (!target::stack_reserve_intact()) {
       target::panic("stack overflow: its last reserve is written");
     }
-    if (!plc.log_held() && image.slice() == plc::ImageCheck::Result::kCorrupt) {
+    // An image refused at boot keeps naming why instead.
+    if (image_intact && !plc.log_held() && image.slice() == plc::ImageCheck::Result::kCorrupt) {
       target::panic("image_crc: the code or its constants changed");
     }
     log_when_free(plc, log, health, stepped);

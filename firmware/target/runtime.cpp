@@ -105,7 +105,9 @@ std::uintptr_t ram_end() {
 }
 
 const std::uint8_t* checked_image() {
-  return __image_check - checked_image_bytes();
+  // NOLINTNEXTLINE(performance-no-int-to-ptr): an address the linker script gives
+  return reinterpret_cast<const std::uint8_t*>(reinterpret_cast<std::uintptr_t>(__image_check) -
+                                               checked_image_bytes());
 }
 
 std::size_t checked_image_bytes() {

@@ -35,6 +35,12 @@
  * A halt is the MCU stopping: its half of the safe torque off stops being
  * refreshed, and the drive times out to STO.
  */
+/* adr_l REG, SYMBOL: SYMBOL's address (within 4 GiB of the code). */
+.macro adr_l reg, sym
+	adrp	\reg, \sym
+	add	\reg, \reg, :lo12:\sym
+.endm
+
 	.section .text.boot, "ax"
 	.global _start
 	.type _start, %function
@@ -45,16 +51,14 @@ _start:
 	cmp	x9, #1
 	b.ne	.Lwrong_level		// built for EL1 only (QEMU without virtualization=on)
 
-	adrp	x9, __stack_top
-	add	x9, x9, :lo12:__stack_top
+	adr_l	x9, __stack_top
 	mov	sp, x9
 
 	mov	x9, #(3 << 20)
 	msr	cpacr_el1, x9
 	isb
 
-	adrp	x9, exception_vectors
-	add	x9, x9, :lo12:exception_vectors
+	adr_l	x9, exception_vectors
 	msr	vbar_el1, x9
 	isb
 
@@ -63,10 +67,8 @@ _start:
 	 * RAM (__ram_end), never executable, the rest of the 1 GiB invalid;
 	 * the image's block and the stacks' are replaced below by level 3
 	 * tables. UXN everywhere: nothing runs at EL0. */
-	adrp	x10, l2_table
-	add	x10, x10, :lo12:l2_table
-	adrp	x6, __ram_end
-	add	x6, x6, :lo12:__ram_end
+	adr_l	x10, l2_table
+	adr_l	x6, __ram_end
 	mov	x12, #0x40000000
 	ldr	x14, =0x0060000000000705	// Normal (AttrIndx 1), inner shareable, AF, UXN, PXN, block
 	mov	x15, #0
@@ -82,14 +84,10 @@ _start:
 	 * its own): code read-only and executable, constants read-only,
 	 * variables writable, both never executable; the pages after the
 	 * image unmapped. */
-	adrp	x8, l3_image
-	add	x8, x8, :lo12:l3_image
-	adrp	x4, __text_end
-	add	x4, x4, :lo12:__text_end
-	adrp	x5, __rodata_end
-	add	x5, x5, :lo12:__rodata_end
-	adrp	x6, __loaded_end
-	add	x6, x6, :lo12:__loaded_end
+	adr_l	x8, l3_image
+	adr_l	x4, __text_end
+	adr_l	x5, __rodata_end
+	adr_l	x6, __loaded_end
 	ldr	x13, =0x0040000000000787	// Normal, inner shareable, AF, AP[2] read-only, UXN, page
 	ldr	x14, =0x0060000000000787	// the same, PXN
 	ldr	x7, =0x0060000000000707		// Normal, inner shareable, AF, UXN, PXN, writable, page
@@ -114,10 +112,8 @@ _start:
 	/* Level 3: the 2 MiB holding the parameter block, the translation
 	 * tables and the stacks (target.ld asserts they share it), 512 pages,
 	 * never executable. */
-	adrp	x11, l3_table
-	add	x11, x11, :lo12:l3_table
-	adrp	x12, __param_image_start
-	add	x12, x12, :lo12:__param_image_start
+	adr_l	x11, l3_table
+	adr_l	x12, __param_image_start
 	and	x17, x12, #0xffffffffffe00000	// the block's base
 	mov	x12, x17
 	ldr	x13, =0x0060000000000707	// Normal, inner shareable, AF, UXN, PXN, page
@@ -128,8 +124,7 @@ _start:
 	add	x15, x15, #1
 	cmp	x15, #512
 	b.lo	11b
-	adrp	x12, __param_image_start	// the parameter block: AP[2] read-only
-	add	x12, x12, :lo12:__param_image_start
+	adr_l	x12, __param_image_start	// the parameter block: AP[2] read-only
 	sub	x16, x12, x17
 	lsr	x16, x16, #12
 	ldr	x13, =0x0060000000000787
@@ -137,10 +132,8 @@ _start:
 	str	x13, [x11, x16, lsl #3]
 	/* The translation tables: read-only once the MMU is on (the walker
 	 * reads them whatever AP says), so a stray write cannot remap. */
-	adrp	x12, __pagetables_start
-	add	x12, x12, :lo12:__pagetables_start
-	adrp	x6, __pagetables_end
-	add	x6, x6, :lo12:__pagetables_end
+	adr_l	x12, __pagetables_start
+	adr_l	x6, __pagetables_end
 	ldr	x13, =0x0060000000000787
 15:	cmp	x12, x6
 	b.hs	16f
@@ -151,13 +144,11 @@ _start:
 	add	x12, x12, #0x1000
 	b	15b
 16:
-	adrp	x12, __stack_guard		// the main stack's guard page: invalid
-	add	x12, x12, :lo12:__stack_guard
+	adr_l	x12, __stack_guard		// the main stack's guard page: invalid
 	sub	x16, x12, x17
 	lsr	x16, x16, #12
 	str	xzr, [x11, x16, lsl #3]
-	adrp	x12, __exception_stack_guard	// the exception stack's: invalid
-	add	x12, x12, :lo12:__exception_stack_guard
+	adr_l	x12, __exception_stack_guard	// the exception stack's: invalid
 	sub	x16, x12, x17
 	lsr	x16, x16, #12
 	str	xzr, [x11, x16, lsl #3]
@@ -167,8 +158,7 @@ _start:
 	orr	x13, x11, #3
 	str	x13, [x10, x16, lsl #3]
 	/* Level 1: the devices' 1 GiB, RAM through level 2, nothing else. */
-	adrp	x9, translation_table
-	add	x9, x9, :lo12:translation_table
+	adr_l	x9, translation_table
 	ldr	x13, =0x0060000000000401	// Device-nGnRE (AttrIndx 0), AF, UXN, PXN
 	str	x13, [x9]
 	orr	x13, x10, #3
@@ -185,8 +175,7 @@ _start:
 	msr	mair_el1, x9
 	ldr	x9, =0x993519			// T0SZ 25, WB WA walks, inner shareable, 4K, EPD1
 	msr	tcr_el1, x9
-	adrp	x9, translation_table
-	add	x9, x9, :lo12:translation_table
+	adr_l	x9, translation_table
 	msr	ttbr0_el1, x9
 	isb
 	tlbi	vmalle1
@@ -202,22 +191,17 @@ _start:
 	isb
 
 	/* .bss: 16-byte aligned at both ends (target.ld). */
-	adrp	x9, __bss_start
-	add	x9, x9, :lo12:__bss_start
-	adrp	x10, __bss_end
-	add	x10, x10, :lo12:__bss_end
+	adr_l	x9, __bss_start
+	adr_l	x10, __bss_end
 1:	cmp	x9, x10
 	b.hs	2f
 	stp	xzr, xzr, [x9], #16
 	b	1b
 2:
 	/* .data from its load address, when it is not already in place. */
-	adrp	x9, __data_load
-	add	x9, x9, :lo12:__data_load
-	adrp	x10, __data_start
-	add	x10, x10, :lo12:__data_start
-	adrp	x11, __data_end
-	add	x11, x11, :lo12:__data_end
+	adr_l	x9, __data_load
+	adr_l	x10, __data_start
+	adr_l	x11, __data_end
 	cmp	x9, x10
 	b.eq	4f
 3:	cmp	x10, x11
@@ -227,10 +211,8 @@ _start:
 	b	3b
 4:
 	/* Paint the whole stack: nothing is on it yet. */
-	adrp	x9, __stack_bottom
-	add	x9, x9, :lo12:__stack_bottom
-	adrp	x10, __stack_top
-	add	x10, x10, :lo12:__stack_top
+	adr_l	x9, __stack_bottom
+	adr_l	x10, __stack_top
 	ldr	x11, =0x5354414b5354414b	// "KATSKATS"
 5:	cmp	x9, x10
 	b.hs	6f
@@ -238,10 +220,8 @@ _start:
 	b	5b
 6:
 	/* Static constructors, in order. */
-	adrp	x19, __init_array_start
-	add	x19, x19, :lo12:__init_array_start
-	adrp	x20, __init_array_end
-	add	x20, x20, :lo12:__init_array_end
+	adr_l	x19, __init_array_start
+	adr_l	x20, __init_array_end
 7:	cmp	x19, x20
 	b.hs	8f
 	ldr	x9, [x19], #8
@@ -263,8 +243,7 @@ exception_common:
 	mrs	x1, esr_el1
 	mrs	x2, elr_el1
 	mrs	x3, far_el1
-	adrp	x9, __exception_stack_top
-	add	x9, x9, :lo12:__exception_stack_top
+	adr_l	x9, __exception_stack_top
 	mov	sp, x9
 	bl	target_exception
 9:	wfe

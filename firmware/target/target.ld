@@ -43,19 +43,24 @@ SECTIONS {
   .text : {
     KEEP(*(.text.boot))
     *(.text .text.*)
-    . = ALIGN(4096);   /* padding in the file: the checked range has no gap */
+    . = ALIGN(4096);   /* padding in the file, as below */
   } > LOADED
   __text_end = .;
 
+  /* Each of these ends on the next one's alignment, inside itself: the
+   * padding is then bytes of the file, and the range the image checks
+   * (up to .image_check) has no gap a board could fill with anything. */
   .rodata : ALIGN(4096) {
     __rodata_start = .;
     *(.rodata .rodata.*)
+    . = ALIGN(8);
   } > LOADED
 
   /* Addresses the linker resolved: constant in an image that is not
    * relocated. */
   .got : ALIGN(8) {
     *(.got .got.*)
+    . = ALIGN(8);
   } > LOADED
 
   .init_array : ALIGN(8) {
@@ -63,6 +68,7 @@ SECTIONS {
     KEEP(*(SORT_BY_INIT_PRIORITY(.init_array.*)))
     KEEP(*(.init_array))
     __init_array_end = .;
+    . = ALIGN(8);
   } > LOADED
 
   /* The CRC-32 of everything loaded before it, from the image's start
@@ -77,7 +83,7 @@ SECTIONS {
   /* The image reads its range as an end and a length: a reference to its
    * start would name _start's address, which the stack analysis would take
    * for a function pointer to _start. */
-  __image_checked_bytes = __image_check - ORIGIN(LOADED);
+  __image_checked_bytes = ABSOLUTE(__image_check - ORIGIN(LOADED));
   __rodata_end = ALIGN(4096);
 
   /* Loaded where it runs (LMA = VMA): QEMU writes it in place. A board

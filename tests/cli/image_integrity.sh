@@ -6,16 +6,19 @@
 #   bash tests/cli/image_integrity.sh [BUILD_DIR]      (default: build)
 #
 #  - every built image's recorded CRC-32 matches its bytes (--check);
-#  - a copy with one byte of its constants flipped does not (exit 1), and an
-#    ELF without the linker script's symbols is refused (exit 2);
+#  - a copy with one byte of its constants flipped does not (exit 1); an ELF
+#    that is not an AArch64 image, or a truncated one, is refused (exit 2);
+#  - constants that end off the next section's alignment leave no gap in
+#    the checked range (linked as the images are: the Makefile's tools and
+#    flags), so image-crc records them;
 #  - the intact images boot: channel A's and channel B's start events, no
 #    image fault;
-#  - the flipped copy is refused at boot: the "image"/"crc" fault event, no
-#    start event;
+#  - the flipped copy is refused at boot: the "image"/"crc" fault event,
+#    named again a second later, no start event and no halt;
 #  - a byte of constants flipped in a running image (through QEMU's gdb
 #    stub, which writes past the MMU's read-only mapping) halts it with
-#    "PANIC: image_crc" within a few seconds (a sweep: at most 1.8 s at the
-#    fallback poll), and not before the flip.
+#    "PANIC: image_crc" within 10 s (two sweeps at the fallback poll: at most
+#    3.7 s), and not before the flip.
 # Ends with "image_integrity.sh: N passed, M failed"; exit 0 only if M = 0.
 set -uo pipefail
 build=${1:-build}
@@ -69,10 +72,29 @@ else
 fi
 scripts/image-crc --check "$(command -v bash)" >"$tmp/foreign.txt" 2>&1
 rc=$?
-if [ "$rc" -eq 2 ] && grep -q "no symbol __image_checked_start" "$tmp/foreign.txt"; then
+if [ "$rc" -eq 2 ] && grep -q "not an AArch64 ELF" "$tmp/foreign.txt"; then
   pass
 else
-  fail "an ELF without the linker script's symbols: image-crc exits $rc" "$tmp/foreign.txt"
+  fail "an ELF of another machine: image-crc exits $rc" "$tmp/foreign.txt"
+fi
+head -c 4096 "$build/target/plc-a.elf" >"$tmp/truncated.elf"
+scripts/image-crc --check "$tmp/truncated.elf" >"$tmp/truncated.txt" 2>&1
+rc=$?
+if [ "$rc" -eq 2 ] && grep -q "malformed ELF" "$tmp/truncated.txt"; then
+  pass
+else
+  fail "a truncated image: image-crc exits $rc" "$tmp/truncated.txt"
+fi
+
+# Four bytes of constants, then the GOT's 8-aligned word.
+printf '.section .text.boot,"ax"\n.global _start\n_start: adr x0, c\nadr x1, g\nb _start\n.section .rodata,"a"\nc: .word 1\n.section .got,"aw"\ng: .quad 0\n' \
+  >"$tmp/gap.S"
+make -s --no-print-directory -f Makefile -f <(printf 'gap-link:\n\t@$(TARGET_GCC) $(TARGET_ARCH) -c %s -o %s && $(TARGET_LD) $(TARGET_LDFLAGS) %s -o %s\n' \
+  "$tmp/gap.S" "$tmp/gap.o" "$tmp/gap.o" "$tmp/gap.elf") gap-link >"$tmp/gap.txt" 2>&1
+if [ -f "$tmp/gap.elf" ] && scripts/image-crc "$tmp/gap.elf" >>"$tmp/gap.txt" 2>&1; then
+  pass
+else
+  fail "constants off the next section's alignment: a gap in the checked range" "$tmp/gap.txt"
 fi
 
 # boot NAME ELF: start ELF with the shipped cell's parameter block, its UART
@@ -114,7 +136,10 @@ def reply():
             body, buf = buf[start + 1:end].decode(), buf[end + 3:]
             s.sendall(b"+")
             return body
-        buf += s.recv(4096)
+        more = s.recv(4096)
+        if not more:
+            sys.exit("the stub closed the connection")
+        buf += more
 def packet(body, skip_stops=True):
     s.sendall(b"$%s#%02x" % (body.encode(), sum(body.encode()) & 0xFF))
     while True:
@@ -126,7 +151,10 @@ packet("?", skip_stops=False)
 old = int(packet("m%x,1" % addr), 16)
 if packet("M%x,1:%02x" % (addr, old ^ 0x04)) != "OK":
     sys.exit("the stub did not write 0x%x" % addr)
-s.sendall(b"$D#44")
+if int(packet("m%x,1" % addr), 16) != old ^ 0x04:
+    sys.exit("0x%x does not read back flipped" % addr)
+if packet("D") != "OK":
+    sys.exit("the stub did not detach")
 PY
 }
 
@@ -159,11 +187,18 @@ for elf in "$build/target/plc-a.elf" "$build/target/plc-b.elf"; do
 done
 
 boot flipped "$tmp/flipped.elf"
-if wait_for flipped '"check":"image","value":null,"bound":null,"detail":"crc"' 100 &&
-  ! grep -q '"event":"start"' "$tmp/flipped.txt"; then
+fault='"event":"fault","check":"image","value":null,"bound":null,"detail":"crc"'
+if wait_for flipped "$fault" 100 && ! grep -q '"event":"start"' "$tmp/flipped.txt"; then
   pass
 else
   fail "the flipped copy: no image fault at boot, or a start event" "$tmp/flipped.txt"
+fi
+# Named again every second, and the refused image is not halted by its sweep.
+sleep 3
+if [ "$(grep -c "$fault" "$tmp/flipped.txt")" -ge 2 ] && ! grep -q PANIC "$tmp/flipped.txt"; then
+  pass
+else
+  fail "the flipped copy: its fault not named again, or the core halted" "$tmp/flipped.txt"
 fi
 kill "$qemu_pid" 2>/dev/null
 summary image_integrity.sh

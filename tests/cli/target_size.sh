@@ -110,35 +110,22 @@ if [ -f "$build/target/plc-a.elf" ]; then
   fi
 fi
 
-# A stack-usage that finds no chain from the exception entry.
-cat >"$tmp/no-exception" <<'SU'
-#!/usr/bin/env bash
-printf '   4096  target_main\n\nReached from the roots but not in the given code: none\n'
-SU
-chmod +x "$tmp/no-exception"
-if [ -f "$build/target/plc-a.elf" ]; then
-  out=$(STACK_USAGE="$tmp/no-exception" scripts/target-size "$build/target/plc-a.elf" 2>&1)
+# refused_with NAME REPORT PATTERN WHAT: a stack-usage printing REPORT makes
+# target-size exit 1 with PATTERN in its message.
+refused_with() {
+  printf '#!/usr/bin/env bash\nprintf %%s %q\n' "$2" >"$tmp/$1"
+  chmod +x "$tmp/$1"
+  [ -f "$build/target/plc-a.elf" ] || return
+  out=$(STACK_USAGE="$tmp/$1" scripts/target-size "$build/target/plc-a.elf" 2>&1)
   rc=$?
-  if [ "$rc" -eq 1 ] && grep -q "exception_common" <<<"$out"; then
+  if [ "$rc" -eq 1 ] && grep -q "$3" <<<"$out"; then
     pass
   else
-    fail "no chain from the exception entry: target-size exits $rc" <(echo "$out")
+    fail "$4: target-size exits $rc" <(echo "$out")
   fi
-fi
-
-# A stack-usage that reports a call into code not given.
-cat >"$tmp/stack-usage" <<'SU'
-#!/usr/bin/env bash
-printf '   4096  target_main\n\nReached from the roots but not in the given code: .text (from exception_vectors); virtual send() (from plc::X::y(int, int))\n'
-SU
-chmod +x "$tmp/stack-usage"
-if [ -f "$build/target/plc-a.elf" ]; then
-  out=$(STACK_USAGE="$tmp/stack-usage" scripts/target-size "$build/target/plc-a.elf" 2>&1)
-  rc=$?
-  if [ "$rc" -eq 1 ] && grep -q "virtual send()" <<<"$out"; then
-    pass
-  else
-    fail "a call into code not in the image: target-size exits $rc" <(echo "$out")
-  fi
-fi
+}
+refused_with no-exception $'   4096  target_main\n\nReached from the roots but not in the given code: none\n' \
+  exception_common "no chain from the exception entry"
+refused_with not-given $'   4096  target_main\n    160  exception_common\n\nReached from the roots but not in the given code: .text (from exception_vectors); virtual send() (from plc::X::y(int, int))\n' \
+  "virtual send()" "a call into code not in the image"
 summary target_size.sh

@@ -164,6 +164,6 @@ int main() {
       cmocka_unit_test(a_slice_of_zero_bytes_still_reads_one),
       cmocka_unit_test(an_empty_range_is_no_check_and_counts_as_corrupt),
   };
-  return cmocka_run_group_tests_name("the flashed image's code and constants check", tests,
-                                     nullptr, nullptr);
+  return cmocka_run_group_tests_name("the flashed image's code and constants check", tests, nullptr,
+                                     nullptr);
 }
