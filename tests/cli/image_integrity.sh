@@ -63,28 +63,22 @@ else:
     sys.exit("no segment holds 0x%x" % rodata)
 open(dst, "wb").write(d)
 PY
-scripts/image-crc --check "$tmp/flipped.elf" >"$tmp/flipped.txt" 2>&1
-rc=$?
-if [ "$rc" -eq 1 ] && grep -q MISMATCH "$tmp/flipped.txt"; then
-  pass
-else
-  fail "a flipped byte of constants: image-crc --check exits $rc" "$tmp/flipped.txt"
-fi
-scripts/image-crc --check "$(command -v bash)" >"$tmp/foreign.txt" 2>&1
-rc=$?
-if [ "$rc" -eq 2 ] && grep -q "not an AArch64 ELF" "$tmp/foreign.txt"; then
-  pass
-else
-  fail "an ELF of another machine: image-crc exits $rc" "$tmp/foreign.txt"
-fi
+# check_exits FILE STATUS PATTERN WHAT: image-crc --check FILE exits STATUS
+# with PATTERN in its output.
+check_exits() {
+  local out=$tmp/$(basename "$1").txt rc
+  scripts/image-crc --check "$1" >"$out" 2>&1
+  rc=$?
+  if [ "$rc" -eq "$2" ] && grep -q "$3" "$out"; then
+    pass
+  else
+    fail "$4: image-crc --check exits $rc" "$out"
+  fi
+}
+check_exits "$tmp/flipped.elf" 1 MISMATCH "a flipped byte of constants"
+check_exits "$(command -v bash)" 2 "not an AArch64 ELF" "an ELF of another machine"
 head -c 4096 "$build/target/plc-a.elf" >"$tmp/truncated.elf"
-scripts/image-crc --check "$tmp/truncated.elf" >"$tmp/truncated.txt" 2>&1
-rc=$?
-if [ "$rc" -eq 2 ] && grep -q "malformed ELF" "$tmp/truncated.txt"; then
-  pass
-else
-  fail "a truncated image: image-crc exits $rc" "$tmp/truncated.txt"
-fi
+check_exits "$tmp/truncated.elf" 2 "malformed ELF" "a truncated image"
 
 # Four bytes of constants, then the GOT's 8-aligned word.
 printf '.section .text.boot,"ax"\n.global _start\n_start: adr x0, c\nadr x1, g\nb _start\n.section .rodata,"a"\nc: .word 1\n.section .got,"aw"\ng: .quad 0\n' \
