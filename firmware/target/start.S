@@ -240,6 +240,11 @@ _start:
  * on a stack of its own (the fault may be the main stack overflowing). */
 	.text
 exception_common:
+	adr_l	x9, exception_taken		// a second exception (the report itself
+	ldrb	w10, [x9]			// faulting, its stack overflowing into
+	cbnz	w10, 9f				// the guard): halt at once, on no stack
+	mov	w10, #1
+	strb	w10, [x9]
 	mrs	x1, esr_el1
 	mrs	x2, elr_el1
 	mrs	x3, far_el1
@@ -248,6 +253,13 @@ exception_common:
 	bl	target_exception
 9:	wfe
 	b	9b
+
+/* Set by the first exception; in .data, so that it is 0 from the load on,
+ * before start.S has zeroed .bss. */
+	.section .data
+exception_taken:
+	.byte	0
+	.text
 
 .macro VECTOR index
 	.balign 0x80

@@ -111,45 +111,9 @@ wait_for() {
   done
   return 1
 }
-# poke NAME ADDRESS: flip bit 2 of the byte at ADDRESS through the gdb stub
-# (the remote protocol's m and M packets), then let the core run on.
+# poke NAME ADDRESS: flip bit 2 of the byte at ADDRESS through the gdb stub.
 poke() {
-  python3 - "$tmp/$1.gdb" "$2" <<'PY'
-import socket, sys
-s = socket.socket(socket.AF_UNIX)
-s.settimeout(10)
-s.connect(sys.argv[1])
-buf = b""
-def reply():
-    """The next packet from the stub (acknowledged); '+' acks skipped."""
-    global buf
-    while True:
-        start = buf.find(b"$")
-        end = buf.find(b"#", start) if start >= 0 else -1
-        if end >= 0 and len(buf) >= end + 3:
-            body, buf = buf[start + 1:end].decode(), buf[end + 3:]
-            s.sendall(b"+")
-            return body
-        more = s.recv(4096)
-        if not more:
-            sys.exit("the stub closed the connection")
-        buf += more
-def packet(body, skip_stops=True):
-    s.sendall(b"$%s#%02x" % (body.encode(), sum(body.encode()) & 0xFF))
-    while True:
-        r = reply()
-        if not (skip_stops and r[:1] in ("T", "S")):
-            return r
-addr = int(sys.argv[2], 16)
-packet("?", skip_stops=False)
-old = int(packet("m%x,1" % addr), 16)
-if packet("M%x,1:%02x" % (addr, old ^ 0x04)) != "OK":
-    sys.exit("the stub did not write 0x%x" % addr)
-if int(packet("m%x,1" % addr), 16) != old ^ 0x04:
-    sys.exit("0x%x does not read back flipped" % addr)
-if packet("D") != "OK":
-    sys.exit("the stub did not detach")
-PY
+  python3 tests/support/gdb_stub.py "$tmp/$1.gdb" flip "$2"
 }
 
 for elf in "$build/target/plc-a.elf" "$build/target/plc-b.elf"; do

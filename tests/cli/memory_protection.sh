@@ -25,6 +25,11 @@
 #     on (WXN: no writable page executes, whatever its entry says) and
 #     alignment checking off;
 #   - a probe number the image does not know makes no access;
+#   - an exception inside the exception report (QEMU's gdb stub stops the
+#     core as it enters target_exception for probe 6's fault and sends it
+#     on past RAM) is not reported (nothing is printed) and does not enter
+#     the report again: the core waits in start.S's exception entry, on no
+#     stack;
 #   - the images' link (the Makefile's TARGET_LD and TARGET_LDFLAGS)
 #     refuses a section the linker script does not place, which would land
 #     after the symbols start.S maps by, and takes the same object with
@@ -48,14 +53,16 @@ boot() {
   qemu-system-aarch64 -M virt,highmem=off -cpu cortex-a53 -m 128M -nodefaults -display none \
     -monitor none -serial file:"$out" \
     -device loader,addr=0x40200000,data="$(printf '0x%08x424f5250' "$n")",data-len=8 \
-    -kernel "$elf" 2>"$tmp/qemu-$n.err" &
+    -gdb unix:"$tmp/$image-$n.gdb",server=on,wait=off ${STOPPED:+-S} -kernel "$elf" \
+    2>"$tmp/qemu-$n.err" &
   pid=$!
-  while [ $waited -lt 200 ] && kill -0 "$pid" 2>/dev/null; do
+  while [ -z "${STOPPED:-}" ] && [ $waited -lt 200 ] && kill -0 "$pid" 2>/dev/null; do
     grep -qa -e 'halted' -e 'probe: no fault' -e 'probe: unknown' "$out" 2>/dev/null && break
     sleep 0.1
     waited=$((waited + 1))
   done
   sleep 0.1
+  [ -n "${KEEP_RUNNING:-}" ] && { qemu_pid=$pid; return; }
   kill "$pid" 2>/dev/null
   wait "$pid" 2>/dev/null
   tr -d '\r' <"$out" >"$tmp/$image-$n.txt"
@@ -140,6 +147,28 @@ for elf in "$build/target/board-smoke.elf" "$build/target/board-smoke-b.elf"; do
     fail "$image: SCTLR_EL1 ${sctlr:-not printed} lacks the MMU, a cache or WXN, or checks alignment" \
       "$tmp/$image-1.txt"
   fi
+
+  # A fault inside the report of probe 6's fault.
+  KEEP_RUNNING=1 STOPPED=1 boot 6
+  entry=$(sym exception_common)
+  n=0
+  while [ ! -S "$tmp/$image-6.gdb" ] && [ $n -lt 100 ]; do sleep 0.1; n=$((n + 1)); done
+  if python3 tests/support/gdb_stub.py "$tmp/$image-6.gdb" fault-in "$(sym target_exception)" "$ram_end" \
+    >"$tmp/second.txt" 2>&1; then
+    sleep 1
+    pc=$(python3 tests/support/gdb_stub.py "$tmp/$image-6.gdb" where 2>>"$tmp/second.txt")
+    reports=$(grep -c '^EXCEPTION' <(tr -d '\r' <"$tmp/$image-6.raw"))
+    if [ "$reports" -eq 0 ] && [ -n "$pc" ] && (( 16#$pc >= 16#$entry && 16#$pc < 16#$entry + 64 )); then
+      pass
+    else
+      fail "$image: a second exception: $reports reports, the core at 0x${pc:-?} (entry 0x$entry)" \
+        <(tr -d '\r' <"$tmp/$image-6.raw"; cat "$tmp/second.txt")
+    fi
+  else
+    fail "$image: the gdb stub did not take the pc" "$tmp/second.txt"
+  fi
+  kill "$qemu_pid" 2>/dev/null
+  wait "$qemu_pid" 2>/dev/null
 
   boot 99
   if grep -qx 'probe: unknown number 99' "$tmp/$image-99.txt" &&
