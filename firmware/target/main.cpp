@@ -190,13 +190,10 @@ void start_plc(plc::FlashedPlc& plc, bool image_intact, const hal::target::Gener
   }
 }
 
-/// After the pass's STO half: the stack scan when a health record is due,
-/// then the log to the UART; neither while that half waits for the peer.
-void log_when_free(plc::FlashedPlc& plc, plc::LineLog& log, plc::FlashedPlc::Health& health,
-                   std::uint64_t stepped_us) {
-  if (plc.log_held()) {
-    return;
-  }
+/// After the pass's STO half has left (the caller checks that none waits):
+/// the stack scan when a health record is due, then the log to the UART.
+void scan_and_log(plc::FlashedPlc& plc, plc::LineLog& log, plc::FlashedPlc::Health& health,
+                  std::uint64_t stepped_us) {
   if (plc.health_due(stepped_us)) {  // the scan reads the whole painted stack
     health.stack_high_water_bytes = target::stack_high_water_bytes();
   }
@@ -248,11 +245,13 @@ extern "C" void target_main() {
     if (!target::stack_reserve_intact()) {
       target::panic("stack overflow: its last reserve is written");
     }
-    // An image refused at boot keeps naming why instead.
-    if (image_intact && !plc.log_held() && image.slice() == plc::ImageCheck::Result::kCorrupt) {
-      target::panic("image_crc: the code or its constants changed");
+    if (!plc.log_held()) {  // the cycle's STO half first, then the background work
+      // An image refused at boot keeps naming why instead.
+      if (image_intact && image.slice() == plc::ImageCheck::Result::kCorrupt) {
+        target::panic("image_crc: the code or its constants changed");
+      }
+      scan_and_log(plc, log, health, stepped);
     }
-    log_when_free(plc, log, health, stepped);
     const std::uint64_t due = plc.next_deadline_us(now);
     const std::uint64_t poll = stepped + poll_us;
     const std::uint64_t until = due < poll ? due : poll;
