@@ -247,6 +247,30 @@ void execute_at(std::uintptr_t at) {
   target::halt();
 }
 
+/// start.S's RAM test: "ram: passed", or what it found.
+void report_ram_test() {
+  switch (target::ram_test_result()) {
+    case target::RamVerdict::kPassed:
+      put("ram: passed\r\n");
+      return;
+    case target::RamVerdict::kFailed:
+      put("ram: march at ");
+      put_hex(target::ram_fault_address());
+      put("\r\n");
+      return;
+    case target::RamVerdict::kBadRange:
+      put("ram: range\r\n");
+      return;
+    case target::RamVerdict::kNotRun:
+      put("ram: not_run\r\n");
+      return;
+    case target::RamVerdict::kUnreadable:
+      put("ram: unreadable\r\n");
+      return;
+  }
+  put("ram: unknown\r\n");
+}
+
 }  // namespace
 
 void target_main() {
@@ -260,6 +284,7 @@ void target_main() {
   put(" Hz, sctlr_el1 ");
   put_hex(system_control());
   put("\r\n");
+  report_ram_test();
   if (const Probe probe = selected_probe(); probe != Probe::kNone) {
     run_probe(probe);
   }

@@ -25,7 +25,8 @@
  * the end of a pass, or a sweep of the image's CRC-32 over its code and
  * constants that no longer matches, halts it: its STO half stops, and the
  * drive times out into safe torque off SCT later. An image whose code or
- * constants do not match at boot is refused like a bad parameter block.
+ * constants do not match at boot is refused like a bad parameter block, and
+ * so is one whose RAM failed start.S's test (firmware/target/ram_test.hpp).
  * The console is set up first (8N1, FIFO on), before anything is logged: a
  * PL011 leaves reset with its transmitter off.
  */
@@ -168,14 +169,35 @@ Controller start_controller(const hal::Clock& rx_clock) {
   return Controller{&core0, &core1, nullptr, rx_interrupt};
 }
 
+/// The refusal's detail for a RAM test that did not pass.
+const char* ram_fault_name(target::RamVerdict verdict) {
+  switch (verdict) {
+    case target::RamVerdict::kFailed:
+      return "march";
+    case target::RamVerdict::kBadRange:
+      return "range";
+    case target::RamVerdict::kNotRun:
+      return "not_run";
+    case target::RamVerdict::kUnreadable:
+      return "unreadable";
+    case target::RamVerdict::kPassed:
+      break;
+  }
+  return "unknown";
+}
+
 /// Start the engine, or refuse with what failed: the image's own code and
-/// constants (checked first thing, @p image_intact), the clock, the
+/// constants (checked first thing, @p image_intact), the RAM start.S
+/// tested, the clock, the
 /// controller, the parameter block (boot() names it).
 void start_plc(plc::FlashedPlc& plc, bool image_intact, const hal::target::GenericTimerClock& clock,
                const Controller& can, plc::ChannelId id) {
   if (!image_intact) {
     // Not the code the build made: nothing it would compute can be trusted.
     plc.refuse("image", "crc", clock.now_us());
+  } else if (target::ram_test_result() != target::RamVerdict::kPassed) {
+    // Variables and stacks in memory that does not keep what is written.
+    plc.refuse("ram", ram_fault_name(target::ram_test_result()), clock.now_us());
   } else if (!clock.frequency_plausible()) {
     // Every SCT, SRVT, deadline and discrepancy time would be scaled by it.
     plc.refuse("clock", "counter_frequency", clock.now_us());

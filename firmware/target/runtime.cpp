@@ -14,6 +14,7 @@
 
 #include <cstdlib>
 
+#include "firmware/target/ram_test.hpp"
 #include "hal/target/mmio.hpp"
 
 extern "C" {
@@ -34,6 +35,23 @@ extern std::uint64_t __stack_top[];
 extern const std::uint8_t __param_image_start[];
 extern const std::uint8_t __param_image_end[];
 // NOLINTEND(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp)
+
+/// start.S, first thing, with the MMU off (every access goes to the RAM,
+/// past any cache) and nothing kept in RAM yet: March C- with every
+/// background (ram_test.hpp) over the words [@p begin, @p end). Returns 0
+/// when they passed, else the first failing word's address, or
+/// kRamTestBadRange for bounds that are unaligned, reversed or empty. Uses
+/// no variable of the image: .bss and .data are not set up yet. Declared
+/// here only: nothing but start.S may call it, it destroys what it tests.
+std::uintptr_t board_ram_test(std::uintptr_t begin, std::uintptr_t end);
+
+/// start.S, once .data is in place: keep the test's @p verdict (the first
+/// half's when that failed, else the second's) for ram_test_result().
+void board_ram_record(std::uintptr_t verdict);
+
+/// The record: kRamTestNotRun from the load until board_ram_record().
+// NOLINTNEXTLINE(cppcoreguidelines-avoid-non-const-global-variables): written once at start-up
+volatile std::uintptr_t board_ram_fault = target::kRamTestNotRun;
 }
 
 namespace target {
@@ -51,7 +69,9 @@ namespace {
 
 constexpr std::uint64_t kStackPaint = 0x5354414b5354414bU;  // start.S paints it
 
-hal::target::Pl011 g_console{hal::target::kVirtUart0Base};
+// constinit: in .data from the load, so that an exception before the
+// constructors have run (in start.S's RAM test, say) still reports.
+constinit hal::target::Pl011 g_console{hal::target::kVirtUart0Base};
 
 void print_field(const char* name, std::uint64_t value) {
   char hex[19];
@@ -173,9 +193,54 @@ const char* format_dec(char (&out)[21], std::uint64_t value) {
   return out;
 }
 
+RamVerdict ram_test_result() {
+  return ram_verdict(board_ram_fault);
+}
+
+std::uintptr_t ram_fault_address() {
+  const std::uintptr_t record = board_ram_fault;
+  return ram_verdict(record) == RamVerdict::kFailed ? record : 0U;
+}
+
+namespace {
+
+/// The RAM itself, word by word: volatile, so every read and write of the
+/// march happens, in its order, and none is merged or left out.
+class RamWords {
+ public:
+  explicit RamWords(std::uintptr_t base) : base_{base} {}
+  [[nodiscard]] std::uint64_t read(std::size_t word) const {
+    // NOLINTNEXTLINE(performance-no-int-to-ptr): the RAM under test, by address
+    return *reinterpret_cast<const volatile std::uint64_t*>(base_ + word * sizeof(std::uint64_t));
+  }
+  void write(std::size_t word, std::uint64_t value) const {
+    // NOLINTNEXTLINE(performance-no-int-to-ptr): the RAM under test, by address
+    *reinterpret_cast<volatile std::uint64_t*>(base_ + word * sizeof(std::uint64_t)) = value;
+  }
+
+ private:
+  std::uintptr_t base_;
+};
+
+}  // namespace
+
 }  // namespace target
 
 extern "C" {
+
+std::uintptr_t board_ram_test(std::uintptr_t begin, std::uintptr_t end) {
+  std::size_t words = 0U;
+  if (!target::ram_range_words(begin, end, words)) {
+    return target::kRamTestBadRange;
+  }
+  target::RamWords ram{begin};
+  const target::MarchResult r = target::march_all_backgrounds(ram, words);
+  return r.passed ? 0U : begin + r.word * sizeof(std::uint64_t);
+}
+
+void board_ram_record(std::uintptr_t verdict) {
+  board_ram_fault = target::ram_record(verdict);
+}
 
 /// start.S: any exception. Report it and halt.
 [[noreturn]] void target_exception(std::uint64_t vector, std::uint64_t esr, std::uint64_t elr,

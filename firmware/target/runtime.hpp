@@ -9,12 +9,21 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "firmware/target/ram_test.hpp"
 #include "hal/target/pl011.hpp"
 
 /// The image's program; returning from it halts the core.
 extern "C" void target_main();
 
 namespace target {
+
+/// What start.S's RAM test (board_ram_test, ram_test.hpp) found of .bss,
+/// the translation tables, both stacks and their guard pages, tested
+/// before anything was kept there.
+[[nodiscard]] RamVerdict ram_test_result();
+
+/// The first word the RAM test read back wrong (RamVerdict::kFailed), else 0.
+[[nodiscard]] std::uintptr_t ram_fault_address();
 
 /// The boot/panic console (the first PL011).
 [[nodiscard]] hal::target::Pl011& console();

@@ -6,6 +6,14 @@
  *   2. FP/SIMD on (CPACR_EL1.FPEN = 0b11): the compilers use its registers
  *      for ordinary code (memcpy, structure copies, floating point)
  *   3. VBAR_EL1: every exception prints on the UART and halts
+ *   3a. the RAM test (board_ram_test, firmware/target/ram_test.hpp) of
+ *      everything from .bss to the main stack's top, before anything is
+ *      kept there, with the MMU off: every data access is then
+ *      Device-nGnRnE and goes to the RAM itself, not to a cache. After 2:
+ *      the compilers' code may use the FP/SIMD registers. Each half runs
+ *      on the stack the other half tests. Its verdict is kept in x21 and
+ *      recorded by board_ram_record once .data is in place (5); the image
+ *      refuses to start on anything but a pass.
  *   4. MMU on with an identity map, caches on. With the MMU off every data
  *      access is Device-nGnRnE, where an unaligned access faults, and
  *      picolibc's memcpy and compiler-generated code make unaligned ones.
@@ -61,6 +69,27 @@ _start:
 	adr_l	x9, exception_vectors
 	msr	vbar_el1, x9
 	isb
+
+	/* RAM test. First half, running on the main stack: .bss, the
+	 * translation tables, the exception stack and its guard. Second half,
+	 * running on the exception stack: the main stack and its guard. The
+	 * second runs only when the first passed, so x21 holds the first
+	 * fault found; and a first half whose own frame (untested main stack
+	 * until the second half) corrupted a fault into a pass is caught by
+	 * the second, which tests that frame, at another address. */
+	adr_l	x0, __bss_start
+	adr_l	x1, __stack_guard
+	bl	board_ram_test
+	mov	x21, x0
+	cbnz	x21, 17f
+	adr_l	x9, __exception_stack_top
+	mov	sp, x9
+	adr_l	x0, __stack_guard
+	adr_l	x1, __stack_top
+	bl	board_ram_test
+	mov	x21, x0
+17:	adr_l	x9, __stack_top
+	mov	sp, x9
 
 	/* The translation tables (.pagetables, not loaded): every entry
 	 * written. Level 2: blocks of 2 MiB from 0x40000000 to the end of
@@ -210,6 +239,8 @@ _start:
 	stp	x12, x13, [x10], #16
 	b	3b
 4:
+	mov	x0, x21				// the RAM test's verdict (3a), kept
+	bl	board_ram_record
 	/* Paint the whole stack: nothing is on it yet. */
 	adr_l	x9, __stack_bottom
 	adr_l	x10, __stack_top

@@ -179,4 +179,6 @@ ASSERT(__pagetables_start / 0x200000 == __param_image_start / 0x200000 &&
        __exception_stack_guard / 0x200000 == __param_image_start / 0x200000 &&
        (__stack_top - 1) / 0x200000 == __param_image_start / 0x200000,
        "the parameter block, the translation tables, the guards and the stacks must share the 2 MiB that start.S maps in pages")
+ASSERT(__bss_start < __stack_guard && __stack_guard < __stack_top,
+       "start.S's RAM test takes .bss to the main stack's guard, then the guard to the stack's top: neither may be empty")
 ASSERT(__ram_end % 0x200000 == 0, "RAM must end on a 2 MiB boundary (start.S maps it in 2 MiB blocks)")

@@ -17,7 +17,7 @@ inline constexpr std::uintptr_t kVirtUart0Base = 0x09000000U;
 
 class Pl011 {
  public:
-  explicit Pl011(std::uintptr_t base) : base_{base} {}
+  constexpr explicit Pl011(std::uintptr_t base) : base_{base} {}
 
   /// Line settings and enable (harmless on QEMU, which ignores the divisors).
   void init();

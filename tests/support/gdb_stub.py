@@ -7,6 +7,16 @@ Usage: tests/support/gdb_stub.py SOCKET flip ADDRESS   flip bit 2 of the byte at
        tests/support/gdb_stub.py SOCKET fault-in FUNCTION ADDRESS
              run the core (started stopped, QEMU's -S) until it enters FUNCTION,
              then continue it at ADDRESS: a fault inside FUNCTION
+       tests/support/gdb_stub.py SOCKET calls FUNCTION COUNT
+             run the core (started stopped) through its first COUNT entries
+             to FUNCTION, printing x0, x1 and sp (hexadecimal) at each
+       tests/support/gdb_stub.py SOCKET x0-at FUNCTION VALUE
+             run the core (started stopped) until it enters FUNCTION, then
+             set its first argument (x0) to VALUE
+       tests/support/gdb_stub.py SOCKET flip-after-write FUNCTION ADDRESS
+             run the core (started stopped) until it enters FUNCTION, then
+             until it has written the 8-byte word at ADDRESS, then flip bit 2
+             of that byte: memory that did not keep what was written
 
 SOCKET: the Unix socket of QEMU's `-gdb unix:SOCKET,server=on,wait=off`;
 ADDRESS in hexadecimal. The stub stops the core while connected and writes
@@ -52,45 +62,86 @@ class Stub:
                 return r
 
 
-def set_pc(stub, addr):
-    value = struct.pack("<Q", addr).hex()
+def set_register(stub, offset_hex, value, name):
+    """Set the 64-bit register at offset_hex in the g/G block, read back."""
+    text = struct.pack("<Q", value).hex()
     regs = stub.packet("g")
     if len(regs) < PC_OFFSET_HEX + 16:
         sys.exit("gdb_stub: the stub gave %d hex digits of registers" % len(regs))
-    regs = regs[:PC_OFFSET_HEX] + value + regs[PC_OFFSET_HEX + 16:]
+    regs = regs[:offset_hex] + text + regs[offset_hex + 16:]
     if stub.packet("G" + regs) != "OK":
-        sys.exit("gdb_stub: the stub did not set the pc")
-    if stub.packet("g")[PC_OFFSET_HEX:PC_OFFSET_HEX + 16] != value:
-        sys.exit("gdb_stub: the pc does not read back 0x%x" % addr)
+        sys.exit("gdb_stub: the stub did not set %s" % name)
+    if stub.packet("g")[offset_hex:offset_hex + 16] != text:
+        sys.exit("gdb_stub: %s does not read back 0x%x" % (name, value))
+
+
+def set_pc(stub, addr):
+    set_register(stub, PC_OFFSET_HEX, addr, "the pc")
+
+
+def registers(stub):
+    """x0..x30, sp, pc as integers."""
+    regs = stub.packet("g")
+    if len(regs) < PC_OFFSET_HEX + 16:
+        sys.exit("gdb_stub: the stub gave %d hex digits of registers" % len(regs))
+    return [struct.unpack("<Q", bytes.fromhex(regs[i * 16:i * 16 + 16]))[0] for i in range(33)]
+
+
+def run_to(stub, kind, addr, length, what):
+    """Continue until the core stops at a breakpoint (kind 0) or write
+    watchpoint (kind 2) at addr, then remove it."""
+    if stub.packet("Z%d,%x,%d" % (kind, addr, length)) != "OK":
+        sys.exit("gdb_stub: no %s at 0x%x" % (what, addr))
+    stop = stub.packet("c", skip_stops=False)
+    if stop[:1] not in ("T", "S"):
+        sys.exit("gdb_stub: the core did not stop at the %s at 0x%x (%s)" % (what, addr, stop))
+    if stub.packet("z%d,%x,%d" % (kind, addr, length)) != "OK":
+        sys.exit("gdb_stub: the %s at 0x%x stays" % (what, addr))
+
+
+def flip(stub, addr):
+    old = int(stub.packet("m%x,1" % addr), 16)
+    if stub.packet("M%x,1:%02x" % (addr, old ^ 0x04)) != "OK":
+        sys.exit("gdb_stub: the stub did not write 0x%x" % addr)
+    if int(stub.packet("m%x,1" % addr), 16) != old ^ 0x04:
+        sys.exit("gdb_stub: 0x%x does not read back flipped" % addr)
 
 
 def main():
     if not (len(sys.argv) == 4 and sys.argv[2] in ("flip", "pc")
             or len(sys.argv) == 3 and sys.argv[2] == "where"
-            or len(sys.argv) == 5 and sys.argv[2] == "fault-in"):
+            or len(sys.argv) == 5 and sys.argv[2] in ("fault-in", "calls", "x0-at", "flip-after-write")):
         sys.exit(__doc__.split("\n\n")[1])
     stub = Stub(sys.argv[1])
     addr = int(sys.argv[-1], 16) if len(sys.argv) >= 4 else 0
     stub.packet("?", skip_stops=False)
     if sys.argv[2] == "fault-in":
-        function = int(sys.argv[3], 16)
-        if stub.packet("Z0,%x,4" % function) != "OK":
-            sys.exit("gdb_stub: no breakpoint at 0x%x" % function)
-        stop = stub.packet("c", skip_stops=False)  # the stop at the breakpoint
-        if stop[:1] not in ("T", "S"):
-            sys.exit("gdb_stub: the core did not stop at 0x%x (%s)" % (function, stop))
-        if stub.packet("z0,%x,4" % function) != "OK":
-            sys.exit("gdb_stub: the breakpoint at 0x%x stays" % function)
+        run_to(stub, 0, int(sys.argv[3], 16), 4, "breakpoint")
         set_pc(stub, addr)
+    elif sys.argv[2] == "calls":
+        function = int(sys.argv[3], 16)
+        for _ in range(int(sys.argv[4])):
+            run_to(stub, 0, function, 4, "breakpoint")
+            r = registers(stub)
+            print("%x %x %x" % (r[0], r[1], r[31]))
+            # Past the entry's instruction, so that the next breakpoint is the next call.
+            if stub.packet("s", skip_stops=False)[:1] not in ("T", "S"):
+                sys.exit("gdb_stub: the core did not step")
+    elif sys.argv[2] == "x0-at":
+        run_to(stub, 0, int(sys.argv[3], 16), 4, "breakpoint")
+        set_register(stub, 0, addr, "x0")
+    elif sys.argv[2] == "flip-after-write":
+        run_to(stub, 0, int(sys.argv[3], 16), 4, "breakpoint")
+        run_to(stub, 2, addr, 8, "write watchpoint")
+        # Whether the stub stops before or after the store, the store is done
+        # once the core has stepped an instruction on.
+        if stub.packet("s", skip_stops=False)[:1] not in ("T", "S"):
+            sys.exit("gdb_stub: the core did not step")
+        flip(stub, addr)
     elif sys.argv[2] == "where":
-        regs = stub.packet("g")
-        print("%x" % struct.unpack("<Q", bytes.fromhex(regs[PC_OFFSET_HEX:PC_OFFSET_HEX + 16]))[0])
+        print("%x" % registers(stub)[32])
     elif sys.argv[2] == "flip":
-        old = int(stub.packet("m%x,1" % addr), 16)
-        if stub.packet("M%x,1:%02x" % (addr, old ^ 0x04)) != "OK":
-            sys.exit("gdb_stub: the stub did not write 0x%x" % addr)
-        if int(stub.packet("m%x,1" % addr), 16) != old ^ 0x04:
-            sys.exit("gdb_stub: 0x%x does not read back flipped" % addr)
+        flip(stub, addr)
     else:
         set_pc(stub, addr)
     if stub.packet("D") != "OK":

@@ -1,0 +1,171 @@
+#!/usr/bin/env bash
+# The flashed images' start-up RAM test (start.S's two calls of
+# board_ram_test, firmware/target/ram_test.hpp), on QEMU's `virt` board on
+# the host (no vcan). QEMU's RAM never fails, so a failing word is made
+# through its gdb stub: the core started stopped (-S) runs into the test,
+# on until the march has written the chosen word, and that word then has
+# bit 2 of its first byte flipped, as a cell that did not keep what was
+# written. Run from the repository root:
+#   bash tests/cli/ram_test.sh [BUILD_DIR]      (default: build)
+#
+#  - the board's smoke image, both builds (g++ and clang++): the test runs
+#    in two halves that together cover .bss to the main stack's top with
+#    nothing left out (.bss, the translation tables, the exception stack,
+#    the main stack, the guard pages): [__bss_start, __stack_guard) on the
+#    main stack, then [__stack_guard, __stack_top) on the exception stack,
+#    each half's stack outside the range it tests; intact RAM prints
+#    "ram: passed";
+#  - a word of .bss and a word of the main stack that did not keep their
+#    value: "ram: march at" that word's address (for .bss the first half's
+#    verdict stands: the second half, which would pass, is not run);
+#  - channel A's and channel B's images with a failing word in .bss: the
+#    "ram"/"march" fault event, named again a second later, no start event
+#    and no halt (safe torque off, nothing sent);
+#  - both images given, at board_ram_record, a refused range, the record's
+#    value from the load (as if start.S had recorded nothing) and a value
+#    the test never records: "ram"/"range", "ram"/"not_run" and
+#    "ram"/"unreadable", no start event.
+# Ends with "ram_test.sh: N passed, M failed"; exit 0 only if M = 0.
+set -uo pipefail
+build=${1:-build}
+source tests/cli/lib.bash
+command -v qemu-system-aarch64 >/dev/null || { fail "no qemu-system-aarch64 (scripts/deps)"; summary ram_test.sh; exit; }
+tmp=$(mktemp -d)
+pids=()
+cleanup() {
+  local p
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
+  wait 2>/dev/null
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+param=$build/target/param-ga_ol.bin
+for f in "$build/target/board-smoke.elf" "$build/target/board-smoke-b.elf" "$build/target/plc-a.elf" \
+  "$build/target/plc-b.elf" "$param"; do
+  [ -f "$f" ] || { fail "$f not built (make target target-board)"; summary ram_test.sh; exit; }
+done
+
+# start NAME ELF: ELF on the board, stopped before its first instruction,
+# with the shipped cell's parameter block and the CAN controller; its UART
+# in $tmp/NAME.raw, its gdb stub on $tmp/NAME.gdb.
+start() {
+  qemu-system-aarch64 -M virt,highmem=off -cpu cortex-a53 -m 128M -nodefaults -display none \
+    -monitor none -serial file:"$tmp/$1.raw" -gdb unix:"$tmp/$1.gdb",server=on,wait=off -S \
+    -object can-bus,id=cb0 -object can-bus,id=cb1 -device ctucan_pci,canbus0=cb0,canbus1=cb1 \
+    -device loader,file="$param",addr=0x40200000,force-raw=on -kernel "$2" 2>"$tmp/$1.err" &
+  qemu_pid=$!
+  pids+=("$qemu_pid")
+  local n=0
+  while [ ! -S "$tmp/$1.gdb" ] && [ "$n" -lt 50 ]; do
+    sleep 0.1
+    n=$((n + 1))
+  done
+}
+# uart_has NAME TEXT TENTHS: TEXT on NAME's UART within TENTHS (carriage
+# returns dropped into $tmp/NAME.txt).
+uart_has() {
+  local n=0
+  while [ "$n" -lt "$3" ]; do
+    tr -d '\r' <"$tmp/$1.raw" >"$tmp/$1.txt" 2>/dev/null
+    grep -q -- "$2" "$tmp/$1.txt" && return 0
+    sleep 0.1
+    n=$((n + 1))
+  done
+  return 1
+}
+stub() {
+  python3 tests/support/gdb_stub.py "$@"
+}
+# stop: the board started last, once its check is done.
+stop() {
+  kill "$qemu_pid" 2>/dev/null
+  wait "$qemu_pid" 2>/dev/null
+}
+
+for elf in "$build/target/board-smoke.elf" "$build/target/board-smoke-b.elf"; do
+  image=$(basename "$elf" .elf)
+  syms=$(llvm-nm "$elf")
+  sym() { awk -v n="$1" '$3 == n {print $1}' <<<"$syms"; }
+  fn=$(sym board_ram_test)
+  bss=$(sym __bss_start)
+  guard=$(sym __stack_guard)
+  top=$(sym __stack_top)
+  etop=$(sym __exception_stack_top)
+  bottom=$(sym __stack_bottom)
+
+  # The two halves, their ranges and their stacks.
+  start "$image-calls" "$elf"
+  if ! stub "$tmp/$image-calls.gdb" calls "$fn" 2 >"$tmp/$image-calls.out" 2>&1; then
+    fail "$image: the stub did not see two calls of board_ram_test" "$tmp/$image-calls.out"
+  elif [ "$(cat "$tmp/$image-calls.out")" = "$(printf '%x %x %x\n%x %x %x' \
+    $((16#$bss)) $((16#$guard)) $((16#$top)) $((16#$guard)) $((16#$top)) $((16#$etop)))" ]; then
+    pass
+  else
+    fail "$image: the halves (begin end sp) are not [__bss_start, __stack_guard) on the main stack, then [__stack_guard, __stack_top) on the exception stack" "$tmp/$image-calls.out"
+  fi
+  if uart_has "$image-calls" "^ram: passed$" 100; then
+    pass
+  else
+    fail "$image: intact RAM did not print ram: passed" "$tmp/$image-calls.txt"
+  fi
+  stop
+
+  # A failing word in each half: .bss's second word, a word of the stack.
+  if (( 16#$bss + 16 > 16#$(sym __bss_end) )); then
+    fail "$image: .bss is shorter than two words"
+  fi
+  for at in $((16#$bss + 8)) $((16#$bottom + 0x1008)); do
+    word=$(printf '%x' "$at")
+    start "$image-$word" "$elf"
+    if ! stub "$tmp/$image-$word.gdb" flip-after-write "$fn" "$word" >"$tmp/$image-$word.out" 2>&1; then
+      fail "$image: the stub did not flip 0x$word" "$tmp/$image-$word.out"
+    elif uart_has "$image-$word" "^ram: march at 0x$word$" 100; then
+      pass
+    else
+      fail "$image: a failing word at 0x$word is not named" "$tmp/$image-$word.txt"
+    fi
+    stop
+  done
+done
+
+fault='"event":"fault","check":"ram","value":null,"bound":null,"detail":"march"'
+for elf in "$build/target/plc-a.elf" "$build/target/plc-b.elf"; do
+  image=$(basename "$elf" .elf)
+  syms=$(llvm-nm "$elf")
+  fn=$(awk '$3 == "board_ram_test" {print $1}' <<<"$syms")
+  word=$(printf '%x' $((16#$(awk '$3 == "__bss_start" {print $1}' <<<"$syms") + 8)))
+  start "$image" "$elf"
+  if ! stub "$tmp/$image.gdb" flip-after-write "$fn" "$word" >"$tmp/$image.out" 2>&1; then
+    fail "$image: the stub did not flip 0x$word" "$tmp/$image.out"
+  elif uart_has "$image" "$fault" 100 && ! grep -q '"event":"start"' "$tmp/$image.txt"; then
+    pass
+  else
+    fail "$image: a failing word of .bss is not refused as ram/march, or the engine started" "$tmp/$image.txt"
+  fi
+  sleep 2.5
+  uart_has "$image" x 1
+  if [ "$(grep -c -- "$fault" "$tmp/$image.txt")" -ge 2 ] && ! grep -q -e PANIC -e EXCEPTION -e '"event":"start"' "$tmp/$image.txt"; then
+    pass
+  else
+    fail "$image: the ram fault not named again, or the core halted or started" "$tmp/$image.txt"
+  fi
+  stop
+
+  # The record as board_ram_record is given it: bounds refused, the value
+  # from the load, a value the test never records.
+  record=$(awk '$3 == "board_ram_record" {print $1}' <<<"$syms")
+  for given in 1:range 3:not_run 5:unreadable; do
+    detail=${given#*:}
+    start "$image-$detail" "$elf"
+    if ! stub "$tmp/$image-$detail.gdb" x0-at "$record" "${given%%:*}" >"$tmp/$image-$detail.out" 2>&1; then
+      fail "$image: the stub did not set the record's verdict to ${given%%:*}" "$tmp/$image-$detail.out"
+    elif uart_has "$image-$detail" "\"check\":\"ram\",\"value\":null,\"bound\":null,\"detail\":\"$detail\"" 100 &&
+      ! grep -q '"event":"start"' "$tmp/$image-$detail.txt"; then
+      pass
+    else
+      fail "$image: a record of ${given%%:*} is not refused as ram/$detail" "$tmp/$image-$detail.txt"
+    fi
+    stop
+  done
+done
+summary ram_test.sh
