@@ -69,14 +69,13 @@ namespace {
 
 constexpr std::uint64_t kStackPaint = 0x5354414b5354414bU;  // start.S paints it
 
-// constinit: in .data from the load, so that an exception before the
-// constructors have run (in start.S's RAM test, say) still reports.
+// constinit: set up by the copy of .data, never by a constructor.
 constinit hal::target::Pl011 g_console{hal::target::kVirtUart0Base};
 
-void print_field(const char* name, std::uint64_t value) {
+void print_field(hal::target::Pl011& uart, const char* name, std::uint64_t value) {
   char hex[19];
-  console().write_all(name);
-  console().write_all(format_hex(hex, value));
+  uart.write_all(name);
+  uart.write_all(format_hex(hex, value));
 }
 
 }  // namespace
@@ -248,13 +247,17 @@ void board_ram_record(std::uintptr_t verdict) {
 
 void target_exception(std::uint64_t vector, std::uint64_t esr, std::uint64_t elr,
                       std::uint64_t far) {
-  target::console().write_all("\r\nEXCEPTION vector ");
+  // A console of its own, on the exception stack: the report needs no
+  // variable, so it works during start.S's RAM test (which overwrites
+  // .data) and whatever a fault did to the image's variables.
+  hal::target::Pl011 uart{hal::target::kVirtUart0Base};
+  uart.write_all("\r\nEXCEPTION vector ");
   char dec[21];
-  target::console().write_all(target::format_dec(dec, vector));
-  target::print_field(" esr ", esr);
-  target::print_field(" elr ", elr);
-  target::print_field(" far ", far);
-  target::console().write_all("\r\nhalted\r\n");
+  uart.write_all(target::format_dec(dec, vector));
+  target::print_field(uart, " esr ", esr);
+  target::print_field(uart, " elr ", elr);
+  target::print_field(uart, " far ", far);
+  uart.write_all("\r\nhalted\r\n");
   target::halt();
 }
 

@@ -2,12 +2,15 @@
  * start.S: the image's first instructions (QEMU `virt` starts them at EL1,
  * MMU and caches off, every interrupt masked or not, nothing else set up).
  *
- *   1. interrupts masked (the firmware polls), stack pointer to __stack_top
+ *   1. interrupts masked (the firmware polls), stack pointer to
+ *      __stack_top, TPIDR_EL1 (the exception entry's flag, step 3) cleared
  *   2. FP/SIMD on (CPACR_EL1.FPEN = 0b11): the compilers use its registers
  *      for ordinary code (memcpy, structure copies, floating point)
- *   3. VBAR_EL1: every exception prints on the UART and halts
+ *   3. VBAR_EL1: every exception prints on the UART and halts; the entry
+ *      keeps its "taken" flag in TPIDR_EL1, not in memory, which the RAM
+ *      test overwrites
  *   3a. the RAM test (board_ram_test, firmware/target/ram_test.hpp) of
- *      everything from .bss to the main stack's top, before anything is
+ *      everything from .data to the main stack's top, before anything is
  *      kept there, with the MMU off: every data access is then
  *      Device-nGnRnE and goes to the RAM itself, not to a cache. After 2:
  *      the compilers' code may use the FP/SIMD registers. Each half runs
@@ -22,11 +25,12 @@
  *                                PCIe ECAM and its MMIO window): 1 GiB
  *        0x40000000..0x401FFFFF  Normal write-back, inner shareable, in
  *                                4 KiB pages: the loaded image's code
- *                                read-only, its constants read-only and
- *                                its variables writable, both never
+ *                                read-only, its constants (among them
+ *                                .data's load image) read-only and never
  *                                executable; the rest unmapped
  *        0x40200000..0x403FFFFF  the same, never executable, in 4 KiB pages:
- *                                the parameter block and the translation
+ *                                .data, .bss and the stacks writable, the
+ *                                parameter block and the translation
  *                                tables read-only, the page below each
  *                                stack (__stack_guard,
  *                                __exception_stack_guard) unmapped, so an
@@ -36,7 +40,7 @@
  *                                access faults
  *      and SCTLR_EL1.WXN set: a writable page is never executed, whatever
  *      its entry says.
- *   5. .bss zeroed, .data copied when its load address differs
+ *   5. .bss zeroed, .data copied in from its load image
  *   6. the stack painted (stack_high_water_bytes() finds the deepest use)
  *   7. C++ static constructors (.init_array), then target_main(); should it
  *      return, the core halts.
@@ -61,6 +65,7 @@ _start:
 
 	adr_l	x9, __stack_top
 	mov	sp, x9
+	msr	tpidr_el1, xzr			// its value at reset is unknown
 
 	mov	x9, #(3 << 20)
 	msr	cpacr_el1, x9
@@ -70,14 +75,14 @@ _start:
 	msr	vbar_el1, x9
 	isb
 
-	/* RAM test. First half, running on the main stack: .bss, the
+	/* RAM test. First half, running on the main stack: .data, .bss, the
 	 * translation tables, the exception stack and its guard. Second half,
 	 * running on the exception stack: the main stack and its guard. The
 	 * second runs only when the first passed, so x21 holds the first
 	 * fault found; and a first half whose own frame (untested main stack
 	 * until the second half) corrupted a fault into a pass is caught by
 	 * the second, which tests that frame, at another address. */
-	adr_l	x0, __bss_start
+	adr_l	x0, __data_start
 	adr_l	x1, __stack_guard
 	bl	board_ram_test
 	mov	x21, x0
@@ -110,21 +115,17 @@ _start:
 	cmp	x15, #512
 	b.lo	10b
 	/* Level 3 for the image's 2 MiB (target.ld puts each part on pages of
-	 * its own): code read-only and executable, constants read-only,
-	 * variables writable, both never executable; the pages after the
-	 * image unmapped. */
+	 * its own): code read-only and executable, constants read-only and
+	 * never executable; nothing of it writable, the pages after the image
+	 * unmapped. */
 	adr_l	x8, l3_image
 	adr_l	x4, __text_end
-	adr_l	x5, __rodata_end
-	adr_l	x6, __loaded_end
+	adr_l	x5, __loaded_end
 	ldr	x13, =0x0040000000000787	// Normal, inner shareable, AF, AP[2] read-only, UXN, page
 	ldr	x14, =0x0060000000000787	// the same, PXN
-	ldr	x7, =0x0060000000000707		// Normal, inner shareable, AF, UXN, PXN, writable, page
 	mov	x12, #0x40000000
 	mov	x15, #0
 13:	mov	x16, xzr
-	cmp	x12, x6
-	csel	x16, x7, x16, lo
 	cmp	x12, x5
 	csel	x16, x14, x16, lo
 	cmp	x12, x4
@@ -227,12 +228,10 @@ _start:
 	stp	xzr, xzr, [x9], #16
 	b	1b
 2:
-	/* .data from its load address, when it is not already in place. */
+	/* .data from its load image (16-byte aligned at both ends). */
 	adr_l	x9, __data_load
 	adr_l	x10, __data_start
 	adr_l	x11, __data_end
-	cmp	x9, x10
-	b.eq	4f
 3:	cmp	x10, x11
 	b.hs	4f
 	ldp	x12, x13, [x9], #16
@@ -271,11 +270,10 @@ _start:
  * on a stack of its own (the fault may be the main stack overflowing). */
 	.text
 exception_common:
-	adr_l	x9, exception_taken		// a second exception (the report itself
-	ldrb	w10, [x9]			// faulting, its stack overflowing into
-	cbnz	w10, 9f				// the guard): halt at once, on no stack
-	mov	w10, #1
-	strb	w10, [x9]
+	mrs	x10, tpidr_el1			// a second exception (the report itself
+	cbnz	x10, 9f				// faulting, its stack overflowing into the
+	mov	x10, #1				// guard): halt at once, on no stack
+	msr	tpidr_el1, x10			// the flag: in no memory an overrun can reach
 	mrs	x1, esr_el1
 	mrs	x2, elr_el1
 	mrs	x3, far_el1
@@ -284,13 +282,6 @@ exception_common:
 	bl	target_exception
 9:	wfe
 	b	9b
-
-/* Set by the first exception; in .data, so that it is 0 from the load on,
- * before start.S has zeroed .bss. */
-	.section .data
-exception_taken:
-	.byte	0
-	.text
 
 .macro VECTOR index
 	.balign 0x80

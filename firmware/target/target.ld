@@ -3,20 +3,25 @@
  * 0x40000000; `-kernel image.elf` loads the ELF's segments at their
  * addresses and starts at _start).
  *
- *   0x40000000  .text                             loaded from the ELF, each
- *               .rodata .got .init_array          part on whole 4 KiB pages;
- *               .image_check                      the CRC-32 of all before it
- *               .data                             (start.S maps them read-only
- *                                                 and executable, read-only,
- *                                                 and writable); must end
- *                                                 below the parameter block
+ *   0x40000000  .text                             loaded from the ELF at
+ *               .rodata .got .init_array          their load addresses,
+ *               .data's load image                code and constants each
+ *               .image_check                      on whole 4 KiB pages;
+ *                                                 .image_check: the CRC-32
+ *                                                 of all before it (start.S
+ *                                                 maps code read-only and
+ *                                                 executable, the rest
+ *                                                 read-only); must end below
+ *                                                 the parameter block
  *   0x40200000  parameter block, 4 KiB            NOT in the ELF: the cell's
  *                                                 parameter image is put here
  *                                                 separately (a real board: its
  *                                                 own flash sector), so an image
  *                                                 never carries a cell
- *   0x40201000  .bss, translation tables, stacks  zeroed or written by start.S,
- *                                                 not loaded; the tables
+ *   0x40201000  .data, .bss, translation tables,  not loaded (.data is copied
+ *               stacks                            in from its load image),
+ *                                                 RAM-tested by start.S, then
+ *                                                 written by it; the tables
  *                                                 read-only once the MMU is
  *                                                 on; a 4 KiB guard page
  *                                                 below each of the two stacks
@@ -68,13 +73,26 @@ SECTIONS {
     KEEP(*(SORT_BY_INIT_PRIORITY(.init_array.*)))
     KEEP(*(.init_array))
     __init_array_end = .;
-    . = ALIGN(8);
+    . = ALIGN(16);     /* .data's load image follows, 16-aligned */
   } > LOADED
 
+  /* Initialised variables: they run in RAM (after the parameter block,
+   * below .bss), where start.S's RAM test covers them before start.S
+   * copies their initial values in from their load image here, among the
+   * constants: read-only, and inside the range the CRC-32 covers. */
+  .data : ALIGN(16) {
+    __data_start = .;
+    *(.data .data.*)
+    . = ALIGN(16);
+    __data_end = .;
+  } > RAM AT> LOADED
+  __data_load = LOADADDR(.data);
+
   /* The CRC-32 of everything loaded before it, from the image's start
-   * (code, constants, addresses, constructors' table): written into the
-   * image after the link (scripts/image-crc), checked by the image itself
-   * at boot and while it runs (firmware/flashed/image_check.hpp). */
+   * (code, constants, addresses, constructors' table, the variables'
+   * initial values): written into the image after the link
+   * (scripts/image-crc), checked by the image itself at boot and while it
+   * runs (firmware/flashed/image_check.hpp). */
   .image_check : ALIGN(4) {
     __image_check = .;
     LONG(0)
@@ -85,18 +103,7 @@ SECTIONS {
    * for a function pointer to _start. */
   __image_checked_bytes = ABSOLUTE(__image_check - ORIGIN(LOADED));
   __rodata_end = ALIGN(4096);
-
-  /* Loaded where it runs (LMA = VMA): QEMU writes it in place. A board
-   * booting from flash would give it an AT> flash address; start.S copies
-   * from __data_load to __data_start whenever the two differ. */
-  .data : ALIGN(4096) {
-    __data_start = .;
-    *(.data .data.*)
-    . = ALIGN(16);
-    __data_end = .;
-  } > LOADED
-  __data_load = LOADADDR(.data);
-  __loaded_end = ALIGN(4096);
+  __loaded_end = __rodata_end;
 
   /* The parameter block is no output section at all: a NOBITS section
    * would still sit in a PT_LOAD segment, which QEMU's loader zero-fills,
@@ -167,10 +174,12 @@ SECTIONS {
 }
 
 ASSERT(__loaded_end <= __param_image_start, "the loaded image reaches the parameter block")
-ASSERT(__bss_start >= __param_image_end, ".bss overlaps the parameter block")
-ASSERT(__text_end <= __rodata_start && __rodata_end <= __data_start &&
-       __rodata_start % 4096 == 0 && __data_start % 4096 == 0,
-       "code, constants and variables must each start a page (start.S maps them apart)")
+ASSERT(__data_start >= __param_image_end && __data_end <= __bss_start,
+       ".data must run between the parameter block and .bss")
+ASSERT(__text_end <= __rodata_start && __rodata_start % 4096 == 0,
+       "code and constants must each start a page (start.S maps them apart)")
+ASSERT(__data_load >= __rodata_start && __data_load + (__data_end - __data_start) <= __image_check,
+       ".data's load image must lie among the constants, inside the range the CRC-32 covers")
 ASSERT(__stack_guard % 4096 == 0 && __exception_stack_guard % 4096 == 0,
        "a stack's guard is not a whole page")
 ASSERT(ORIGIN(LOADED) == 0x40000000 && __param_image_start / 0x200000 != ORIGIN(LOADED) / 0x200000,
@@ -179,6 +188,6 @@ ASSERT(__pagetables_start / 0x200000 == __param_image_start / 0x200000 &&
        __exception_stack_guard / 0x200000 == __param_image_start / 0x200000 &&
        (__stack_top - 1) / 0x200000 == __param_image_start / 0x200000,
        "the parameter block, the translation tables, the guards and the stacks must share the 2 MiB that start.S maps in pages")
-ASSERT(__bss_start < __stack_guard && __stack_guard < __stack_top,
-       "start.S's RAM test takes .bss to the main stack's guard, then the guard to the stack's top: neither may be empty")
+ASSERT(__data_start < __stack_guard && __stack_guard < __stack_top,
+       "start.S's RAM test takes .data to the main stack's guard, then the guard to the stack's top: neither may be empty")
 ASSERT(__ram_end % 0x200000 == 0, "RAM must end on a 2 MiB boundary (start.S maps it in 2 MiB blocks)")

@@ -6,7 +6,9 @@
 #   bash tests/cli/image_integrity.sh [BUILD_DIR]      (default: build)
 #
 #  - every built image's recorded CRC-32 matches its bytes (--check);
-#  - a copy with one byte of its constants flipped does not (exit 1); an ELF
+#  - a copy with one byte of its constants flipped does not (exit 1), nor
+#    one with a byte of .data's initial values flipped (their load image
+#    lies among the constants; .data runs in RAM); an ELF
 #    that is not an AArch64 image, or a truncated one, is refused (exit 2);
 #  - constants that end off the next section's alignment leave no gap in
 #    the checked range (linked as the images are: the Makefile's tools and
@@ -14,7 +16,8 @@
 #  - the intact images boot: channel A's and channel B's start events, no
 #    image fault;
 #  - the flipped copy is refused at boot: the "image"/"crc" fault event,
-#    named again a second later, no start event and no halt;
+#    named again a second later, no start event and no halt; so is the
+#    copy with a flipped initial value;
 #  - a byte of constants flipped in a running image (through QEMU's gdb
 #    stub, which writes past the MMU's read-only mapping) halts it with
 #    "PANIC: image_crc" within 10 s (two sweeps at the fallback poll: at most
@@ -47,22 +50,36 @@ fi
 
 # 2. A flipped byte of constants, and an ELF the script did not link.
 sym() { llvm-nm "$1" | awk -v n="$2" '$3 == n {print $1}'; }
-rodata=$(sym "$build/target/plc-a.elf" __rodata_start)
-python3 - "$build/target/plc-a.elf" "$tmp/flipped.elf" "$rodata" <<'PY'
+# flip_copy ADDRESS OUT: plc-a.elf with bit 2 of the byte the board loads
+# at ADDRESS (a load address: .data's load image differs from where it runs)
+# flipped, as OUT.
+flip_copy() {
+  python3 - "$build/target/plc-a.elf" "$2" "$1" <<'PY'
 import struct, sys
-src, dst, rodata = sys.argv[1], sys.argv[2], int(sys.argv[3], 16) + 16
+src, dst, at = sys.argv[1], sys.argv[2], int(sys.argv[3], 16)
 d = bytearray(open(src, "rb").read())
 phoff, = struct.unpack_from("<Q", d, 0x20)
 phentsize, phnum = struct.unpack_from("<HH", d, 0x36)
 for i in range(phnum):
-    t, _, off, vaddr, _, filesz, _, _ = struct.unpack_from("<IIQQQQQQ", d, phoff + i * phentsize)
-    if t == 1 and vaddr <= rodata < vaddr + filesz:
-        d[off + rodata - vaddr] ^= 0x04
+    t, _, off, _, paddr, filesz, _, _ = struct.unpack_from("<IIQQQQQQ", d, phoff + i * phentsize)
+    if t == 1 and paddr <= at < paddr + filesz:
+        d[off + at - paddr] ^= 0x04
         break
 else:
-    sys.exit("no segment holds 0x%x" % rodata)
+    sys.exit("no segment loads 0x%x" % at)
 open(dst, "wb").write(d)
 PY
+}
+rodata=$(sym "$build/target/plc-a.elf" __rodata_start)
+flip_copy "$(printf '%x' $((16#$rodata + 16)))" "$tmp/flipped.elf"
+# A byte of .data's initial values that nothing reads before the check's
+# refusal: the RAM test's record, which start.S writes over (a flipped
+# pointer among them could crash the image first, which halts it, also
+# without torque).
+data_start=$(sym "$build/target/plc-a.elf" __data_start)
+record=$(sym "$build/target/plc-a.elf" board_ram_fault)
+flip_copy "$(printf '%x' $((16#$(sym "$build/target/plc-a.elf" __data_load) + 16#$record - 16#$data_start)))" \
+  "$tmp/flipped-data.elf"
 # check_exits FILE STATUS PATTERN WHAT: image-crc --check FILE exits STATUS
 # with PATTERN in its output.
 check_exits() {
@@ -76,6 +93,7 @@ check_exits() {
   fi
 }
 check_exits "$tmp/flipped.elf" 1 MISMATCH "a flipped byte of constants"
+check_exits "$tmp/flipped-data.elf" 1 MISMATCH "a flipped byte of .data's initial values"
 check_exits "$(command -v bash)" 2 "not an AArch64 ELF" "an ELF of another machine"
 head -c 4096 "$build/target/plc-a.elf" >"$tmp/truncated.elf"
 check_exits "$tmp/truncated.elf" 2 "malformed ELF" "a truncated image"
@@ -157,6 +175,14 @@ if [ "$(grep -c "$fault" "$tmp/flipped.txt")" -ge 2 ] && ! grep -q PANIC "$tmp/f
   pass
 else
   fail "the flipped copy: its fault not named again, or the core halted" "$tmp/flipped.txt"
+fi
+kill "$qemu_pid" 2>/dev/null
+
+boot flipped-data "$tmp/flipped-data.elf"
+if wait_for flipped-data "$fault" 100 && ! grep -q '"event":"start"' "$tmp/flipped-data.txt"; then
+  pass
+else
+  fail "a flipped byte of .data's initial values: no image fault at boot, or a start event" "$tmp/flipped-data.txt"
 fi
 kill "$qemu_pid" 2>/dev/null
 summary image_integrity.sh

@@ -183,7 +183,7 @@ done
 # (so that --gc-sections keeps it), link it as the images are linked; the
 # linker's messages in $tmp/link.txt.
 link_with() {
-  printf '.section .text.boot,"ax"\n.global _start\n_start: adr x0, word\nb _start\n.section %s,"aw"\nword: .word 1\n' \
+  printf '.section .text.boot,"ax"\n.global _start\n_start: adrp x0, word\nadd x0, x0, :lo12:word\nb _start\n.section %s,"aw"\nword: .word 1\n' \
     "$1" >"$tmp/stray.S"
   make -s --no-print-directory -f Makefile -f <(printf 'stray-link:\n\t@$(TARGET_GCC) $(TARGET_ARCH) -c %s -o %s && $(TARGET_LD) $(TARGET_LDFLAGS) %s -o %s\n' \
     "$tmp/stray.S" "$tmp/stray.o" "$tmp/stray.o" "$tmp/stray.elf") stray-link >"$tmp/link.txt" 2>&1

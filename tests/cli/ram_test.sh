@@ -9,14 +9,14 @@
 #   bash tests/cli/ram_test.sh [BUILD_DIR]      (default: build)
 #
 #  - the board's smoke image, both builds (g++ and clang++): the test runs
-#    in two halves that together cover .bss to the main stack's top with
-#    nothing left out (.bss, the translation tables, the exception stack,
-#    the main stack, the guard pages): [__bss_start, __stack_guard) on the
-#    main stack, then [__stack_guard, __stack_top) on the exception stack,
+#    in two halves that together cover .data to the main stack's top with
+#    nothing left out (.data, .bss, the translation tables, the exception
+#    stack, the main stack, the guard pages): [__data_start, __stack_guard)
+#    on the main stack, then [__stack_guard, __stack_top) on the exception stack,
 #    each half's stack outside the range it tests; intact RAM prints
 #    "ram: passed";
-#  - a word of .bss and a word of the main stack that did not keep their
-#    value: "ram: march at" that word's address (for .bss the first half's
+#  - a word of .data and a word of the main stack that did not keep their
+#    value: "ram: march at" that word's address (for .data the first half's
 #    verdict stands: the second half, which would pass, is not run);
 #  - channel A's and channel B's images with a failing word in .bss: the
 #    "ram"/"march" fault event, named again a second later, no start event
@@ -87,7 +87,7 @@ for elf in "$build/target/board-smoke.elf" "$build/target/board-smoke-b.elf"; do
   syms=$(llvm-nm "$elf")
   sym() { awk -v n="$1" '$3 == n {print $1}' <<<"$syms"; }
   fn=$(sym board_ram_test)
-  bss=$(sym __bss_start)
+  data=$(sym __data_start)
   guard=$(sym __stack_guard)
   top=$(sym __stack_top)
   etop=$(sym __exception_stack_top)
@@ -98,10 +98,10 @@ for elf in "$build/target/board-smoke.elf" "$build/target/board-smoke-b.elf"; do
   if ! stub "$tmp/$image-calls.gdb" calls "$fn" 2 >"$tmp/$image-calls.out" 2>&1; then
     fail "$image: the stub did not see two calls of board_ram_test" "$tmp/$image-calls.out"
   elif [ "$(cat "$tmp/$image-calls.out")" = "$(printf '%x %x %x\n%x %x %x' \
-    $((16#$bss)) $((16#$guard)) $((16#$top)) $((16#$guard)) $((16#$top)) $((16#$etop)))" ]; then
+    $((16#$data)) $((16#$guard)) $((16#$top)) $((16#$guard)) $((16#$top)) $((16#$etop)))" ]; then
     pass
   else
-    fail "$image: the halves (begin end sp) are not [__bss_start, __stack_guard) on the main stack, then [__stack_guard, __stack_top) on the exception stack" "$tmp/$image-calls.out"
+    fail "$image: the halves (begin end sp) are not [__data_start, __stack_guard) on the main stack, then [__stack_guard, __stack_top) on the exception stack" "$tmp/$image-calls.out"
   fi
   if uart_has "$image-calls" "^ram: passed$" 100; then
     pass
@@ -110,11 +110,11 @@ for elf in "$build/target/board-smoke.elf" "$build/target/board-smoke-b.elf"; do
   fi
   stop
 
-  # A failing word in each half: .bss's second word, a word of the stack.
-  if (( 16#$bss + 16 > 16#$(sym __bss_end) )); then
-    fail "$image: .bss is shorter than two words"
+  # A failing word in each half: .data's second word, a word of the stack.
+  if (( 16#$data + 16 > 16#$(sym __data_end) )); then
+    fail "$image: .data is shorter than two words"
   fi
-  for at in $((16#$bss + 8)) $((16#$bottom + 0x1008)); do
+  for at in $((16#$data + 8)) $((16#$bottom + 0x1008)); do
     word=$(printf '%x' "$at")
     start "$image-$word" "$elf"
     if ! stub "$tmp/$image-$word.gdb" flip-after-write "$fn" "$word" >"$tmp/$image-$word.out" 2>&1; then
