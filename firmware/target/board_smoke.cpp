@@ -139,7 +139,7 @@ enum class Probe : std::uint32_t {
 constexpr std::uint32_t kProbeMagicLe = 0x424F5250U;  // "PROB"
 constexpr std::uint32_t kRetInstruction = 0xD65F03C0U;
 
-// An initialised variable (.data, in the loaded image) that holds an
+// An initialised variable (.data, in RAM, copied from the loaded image) that holds an
 // instruction, and is written at run time as well (so that the compiler
 // keeps it a variable): executing it must fault.
 std::uint32_t g_code_in_variable = kRetInstruction;

@@ -66,9 +66,9 @@ constexpr std::uint64_t kFallbackPoll_us = 10'000U;
  * The image's code and constants read per pass for their CRC-32 (never while
  * an STO half waits; the pass that ends such a wait reads again). A pass
  * comes at least every fallback poll after the last one's step, so a sweep
- * of channel B's 94,560 bytes takes at most 185 passes, about 1.85 s, and a
- * byte that changes behind the sweep is found by the end of the next: 3.7 s
- * at most (channel A's 60,376 bytes: 2.4 s). A table-driven CRC-32 costs
+ * of channel B's 96,704 bytes takes at most 189 passes, about 1.9 s, and a
+ * byte that changes behind the sweep is found by the end of the next: 3.8 s
+ * at most (channel A's 60,576 bytes: 2.4 s). A table-driven CRC-32 costs
  * about 4 µs for 512 bytes on a Cortex-A53 at 1 GHz.
  */
 constexpr std::size_t kImageSliceBytes = 512U;

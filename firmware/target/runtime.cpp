@@ -49,7 +49,8 @@ std::uintptr_t board_ram_test(std::uintptr_t begin, std::uintptr_t end);
 /// half's when that failed, else the second's) for ram_test_result().
 void board_ram_record(std::uintptr_t verdict);
 
-/// The record: kRamTestNotRun from the load until board_ram_record().
+/// The record: kRamTestNotRun from start.S's copy of .data (after the
+/// test) until board_ram_record().
 // NOLINTNEXTLINE(cppcoreguidelines-avoid-non-const-global-variables): written once at start-up
 volatile std::uintptr_t board_ram_fault = target::kRamTestNotRun;
 }

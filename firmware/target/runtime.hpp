@@ -17,8 +17,8 @@ extern "C" void target_main();
 
 namespace target {
 
-/// What start.S's RAM test (board_ram_test, ram_test.hpp) found of .bss,
-/// the translation tables, both stacks and their guard pages, tested
+/// What start.S's RAM test (board_ram_test, ram_test.hpp) found of .data,
+/// .bss, the translation tables, both stacks and their guard pages, tested
 /// before anything was kept there.
 [[nodiscard]] RamVerdict ram_test_result();
 
@@ -61,8 +61,8 @@ inline constexpr std::size_t kStackReserveBytes = 512U;
 /// otherwise overwrite.
 [[nodiscard]] std::uintptr_t exception_stack_guard_page();
 
-/// The first page after the loaded image (code, constants, variables):
-/// from here to the parameter block nothing is mapped.
+/// The first page after the loaded image (code, constants, .data's load
+/// image): from here to the parameter block nothing is mapped.
 [[nodiscard]] std::uintptr_t loaded_image_end();
 
 /// The translation tables start.S built (read-only once the MMU is on).

@@ -1,7 +1,7 @@
 /*
  * target.ld: the flashed image's memory map (QEMU `virt`, 128 MiB of RAM at
- * 0x40000000; `-kernel image.elf` loads the ELF's segments at their
- * addresses and starts at _start).
+ * 0x40000000; `-kernel image.elf` loads the ELF's segments at their load
+ * (physical) addresses and starts at _start).
  *
  *   0x40000000  .text                             loaded from the ELF at
  *               .rodata .got .init_array          their load addresses,
@@ -42,9 +42,9 @@ STACK_SIZE = 64K;
 EXCEPTION_STACK_SIZE = 4K;
 
 SECTIONS {
-  /* Code, constants and variables on pages of their own: start.S maps
-   * code read-only, constants read-only and never executable, variables
-   * never executable, and nothing else of the 2 MiB. */
+  /* Code and constants on pages of their own: start.S maps code
+   * read-only, constants read-only and never executable, and nothing else
+   * of the 2 MiB (the variables run in RAM, below). */
   .text : {
     KEEP(*(.text.boot))
     *(.text .text.*)
@@ -180,6 +180,9 @@ ASSERT(__text_end <= __rodata_start && __rodata_start % 4096 == 0,
        "code and constants must each start a page (start.S maps them apart)")
 ASSERT(__data_load >= __rodata_start && __data_load + (__data_end - __data_start) <= __image_check,
        ".data's load image must lie among the constants, inside the range the CRC-32 covers")
+ASSERT(__data_load % 16 == 0, "start.S copies .data in 16-byte pairs")
+ASSERT(LOADADDR(.image_check) == ADDR(.image_check) && LOADADDR(.text) == ADDR(.text),
+       "scripts/image-crc finds the checked range's ends by their symbols, at load addresses")
 ASSERT(__stack_guard % 4096 == 0 && __exception_stack_guard % 4096 == 0,
        "a stack's guard is not a whole page")
 ASSERT(ORIGIN(LOADED) == 0x40000000 && __param_image_start / 0x200000 != ORIGIN(LOADED) / 0x200000,

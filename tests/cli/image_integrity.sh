@@ -10,18 +10,17 @@
 #    one with a byte of .data's initial values flipped (their load image
 #    lies among the constants; .data runs in RAM); an ELF
 #    that is not an AArch64 image, or a truncated one, is refused (exit 2);
-#  - constants that end off the next section's alignment leave no gap in
-#    the checked range (linked as the images are: the Makefile's tools and
-#    flags), so image-crc records them;
+#  - constants, or a GOT before .data's load image, that end off the next
+#    section's alignment leave no gap in the checked range (linked as the
+#    images are: the Makefile's tools and flags), so image-crc records them;
 #  - the intact images boot: channel A's and channel B's start events, no
 #    image fault;
-#  - the flipped copy is refused at boot: the "image"/"crc" fault event,
-#    named again a second later, no start event and no halt; so is the
-#    copy with a flipped initial value;
+#  - both flipped copies are refused at boot: the "image"/"crc" fault
+#    event, named again a second later, no start event and no halt;
 #  - a byte of constants flipped in a running image (through QEMU's gdb
 #    stub, which writes past the MMU's read-only mapping) halts it with
 #    "PANIC: image_crc" within 10 s (two sweeps at the fallback poll: at most
-#    3.7 s), and not before the flip.
+#    3.8 s), and not before the flip.
 # Ends with "image_integrity.sh: N passed, M failed"; exit 0 only if M = 0.
 set -uo pipefail
 build=${1:-build}
@@ -98,16 +97,22 @@ check_exits "$(command -v bash)" 2 "not an AArch64 ELF" "an ELF of another machi
 head -c 4096 "$build/target/plc-a.elf" >"$tmp/truncated.elf"
 check_exits "$tmp/truncated.elf" 2 "malformed ELF" "a truncated image"
 
-# Four bytes of constants, then the GOT's 8-aligned word.
+# Four bytes of constants, then the GOT's 8-aligned word; then twelve bytes
+# of constants, the GOT ending 8 bytes off the 16 bytes .data's load image
+# is aligned to, and a word of .data.
 printf '.section .text.boot,"ax"\n.global _start\n_start: adr x0, c\nadr x1, g\nb _start\n.section .rodata,"a"\nc: .word 1\n.section .got,"aw"\ng: .quad 0\n' \
   >"$tmp/gap.S"
-make -s --no-print-directory -f Makefile -f <(printf 'gap-link:\n\t@$(TARGET_GCC) $(TARGET_ARCH) -c %s -o %s && $(TARGET_LD) $(TARGET_LDFLAGS) %s -o %s\n' \
-  "$tmp/gap.S" "$tmp/gap.o" "$tmp/gap.o" "$tmp/gap.elf") gap-link >"$tmp/gap.txt" 2>&1
-if [ -f "$tmp/gap.elf" ] && scripts/image-crc "$tmp/gap.elf" >>"$tmp/gap.txt" 2>&1; then
-  pass
-else
-  fail "constants off the next section's alignment: a gap in the checked range" "$tmp/gap.txt"
-fi
+printf '.section .text.boot,"ax"\n.global _start\n_start: adr x0, c\nadr x1, g\nadrp x2, d\nadd x2, x2, :lo12:d\nb _start\n.section .rodata,"a"\nc: .word 1, 2, 3\n.section .got,"aw"\ng: .quad 0\n.section .data,"aw"\nd: .quad 1\n' \
+  >"$tmp/gap-data.S"
+for gap in gap gap-data; do
+  make -s --no-print-directory -f Makefile -f <(printf 'gap-link:\n\t@$(TARGET_GCC) $(TARGET_ARCH) -c %s -o %s && $(TARGET_LD) $(TARGET_LDFLAGS) %s -o %s\n' \
+    "$tmp/$gap.S" "$tmp/$gap.o" "$tmp/$gap.o" "$tmp/$gap.elf") gap-link >"$tmp/$gap.txt" 2>&1
+  if [ -f "$tmp/$gap.elf" ] && scripts/image-crc "$tmp/$gap.elf" >>"$tmp/$gap.txt" 2>&1; then
+    pass
+  else
+    fail "$gap.S: sections off the next one's alignment leave a gap in the checked range" "$tmp/$gap.txt"
+  fi
+done
 
 # boot NAME ELF: start ELF with the shipped cell's parameter block, its UART
 # in $tmp/NAME.txt and its gdb stub on $tmp/NAME.gdb; QEMU's pid in $qemu_pid.
@@ -162,27 +167,24 @@ for elf in "$build/target/plc-a.elf" "$build/target/plc-b.elf"; do
   kill "$qemu_pid" 2>/dev/null
 done
 
+# The two flipped copies at once (each waits the same 3 s for its repeat).
 boot flipped "$tmp/flipped.elf"
-fault='"event":"fault","check":"image","value":null,"bound":null,"detail":"crc"'
-if wait_for flipped "$fault" 100 && ! grep -q '"event":"start"' "$tmp/flipped.txt"; then
-  pass
-else
-  fail "the flipped copy: no image fault at boot, or a start event" "$tmp/flipped.txt"
-fi
-# Named again every second, and the refused image is not halted by its sweep.
-sleep 3
-if [ "$(grep -c "$fault" "$tmp/flipped.txt")" -ge 2 ] && ! grep -q PANIC "$tmp/flipped.txt"; then
-  pass
-else
-  fail "the flipped copy: its fault not named again, or the core halted" "$tmp/flipped.txt"
-fi
-kill "$qemu_pid" 2>/dev/null
-
 boot flipped-data "$tmp/flipped-data.elf"
-if wait_for flipped-data "$fault" 100 && ! grep -q '"event":"start"' "$tmp/flipped-data.txt"; then
-  pass
-else
-  fail "a flipped byte of .data's initial values: no image fault at boot, or a start event" "$tmp/flipped-data.txt"
-fi
-kill "$qemu_pid" 2>/dev/null
+fault='"event":"fault","check":"image","value":null,"bound":null,"detail":"crc"'
+for name in flipped flipped-data; do
+  if wait_for "$name" "$fault" 100 && ! grep -q '"event":"start"' "$tmp/$name.txt"; then
+    pass
+  else
+    fail "the $name copy: no image fault at boot, or a start event" "$tmp/$name.txt"
+  fi
+done
+# Named again every second, and a refused image is not halted by its sweep.
+sleep 3
+for name in flipped flipped-data; do
+  if [ "$(grep -c "$fault" "$tmp/$name.txt")" -ge 2 ] && ! grep -q -e PANIC -e EXCEPTION "$tmp/$name.txt"; then
+    pass
+  else
+    fail "the $name copy: its fault not named again, or the core halted" "$tmp/$name.txt"
+  fi
+done
 summary image_integrity.sh
