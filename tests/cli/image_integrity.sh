@@ -25,15 +25,7 @@
 set -uo pipefail
 build=${1:-build}
 source tests/cli/lib.bash
-tmp=$(mktemp -d)
-pids=()
-cleanup() {
-  local p
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
-  wait 2>/dev/null
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
+scratch
 command -v qemu-system-aarch64 >/dev/null || { fail "no qemu-system-aarch64 (scripts/deps)"; summary image_integrity.sh; exit; }
 param=$build/target/param-ga_ol.bin
 for f in "$build/target/plc-a.elf" "$build/target/plc-b.elf" "$param"; do
@@ -117,12 +109,7 @@ done
 # boot NAME ELF: start ELF with the shipped cell's parameter block, its UART
 # in $tmp/NAME.txt and its gdb stub on $tmp/NAME.gdb; QEMU's pid in $qemu_pid.
 boot() {
-  qemu-system-aarch64 -M virt,highmem=off -cpu cortex-a53 -m 128M -nodefaults -display none \
-    -monitor none -serial file:"$tmp/$1.txt" -gdb unix:"$tmp/$1.gdb",server=on,wait=off \
-    -object can-bus,id=cb0 -object can-bus,id=cb1 -device ctucan_pci,canbus0=cb0,canbus1=cb1 \
-    -device loader,file="$param",addr=0x40200000,force-raw=on -kernel "$2" 2>"$tmp/$1.err" &
-  qemu_pid=$!
-  pids+=("$qemu_pid")
+  virt_board "$tmp/$1.txt" "$2" -gdb unix:"$tmp/$1.gdb",server=on,wait=off 2>"$tmp/$1.err"
 }
 # wait_for NAME TEXT TENTHS: until TEXT is on NAME's UART (bounded).
 wait_for() {

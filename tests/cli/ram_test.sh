@@ -30,15 +30,7 @@ set -uo pipefail
 build=${1:-build}
 source tests/cli/lib.bash
 command -v qemu-system-aarch64 >/dev/null || { fail "no qemu-system-aarch64 (scripts/deps)"; summary ram_test.sh; exit; }
-tmp=$(mktemp -d)
-pids=()
-cleanup() {
-  local p
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
-  wait 2>/dev/null
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
+scratch
 param=$build/target/param-ga_ol.bin
 for f in "$build/target/board-smoke.elf" "$build/target/board-smoke-b.elf" "$build/target/plc-a.elf" \
   "$build/target/plc-b.elf" "$param"; do
@@ -49,12 +41,7 @@ done
 # with the shipped cell's parameter block and the CAN controller; its UART
 # in $tmp/NAME.raw, its gdb stub on $tmp/NAME.gdb.
 start() {
-  qemu-system-aarch64 -M virt,highmem=off -cpu cortex-a53 -m 128M -nodefaults -display none \
-    -monitor none -serial file:"$tmp/$1.raw" -gdb unix:"$tmp/$1.gdb",server=on,wait=off -S \
-    -object can-bus,id=cb0 -object can-bus,id=cb1 -device ctucan_pci,canbus0=cb0,canbus1=cb1 \
-    -device loader,file="$param",addr=0x40200000,force-raw=on -kernel "$2" 2>"$tmp/$1.err" &
-  qemu_pid=$!
-  pids+=("$qemu_pid")
+  virt_board "$tmp/$1.raw" "$2" -gdb unix:"$tmp/$1.gdb",server=on,wait=off -S 2>"$tmp/$1.err"
   local n=0
   while [ ! -S "$tmp/$1.gdb" ] && [ "$n" -lt 50 ]; do
     sleep 0.1
