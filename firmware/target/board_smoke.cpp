@@ -247,28 +247,17 @@ void execute_at(std::uintptr_t at) {
   target::halt();
 }
 
-/// start.S's RAM test: "ram: passed", or what it found.
+/// start.S's RAM test: "ram: passed", "ram: march at" the failing word,
+/// or the verdict's name.
 void report_ram_test() {
-  switch (target::ram_test_result()) {
-    case target::RamVerdict::kPassed:
-      put("ram: passed\r\n");
-      return;
-    case target::RamVerdict::kFailed:
-      put("ram: march at ");
-      put_hex(target::ram_fault_address());
-      put("\r\n");
-      return;
-    case target::RamVerdict::kBadRange:
-      put("ram: range\r\n");
-      return;
-    case target::RamVerdict::kNotRun:
-      put("ram: not_run\r\n");
-      return;
-    case target::RamVerdict::kUnreadable:
-      put("ram: unreadable\r\n");
-      return;
+  const target::RamVerdict verdict = target::ram_test_result();
+  put("ram: ");
+  put(target::ram_verdict_name(verdict));
+  if (verdict == target::RamVerdict::kFailed) {
+    put(" at ");
+    put_hex(target::ram_fault_address());
   }
-  put("ram: unknown\r\n");
+  put("\r\n");
 }
 
 }  // namespace

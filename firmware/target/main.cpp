@@ -169,23 +169,6 @@ Controller start_controller(const hal::Clock& rx_clock) {
   return Controller{&core0, &core1, nullptr, rx_interrupt};
 }
 
-/// The refusal's detail for a RAM test that did not pass.
-const char* ram_fault_name(target::RamVerdict verdict) {
-  switch (verdict) {
-    case target::RamVerdict::kFailed:
-      return "march";
-    case target::RamVerdict::kBadRange:
-      return "range";
-    case target::RamVerdict::kNotRun:
-      return "not_run";
-    case target::RamVerdict::kUnreadable:
-      return "unreadable";
-    case target::RamVerdict::kPassed:
-      break;
-  }
-  return "unknown";
-}
-
 /// Start the engine, or refuse with what failed: the image's own code and
 /// constants (checked first thing, @p image_intact), the RAM start.S
 /// tested, the clock, the
@@ -197,7 +180,7 @@ void start_plc(plc::FlashedPlc& plc, bool image_intact, const hal::target::Gener
     plc.refuse("image", "crc", clock.now_us());
   } else if (target::ram_test_result() != target::RamVerdict::kPassed) {
     // Variables and stacks in memory that does not keep what is written.
-    plc.refuse("ram", ram_fault_name(target::ram_test_result()), clock.now_us());
+    plc.refuse("ram", target::ram_verdict_name(target::ram_test_result()), clock.now_us());
   } else if (!clock.frequency_plausible()) {
     // Every SCT, SRVT, deadline and discrepancy time would be scaled by it.
     plc.refuse("clock", "counter_frequency", clock.now_us());

@@ -161,6 +161,24 @@ enum class RamVerdict : std::uint8_t {
   kUnreadable,  ///< the record holds none of the values the test stores
 };
 
+/// @p verdict's name: the detail of the image's refusal (`ram`/name) and
+/// the smoke image's console line.
+[[nodiscard]] constexpr const char* ram_verdict_name(RamVerdict verdict) {
+  switch (verdict) {
+    case RamVerdict::kPassed:
+      return "passed";
+    case RamVerdict::kFailed:
+      return "march";
+    case RamVerdict::kBadRange:
+      return "range";
+    case RamVerdict::kNotRun:
+      return "not_run";
+    case RamVerdict::kUnreadable:
+      return "unreadable";
+  }
+  return "unknown";
+}
+
 /// The verdict a @p record holds; anything not written by ram_record() is
 /// no pass.
 [[nodiscard]] constexpr RamVerdict ram_verdict(std::uintptr_t record) {

@@ -435,6 +435,15 @@ void a_record_cleared_to_zero_or_holding_another_value_is_no_pass(void** /*state
   }
 }
 
+void each_verdict_is_named_as_the_refusal_logs_it(void** /*state*/) {
+  using target::RamVerdict;
+  assert_string_equal(target::ram_verdict_name(RamVerdict::kPassed), "passed");
+  assert_string_equal(target::ram_verdict_name(RamVerdict::kFailed), "march");
+  assert_string_equal(target::ram_verdict_name(RamVerdict::kBadRange), "range");
+  assert_string_equal(target::ram_verdict_name(RamVerdict::kNotRun), "not_run");
+  assert_string_equal(target::ram_verdict_name(RamVerdict::kUnreadable), "unreadable");
+}
+
 }  // namespace
 
 int main() {
@@ -465,6 +474,7 @@ int main() {
       cmocka_unit_test(refused_bounds_are_read_back_as_a_bad_range),
       cmocka_unit_test(the_records_value_from_the_load_is_read_as_not_run),
       cmocka_unit_test(a_record_cleared_to_zero_or_holding_another_value_is_no_pass),
+      cmocka_unit_test(each_verdict_is_named_as_the_refusal_logs_it),
   };
   return cmocka_run_group_tests_name("the flashed images' start-up RAM test", tests, nullptr,
                                      nullptr);
