@@ -175,12 +175,13 @@ Controller start_controller(const hal::Clock& rx_clock) {
 /// controller, the parameter block (boot() names it).
 void start_plc(plc::FlashedPlc& plc, bool image_intact, const hal::target::GenericTimerClock& clock,
                const Controller& can, plc::ChannelId id) {
+  const target::RamVerdict ram = target::ram_test_result();
   if (!image_intact) {
     // Not the code the build made: nothing it would compute can be trusted.
     plc.refuse("image", "crc", clock.now_us());
-  } else if (target::ram_test_result() != target::RamVerdict::kPassed) {
+  } else if (ram != target::RamVerdict::kPassed) {
     // Variables and stacks in memory that does not keep what is written.
-    plc.refuse("ram", target::ram_verdict_name(target::ram_test_result()), clock.now_us());
+    plc.refuse("ram", target::ram_verdict_name(ram), clock.now_us());
   } else if (!clock.frequency_plausible()) {
     // Every SCT, SRVT, deadline and discrepancy time would be scaled by it.
     plc.refuse("clock", "counter_frequency", clock.now_us());

@@ -140,10 +140,10 @@ template <typename Memory>
 /// when it passed, else the first failing word's address, or
 /// kRamTestBadRange. The image's record of them (a word of .data, written
 /// after the test and covered by nothing after) holds kRamTestPassed for a
-/// pass, so that a record cleared to 0 or never written reads as no pass. None of the
-/// three is a word's address: words are 8-byte aligned.
+/// pass, so that a record cleared to 0 or never written reads as no pass.
+/// None of the three is a word's address: words are 8-byte aligned.
 inline constexpr std::uintptr_t kRamTestBadRange = 1U;  ///< bounds unaligned, reversed or empty
-inline constexpr std::uintptr_t kRamTestNotRun = 3U;    ///< the record's value from the load
+inline constexpr std::uintptr_t kRamTestNotRun = 3U;    ///< the record's initial value (.data)
 inline constexpr std::uintptr_t kRamTestPassed = 0xA11C1EA5A11C1EA5U;  ///< odd: no address
 static_assert(kRamTestPassed % sizeof(std::uint64_t) != 0U);
 

@@ -22,7 +22,7 @@
 #    "ram"/"march" fault event, named again a second later, no start event
 #    and no halt (safe torque off, nothing sent);
 #  - both images given, at board_ram_record, a refused range, the record's
-#    value from the load (as if start.S had recorded nothing) and a value
+#    initial value (as if start.S had recorded nothing) and a value
 #    the test never records: "ram"/"range", "ram"/"not_run" and
 #    "ram"/"unreadable", no start event.
 # Ends with "ram_test.sh: N passed, M failed"; exit 0 only if M = 0.
@@ -69,10 +69,13 @@ stop() {
   wait "$qemu_pid" 2>/dev/null
 }
 
+# sym NAME: NAME's address (hexadecimal, no 0x) in the image whose symbols
+# are in $syms.
+sym() { awk -v n="$1" '$3 == n {print $1}' <<<"$syms"; }
+
 for elf in "$build/target/board-smoke.elf" "$build/target/board-smoke-b.elf"; do
   image=$(basename "$elf" .elf)
   syms=$(llvm-nm "$elf")
-  sym() { awk -v n="$1" '$3 == n {print $1}' <<<"$syms"; }
   fn=$(sym board_ram_test)
   data=$(sym __data_start)
   guard=$(sym __stack_guard)
@@ -119,8 +122,8 @@ fault='"event":"fault","check":"ram","value":null,"bound":null,"detail":"march"'
 for elf in "$build/target/plc-a.elf" "$build/target/plc-b.elf"; do
   image=$(basename "$elf" .elf)
   syms=$(llvm-nm "$elf")
-  fn=$(awk '$3 == "board_ram_test" {print $1}' <<<"$syms")
-  word=$(printf '%x' $((16#$(awk '$3 == "__bss_start" {print $1}' <<<"$syms") + 8)))
+  fn=$(sym board_ram_test)
+  word=$(printf '%x' $((16#$(sym __bss_start) + 8)))
   start "$image" "$elf"
   if ! stub "$tmp/$image.gdb" flip-after-write "$fn" "$word" >"$tmp/$image.out" 2>&1; then
     fail "$image: the stub did not flip 0x$word" "$tmp/$image.out"
@@ -138,9 +141,9 @@ for elf in "$build/target/plc-a.elf" "$build/target/plc-b.elf"; do
   fi
   stop
 
-  # The record as board_ram_record is given it: bounds refused, the value
-  # from the load, a value the test never records.
-  record=$(awk '$3 == "board_ram_record" {print $1}' <<<"$syms")
+  # The record as board_ram_record is given it: bounds refused, the
+  # record's initial value, a value the test never records.
+  record=$(sym board_ram_record)
   for given in 1:range 3:not_run 5:unreadable; do
     detail=${given#*:}
     start "$image-$detail" "$elf"

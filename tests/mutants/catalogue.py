@@ -672,7 +672,7 @@ MUTANTS = [
            ("cli/ram_test.sh",)),
     Mutant("ram_test_fault_not_refused", "flashed image: RAM that failed its test is refused at boot",
            "firmware/target/main.cpp",
-           "  } else if (target::ram_test_result() != target::RamVerdict::kPassed) {",
+           "  } else if (ram != target::RamVerdict::kPassed) {",
            "  } else if (false) {",
            ("cli/ram_test.sh",)),
     Mutant("ram_record_pass_as_zero", "flashed image: a pass is recorded as a pattern that a cleared word is not",
