@@ -6,6 +6,13 @@
 # (clang++): compiler diversity between the two channels.
 
 SHELL := /bin/bash
+# One job per core unless the command line sets -j: `make test` on a fresh
+# machine builds everything twice (the suite's build and alt-build), and
+# serially that is half of its time. Only the top level sets it; sub-makes
+# share its jobserver.
+ifeq ($(MAKELEVEL),0)
+  MAKEFLAGS += -j$(shell nproc 2>/dev/null || echo 1)
+endif
 # Debian's interpreter first: the project's Python needs Debian's packages
 # (python3-matplotlib), which a pyenv or virtualenv shim earlier in PATH does
 # not see, and such a shim (a shell script forking dozens of processes) costs
