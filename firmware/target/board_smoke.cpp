@@ -260,6 +260,61 @@ void report_ram_test() {
   put("\r\n");
 }
 
+// Values the runtime RAM test must leave as they were: a variable of .bss
+// (its words are marched and restored like every other).
+// NOLINTNEXTLINE(cppcoreguidelines-avoid-non-const-global-variables): written here only
+std::array<std::uint64_t, 40U> g_held;
+
+std::uint64_t held_value(std::size_t k) {
+  return 0x9E3779B97F4A7C15ULL * (k + 1U);
+}
+
+/// One whole round of the runtime RAM test, step after step: "ram sweep:"
+/// its steps and time, and whether a variable of .bss and words of this
+/// frame (a live frame on the main stack) hold again what they held.
+void report_ram_sweep(const hal::Clock& clock) {
+  std::array<std::uint64_t, 40U> frame{};
+  for (std::size_t k = 0U; k < frame.size(); ++k) {
+    frame.at(k) = ~held_value(k);
+    g_held.at(k) = held_value(k);
+  }
+  // Both arrays are in memory, not in registers, across the round, and read
+  // from memory after it: the compiler may assume nothing else writes them.
+  asm volatile("" : : "r"(frame.data()), "r"(g_held.data()) : "memory");
+  // As start.S leaves it: the next step is a round's first.
+  const std::uint64_t rounds = target::ram_sweep_rounds();
+  const std::uint64_t start_us = clock.now_us();
+  std::uint32_t steps = 0U;
+  std::uintptr_t fault = 0U;
+  for (std::uint32_t step = 0U; step < 100'000U && fault == 0U; ++step) {
+    fault = target::ram_sweep_step();
+    ++steps;
+    if (target::ram_sweep_rounds() != rounds) {
+      break;
+    }
+  }
+  const std::uint64_t took_us = elapsed_us(clock, start_us);
+  asm volatile("" : : "r"(frame.data()), "r"(g_held.data()) : "memory");
+  bool kept = true;
+  for (std::size_t k = 0U; k < frame.size(); ++k) {
+    kept = kept && frame.at(k) == ~held_value(k) && g_held.at(k) == held_value(k);
+  }
+  put("ram sweep: ");
+  if (fault != 0U) {
+    put("fault at ");
+    put_hex(fault);
+  } else if (target::ram_sweep_rounds() == rounds) {
+    put("no round");
+  } else {
+    put("a round in ");
+    put_dec(steps);
+    put(" steps, ");
+    put_dec(took_us);
+    put(kept ? " us, values kept" : " us, values changed");
+  }
+  put("\r\n");
+}
+
 }  // namespace
 
 void target_main() {
@@ -392,6 +447,7 @@ void target_main() {
   put("\r\n");
   report_core("core0", field);
   report_core("core1", link);
+  report_ram_sweep(clock);
   // Last, not at boot: it touches every page of RAM, which costs seconds
   // where QEMU itself runs emulated (the vcan guest).
   put("device tree at ");

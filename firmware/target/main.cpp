@@ -27,6 +27,9 @@
  * drive times out into safe torque off SCT later. An image whose code or
  * constants do not match at boot is refused like a bad parameter block, and
  * so is one whose RAM failed start.S's test (firmware/target/ram_test.hpp).
+ * While it runs, each pass also takes one step of the runtime RAM test
+ * (target::ram_sweep_step(), a block of RAM marched and restored): a word
+ * that does not keep what is written halts it.
  * The console is set up first (8N1, FIFO on), before anything is logged: a
  * PL011 leaves reset with its transmitter off.
  */
@@ -66,9 +69,9 @@ constexpr std::uint64_t kFallbackPoll_us = 10'000U;
  * The image's code and constants read per pass for their CRC-32 (never while
  * an STO half waits; the pass that ends such a wait reads again). A pass
  * comes at least every fallback poll after the last one's step, so a sweep
- * of channel B's 96,704 bytes takes at most 189 passes, about 1.9 s, and a
- * byte that changes behind the sweep is found by the end of the next: 3.8 s
- * at most (channel A's 60,576 bytes: 2.4 s). A table-driven CRC-32 costs
+ * of channel B's 100,816 bytes takes at most 197 passes, about 2.0 s, and a
+ * byte that changes behind the sweep is found by the end of the next: 3.9 s
+ * at most (channel A's 64,752 bytes: 2.5 s). A table-driven CRC-32 costs
  * about 4 µs for 512 bytes on a Cortex-A53 at 1 GHz.
  */
 constexpr std::size_t kImageSliceBytes = 512U;
@@ -196,6 +199,18 @@ void start_plc(plc::FlashedPlc& plc, bool image_intact, const hal::target::Gener
   }
 }
 
+/// A step of the runtime RAM test; a word that does not keep what is
+/// written, or a round that lost its place, halts the core.
+void ram_sweep_step_or_halt() {
+  const std::uintptr_t fault = target::ram_sweep_step();
+  if (fault == target::kRamSweepPlaceLost) {
+    target::panic("ram: the runtime test's position names no block");
+  }
+  if (fault != 0U) {
+    target::panic_at("ram: a word does not keep what is written: ", fault);
+  }
+}
+
 /// After the pass's STO half has left (the caller checks that none waits):
 /// the stack scan when a health record is due, then the log to the UART.
 void scan_and_log(plc::FlashedPlc& plc, plc::LineLog& log, plc::FlashedPlc::Health& health,
@@ -231,6 +246,9 @@ extern "C" void target_main() {
   const Controller can = start_controller(pass);
   const std::uint64_t poll_us = can.rx_interrupt ? kFallbackPoll_us : kPoll_us;
   start_plc(plc, image_intact, clock, can, id);
+  // The runtime RAM test follows only start.S's pass: an image refused for
+  // its RAM keeps naming that fault instead of halting on it.
+  const bool ram_tested = target::ram_test_result() == target::RamVerdict::kPassed;
   plc::FlashedPlc::Health health{};
   for (;;) {  // the cyclic executive: the MCU's whole life
     const std::uint64_t now = read_now_us(clock);
@@ -255,6 +273,9 @@ extern "C" void target_main() {
       // An image refused at boot keeps naming why instead.
       if (image_intact && image.slice() == plc::ImageCheck::Result::kCorrupt) {
         target::panic("image_crc: the code or its constants changed");
+      }
+      if (ram_tested) {
+        ram_sweep_step_or_halt();
       }
       scan_and_log(plc, log, health, stepped);
     }

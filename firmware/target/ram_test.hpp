@@ -1,7 +1,8 @@
 /**
  * @file ram_test.hpp
- * @brief The flashed images' start-up RAM test: March C- on 64-bit words,
- * once for each of seven data backgrounds.
+ * @brief The flashed images' RAM tests: March C- on 64-bit words, once for
+ * each of seven data backgrounds, over all of RAM at start-up and block by
+ * block, restoring each, while the image runs.
  *
  * March C- (10 operations a word) with background D and its inverse ~D:
  *
@@ -195,6 +196,169 @@ enum class RamVerdict : std::uint8_t {
     return RamVerdict::kFailed;
   }
   return RamVerdict::kUnreadable;
+}
+
+/**
+ * The runtime test: the same march, block by block, while the image runs.
+ * A block is kRamBlockWords words and the word on each side of them, so
+ * that the march also takes every pair of neighbours across two blocks;
+ * it is copied into the backup (a buffer of its own, marched whole, its
+ * content scratch, at the start of every round), marched with every
+ * background, copied back and read back. What the block held before is
+ * what it holds after, and a word that cannot keep a value is found: a
+ * stuck bit, a transition or coupling fault inside the block or with its
+ * neighbours, an address that reaches another word of the block. What a
+ * transparent test cannot see: a value that changed between two blocks'
+ * tests (it is taken as the content), and an address that reaches a word
+ * outside the block under test (the start-up test's part, and the two
+ * channels' comparison's). On silicon with the caches on, the RAM is
+ * reached a cache line at a time (runtime.cpp): there the coupling and
+ * address faults between two words of one 64-byte line are the start-up
+ * test's alone.
+ */
+inline constexpr std::size_t kRamBlockWords = 32U;
+inline constexpr std::size_t kRamBackupWords = kRamBlockWords + 2U;
+
+/// What a block's test found: passed, or the first word read back wrong,
+/// in the block (an index into the memory) or in the backup.
+struct [[nodiscard]] BlockResult {
+  bool passed;
+  bool in_backup;  ///< the fault is in the backup's word @c word
+  std::size_t word;
+  std::uint64_t expected;
+  std::uint64_t read;
+};
+
+namespace march_detail {
+
+/// Words [first, first + count) of a memory, as a march sees [0, count).
+template <typename Memory>
+class Window {
+ public:
+  Window(Memory& memory, std::size_t first) : memory_{memory}, first_{first} {}
+  [[nodiscard]] std::uint64_t read(std::size_t word) { return memory_.read(first_ + word); }
+  void write(std::size_t word, std::uint64_t value) { memory_.write(first_ + word, value); }
+
+ private:
+  Memory& memory_;
+  std::size_t first_;
+};
+
+}  // namespace march_detail
+
+/// One step of a block's signature: (sum + @p value) times an odd
+/// constant, so that any change of a single word, whatever its bits and
+/// place, changes the signature (an odd factor is invertible modulo 2^64).
+[[nodiscard]] constexpr std::uint64_t block_signature(std::uint64_t signature,
+                                                      std::uint64_t value) {
+  return (signature + value) * 0x9E3779B97F4A7C15ULL;
+}
+
+/// The runtime test of words [@p first, @p first + @p count) of @p memory
+/// through @p backup (kRamBackupWords words): what they held is what they
+/// hold after, unless a fault was found (then as much as read back). The
+/// backup is the only copy while the block is marched: a signature of the
+/// block taken while it is copied, kept in a local, is checked against the
+/// block restored, so a backup word that changed meanwhile is a fault of
+/// the backup (its word 0: which word is not known). A @p count of 0 or
+/// above the backup's size tests nothing and fails.
+template <typename Memory, typename Backup>
+[[nodiscard]] BlockResult march_block_transparent(Memory& memory, std::size_t first,
+                                                  std::size_t count, Backup& backup) {
+  if (count == 0U || count > kRamBackupWords) {
+    return BlockResult{false, false, first, 0U, 0U};
+  }
+  std::uint64_t held_signature = 0U;
+  for (std::size_t k = 0U; k < count; ++k) {
+    const std::uint64_t held = memory.read(first + k);
+    backup.write(k, held);
+    held_signature = block_signature(held_signature, held);
+  }
+  for (std::size_t k = 0U; k < count; ++k) {
+    const std::uint64_t kept = backup.read(k);
+    const std::uint64_t held = memory.read(first + k);
+    if (kept != held) {  // the block is untouched yet: nothing to restore
+      return BlockResult{false, true, k, held, kept};
+    }
+  }
+  march_detail::Window<Memory> block{memory, first};
+  const MarchResult march = march_all_backgrounds(block, count);
+  for (std::size_t k = 0U; k < count; ++k) {
+    memory.write(first + k, backup.read(k));
+  }
+  if (!march.passed) {
+    return BlockResult{false, false, first + march.word, march.expected, march.read};
+  }
+  std::uint64_t restored_signature = 0U;
+  for (std::size_t k = 0U; k < count; ++k) {
+    const std::uint64_t kept = backup.read(k);
+    const std::uint64_t held = memory.read(first + k);
+    if (held != kept) {
+      return BlockResult{false, false, first + k, kept, held};
+    }
+    restored_signature = block_signature(restored_signature, held);
+  }
+  if (restored_signature != held_signature) {
+    return BlockResult{false, true, 0U, held_signature, restored_signature};
+  }
+  return BlockResult{true, false, 0U, 0U, 0U};
+}
+
+/// Where a round of the runtime test is: region 0 is the backup, regions
+/// 1.. the RAM in the order given; @c block counts kRamBlockWords words.
+struct RamSweepPosition {
+  std::size_t region;
+  std::size_t block;
+};
+
+/// The words one step of the round tests: region @c region's words
+/// [first, first + count) (for the backup, all of it).
+struct RamSweepBlock {
+  std::size_t region;
+  std::size_t first;
+  std::size_t count;
+};
+
+/// The blocks of a region of @p words words.
+[[nodiscard]] constexpr std::size_t ram_blocks(std::size_t words) {
+  return (words + kRamBlockWords - 1U) / kRamBlockWords;
+}
+
+/// The words position @p at tests in a region of @p words words: its
+/// kRamBlockWords and the word on each side, within the region. A block
+/// past the region's end (a position no round reaches) has no words,
+/// which march_block_transparent() fails.
+[[nodiscard]] constexpr RamSweepBlock ram_sweep_block(RamSweepPosition at, std::size_t words) {
+  if (at.region == 0U) {
+    return RamSweepBlock{0U, 0U, kRamBackupWords};
+  }
+  if (at.block >= ram_blocks(words)) {
+    return RamSweepBlock{at.region, words, 0U};
+  }
+  const std::size_t start = at.block * kRamBlockWords;
+  const std::size_t end = start + kRamBlockWords < words ? start + kRamBlockWords : words;
+  const std::size_t first = start == 0U ? 0U : start - 1U;
+  const std::size_t last = end == words ? words : end + 1U;
+  return RamSweepBlock{at.region, first, last - first};
+}
+
+/// The position after @p at in a round over regions of @p region_words
+/// words (region 0, the backup, has one block; an empty region none); after
+/// the last block of the last region, the backup again: a new round.
+template <std::size_t kRegions>
+[[nodiscard]] constexpr RamSweepPosition ram_sweep_next(
+    RamSweepPosition at, const std::array<std::size_t, kRegions>& region_words) {
+  static_assert(kRegions >= 1U, "region 0 is the backup");
+  if (at.region != 0U && at.region < kRegions &&
+      at.block + 1U < ram_blocks(region_words[at.region])) {
+    return RamSweepPosition{at.region, at.block + 1U};
+  }
+  for (std::size_t r = at.region + 1U; r < kRegions; ++r) {
+    if (ram_blocks(region_words[r]) != 0U) {
+      return RamSweepPosition{r, 0U};
+    }
+  }
+  return RamSweepPosition{0U, 0U};
 }
 
 }  // namespace target

@@ -12,6 +12,7 @@
  */
 #include "firmware/target/runtime.hpp"
 
+#include <array>
 #include <cstdlib>
 
 #include "firmware/target/ram_test.hpp"
@@ -32,6 +33,10 @@ extern const std::uint8_t __ram_end[];
 extern const std::uint8_t __image_check[];
 extern const std::uint8_t __image_checked_bytes[];
 extern std::uint64_t __stack_top[];
+extern std::uint64_t __data_start[];
+extern std::uint64_t __bss_end[];
+extern std::uint64_t __exception_stack_bottom[];
+extern std::uint64_t __exception_stack_top[];
 extern const std::uint8_t __param_image_start[];
 extern const std::uint8_t __param_image_end[];
 // NOLINTEND(bugprone-reserved-identifier,cert-dcl37-c,cert-dcl51-cpp)
@@ -48,6 +53,18 @@ std::uintptr_t board_ram_test(std::uintptr_t begin, std::uintptr_t end);
 /// start.S, once .data is in place: keep the test's @p verdict (the first
 /// half's when that failed, else the second's) for ram_test_result().
 void board_ram_record(std::uintptr_t verdict);
+
+/// The runtime RAM test of @p words words from @p first_address
+/// (ram_test.hpp, march_block_transparent): 0 when they passed, else the
+/// address of the first word that did not keep what was written.
+std::uintptr_t board_ram_block(std::uintptr_t first_address, std::size_t words);
+
+/// start.S: board_ram_block() on the exception stack.
+std::uintptr_t board_ram_block_on_exception_stack(std::uintptr_t first_address, std::size_t words);
+
+/// The runtime RAM test's backup marched whole (a round's first step):
+/// 0 when it passed, else the failing word's address.
+std::uintptr_t board_ram_backup_march();
 
 /// The record: kRamTestNotRun from start.S's copy of .data (after the
 /// test) until board_ram_record().
@@ -95,6 +112,15 @@ void halt() {
 void panic(const char* message) {
   console().write_all("\r\nPANIC: ");
   console().write_all(message);
+  console().write_all("\r\nhalted\r\n");
+  halt();
+}
+
+void panic_at(const char* message, std::uint64_t value) {
+  char hex[19];
+  console().write_all("\r\nPANIC: ");
+  console().write_all(message);
+  console().write_all(format_hex(hex, value));
   console().write_all("\r\nhalted\r\n");
   halt();
 }
@@ -222,11 +248,142 @@ class RamWords {
   std::uintptr_t base_;
 };
 
+/**
+ * The RAM itself, word by word, with the MMU and the caches on: each read
+ * first cleans and invalidates its line (a dirty line reaches the RAM, and
+ * the load misses), each write then does (the store reaches the RAM), so
+ * that the runtime test marches the RAM and not a cache. The RAM is
+ * reached a line at a time, though: a read fills the whole line, a write's
+ * clean writes all of it back, so a coupling between two words of one line
+ * can be written over in the same burst. Between lines, and for stuck-at
+ * and transition faults of every word, the march is the RAM's. (QEMU
+ * models no cache: there every access is the RAM's.)
+ */
+class UncachedWords {
+ public:
+  explicit UncachedWords(std::uintptr_t base) : base_{base} {}
+  [[nodiscard]] std::uint64_t read(std::size_t word) const {
+    const std::uintptr_t at = base_ + word * sizeof(std::uint64_t);
+    asm volatile("dc civac, %0\n\tdsb sy" : : "r"(at) : "memory");
+    // NOLINTNEXTLINE(performance-no-int-to-ptr): the RAM under test, by address
+    return *reinterpret_cast<const volatile std::uint64_t*>(at);
+  }
+  void write(std::size_t word, std::uint64_t value) const {
+    const std::uintptr_t at = base_ + word * sizeof(std::uint64_t);
+    // NOLINTNEXTLINE(performance-no-int-to-ptr): the RAM under test, by address
+    *reinterpret_cast<volatile std::uint64_t*>(at) = value;
+    asm volatile("dc civac, %0\n\tdsb sy" : : "r"(at) : "memory");
+  }
+
+ private:
+  std::uintptr_t base_;
+};
+
+/// The runtime test's backup (target.ld: its own section, outside the RAM it
+/// backs up, in cache lines of its own: no line holds both it and live data).
+alignas(64) [[gnu::section(".ram_backup")]] std::uint64_t g_ram_backup[kRamBackupWords];
+
+/// The regions of a round, after region 0 (the backup).
+enum RamRegion : std::size_t {
+  kBackupRegion = 0U,
+  kStaticRegion = 1U,          ///< .data and .bss
+  kExceptionStackRegion = 2U,  ///< marched on the main stack
+  kMainStackRegion = 3U,       ///< marched on the exception stack
+  kRamRegions = 4U,
+};
+
+std::uintptr_t address_of(const std::uint64_t* symbol) {
+  return reinterpret_cast<std::uintptr_t>(symbol);
+}
+
+std::uintptr_t region_begin(std::size_t region) {
+  switch (region) {
+    case kStaticRegion:
+      return address_of(__data_start);
+    case kExceptionStackRegion:
+      return address_of(__exception_stack_bottom);
+    case kMainStackRegion:
+      return address_of(__stack_bottom);
+    default:
+      return address_of(g_ram_backup);
+  }
+}
+
+std::array<std::size_t, kRamRegions> region_words() {
+  constexpr std::size_t kWord = sizeof(std::uint64_t);
+  return {kRamBackupWords, (address_of(__bss_end) - address_of(__data_start)) / kWord,
+          (address_of(__exception_stack_top) - address_of(__exception_stack_bottom)) / kWord,
+          (address_of(__stack_top) - address_of(__stack_bottom)) / kWord};
+}
+
+// The round's place. Both lie in .bss, which the round tests too: a step
+// reads them before its block's march and writes them after its restore.
+// NOLINTBEGIN(cppcoreguidelines-avoid-non-const-global-variables): the runtime test's state
+RamSweepPosition g_ram_at{kBackupRegion, 0U};
+std::uint64_t g_ram_rounds = 0U;
+// NOLINTEND(cppcoreguidelines-avoid-non-const-global-variables)
+
 }  // namespace
+
+std::uintptr_t ram_sweep_step() {
+  const std::array<std::size_t, kRamRegions> words = region_words();
+  const RamSweepPosition at = g_ram_at;
+  if (at.region >= kRamRegions ||
+      (at.region != kBackupRegion && at.block >= ram_blocks(words.at(at.region)))) {
+    return kRamSweepPlaceLost;
+  }
+  const RamSweepBlock block = ram_sweep_block(at, words.at(at.region));
+  const std::uintptr_t first = region_begin(at.region) + block.first * sizeof(std::uint64_t);
+  // The position is in registers or on this frame before the march may
+  // take its words, and written back only after they are restored.
+  asm volatile("" : : : "memory");
+  std::uintptr_t fault = 0U;
+  if (at.region == kBackupRegion) {
+    fault = board_ram_backup_march();
+  } else if (at.region == kMainStackRegion) {
+    fault = board_ram_block_on_exception_stack(first, block.count);
+  } else {
+    fault = board_ram_block(first, block.count);
+  }
+  asm volatile("" : : : "memory");
+  const RamSweepPosition next = ram_sweep_next(at, words);
+  g_ram_at = next;
+  if (next.region == kBackupRegion) {
+    ++g_ram_rounds;
+  }
+  return fault;
+}
+
+std::uint64_t ram_sweep_rounds() {
+  return g_ram_rounds;
+}
 
 }  // namespace target
 
 extern "C" {
+
+// Never inlined into ram_sweep_step(): it is the one function both stacks
+// run (start.S calls it on the exception stack), and its frame is all of
+// the march's stack.
+[[gnu::noinline]] std::uintptr_t board_ram_block(std::uintptr_t first_address, std::size_t words) {
+  const auto backup_address = reinterpret_cast<std::uintptr_t>(target::g_ram_backup);
+  target::UncachedWords ram{first_address};
+  target::UncachedWords backup{backup_address};
+  const target::BlockResult r = target::march_block_transparent(ram, 0U, words, backup);
+  if (r.passed) {
+    return 0U;
+  }
+  return (r.in_backup ? backup_address : first_address) + r.word * sizeof(std::uint64_t);
+}
+
+// A function of its own: a round's first step, which the tests break at.
+[[gnu::noinline]] std::uintptr_t board_ram_backup_march() {
+  // Scratch between two blocks: marched whole, nothing to keep.
+  const auto backup_address = reinterpret_cast<std::uintptr_t>(target::g_ram_backup);
+  target::UncachedWords backup{backup_address};
+  const target::MarchResult r = target::march_all_backgrounds(backup, target::kRamBackupWords);
+  return r.passed ? 0U : backup_address + r.word * sizeof(std::uint64_t);
+}
 
 std::uintptr_t board_ram_test(std::uintptr_t begin, std::uintptr_t end) {
   std::size_t words = 0U;

@@ -25,6 +25,25 @@ namespace target {
 /// The first word the RAM test read back wrong (RamVerdict::kFailed), else 0.
 [[nodiscard]] std::uintptr_t ram_fault_address();
 
+/**
+ * One step of the runtime RAM test (ram_test.hpp, march_block_transparent):
+ * the backup at the start of a round, then block by block .data and .bss,
+ * the exception stack and the main stack (that one run on the exception
+ * stack). Every access cleans and invalidates its cache line, so that the
+ * march reads and writes the RAM, a line at a time, not a cache. Returns 0
+ * when the step passed, kRamSweepPlaceLost when the round's position (a
+ * variable in the RAM it tests) names no block, else the address of the
+ * word that did not keep what was written. Nothing else may run meanwhile
+ * (no interrupt is ever taken). The translation tables (read-only, walked
+ * by the MMU at any access) and the guard pages (unmapped) are tested at
+ * start-up only.
+ */
+[[nodiscard]] std::uintptr_t ram_sweep_step();
+inline constexpr std::uintptr_t kRamSweepPlaceLost = 1U;  ///< odd: no word's address
+
+/// The rounds of the runtime RAM test completed since start-up.
+[[nodiscard]] std::uint64_t ram_sweep_rounds();
+
 /// The boot/panic console (the first PL011).
 [[nodiscard]] hal::target::Pl011& console();
 
@@ -33,6 +52,9 @@ namespace target {
 
 /// Print @p message on the console and halt.
 [[noreturn]] void panic(const char* message);
+
+/// Print @p message and @p value (hexadecimal) on the console and halt.
+[[noreturn]] void panic_at(const char* message, std::uint64_t value);
 
 /// Deepest stack use so far, in bytes: the part of the painted stack overwritten.
 [[nodiscard]] std::size_t stack_high_water_bytes();

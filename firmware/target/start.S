@@ -283,6 +283,27 @@ exception_common:
 9:	wfe
 	b	9b
 
+/* board_ram_block_on_exception_stack(first, count): board_ram_block
+ * (runtime.cpp) run on the exception stack, so that the runtime RAM test
+ * can take a block of the main stack, the callers' frames among them:
+ * while the block is marched, nothing runs on the main stack, and the
+ * block holds again what it held (this frame's two words too) before
+ * anything there is read. x29 keeps the main stack's pointer across the
+ * call (callee-saved). An exception meanwhile halts as any other: its
+ * entry takes the exception stack from its top. */
+	.global	board_ram_block_on_exception_stack
+	.type	board_ram_block_on_exception_stack, %function
+board_ram_block_on_exception_stack:
+	stp	x29, x30, [sp, #-16]!
+	mov	x29, sp
+	adr_l	x9, __exception_stack_top
+	mov	sp, x9
+	bl	board_ram_block
+	mov	sp, x29
+	ldp	x29, x30, [sp], #16
+	ret
+	.size	board_ram_block_on_exception_stack, . - board_ram_block_on_exception_stack
+
 .macro VECTOR index
 	.balign 0x80
 	mov	x0, #\index

@@ -120,6 +120,16 @@ SECTIONS {
     __bss_end = .;
   } > RAM
 
+  /* The runtime RAM test's backup (runtime.cpp): apart from .data and
+   * .bss, which that test copies into it block by block, and in cache
+   * lines of its own (64 bytes), which no live variable shares. */
+  .ram_backup (NOLOAD) : ALIGN(64) {
+    __ram_backup_start = .;
+    *(.ram_backup)
+    . = ALIGN(64);
+    __ram_backup_end = .;
+  } > RAM
+
   .pagetables (NOLOAD) : ALIGN(4096) {
     __pagetables_start = .;
     *(.pagetables)
@@ -193,4 +203,6 @@ ASSERT(__pagetables_start / 0x200000 == __param_image_start / 0x200000 &&
        "the parameter block, the translation tables, the guards and the stacks must share the 2 MiB that start.S maps in pages")
 ASSERT(__data_start < __stack_guard && __stack_guard < __stack_top,
        "start.S's RAM test takes .data to the main stack's guard, then the guard to the stack's top: neither may be empty")
+ASSERT(__ram_backup_start >= __bss_end && __ram_backup_end <= __pagetables_start,
+       "the runtime RAM test's backup must lie outside .data and .bss, which it backs up")
 ASSERT(__ram_end % 0x200000 == 0, "RAM must end on a 2 MiB boundary (start.S maps it in 2 MiB blocks)")

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The flashed images' start-up RAM test (start.S's two calls of
-# board_ram_test, firmware/target/ram_test.hpp), on QEMU's `virt` board on
-# the host (no vcan). QEMU's RAM never fails, so a failing word is made
+# The flashed images' RAM tests (start.S's two calls of board_ram_test,
+# and the runtime test's steps; firmware/target/ram_test.hpp), on QEMU's
+# `virt` board on the host (no vcan). QEMU's RAM never fails, so a failing word is made
 # through its gdb stub: the core started stopped (-S) runs into the test,
 # on until the march has written the chosen word, and that word then has
 # bit 2 of its first byte flipped, as a cell that did not keep what was
@@ -24,7 +24,14 @@
 #  - both images given, at board_ram_record, a refused range, the record's
 #    initial value (as if start.S had recorded nothing) and a value
 #    the test never records: "ram"/"range", "ram"/"not_run" and
-#    "ram"/"unreadable", no start event.
+#    "ram"/"unreadable", no start event;
+#  - the runtime test, in both images while they run: a word of .bss, of
+#    the exception stack, of the main stack's top (target_main's frame)
+#    and of the backup that stops keeping what is written halts the image
+#    with "PANIC: ram: ..." naming it, each region's block marched on the
+#    stack it must be (the main stack's on the exception stack); and in
+#    both smoke images a whole round leaves a variable of .bss and a live
+#    frame as they were.
 # Ends with "ram_test.sh: N passed, M failed"; exit 0 only if M = 0.
 set -uo pipefail
 build=${1:-build}
@@ -53,8 +60,10 @@ start() {
 uart_has() {
   local n=0
   while [ "$n" -lt "$3" ]; do
-    tr -d '\r' <"$tmp/$1.raw" >"$tmp/$1.txt" 2>/dev/null
-    grep -q -- "$2" "$tmp/$1.txt" && return 0
+    if [ -f "$tmp/$1.raw" ]; then
+      tr -d '\r' <"$tmp/$1.raw" >"$tmp/$1.txt"
+      grep -q -- "$2" "$tmp/$1.txt" && return 0
+    fi
     sleep 0.1
     n=$((n + 1))
   done
@@ -157,5 +166,85 @@ for elf in "$build/target/plc-a.elf" "$build/target/plc-b.elf"; do
     fi
     stop
   done
+done
+
+# The runtime test (target::ram_sweep_step), once the engine has started:
+# a word that stops keeping what is written, in .bss, in the exception
+# stack, at the main stack's top (target_main's own frame, live for good)
+# and in the backup, halts the image naming that word. The stub flips the
+# word right after the march of its block first writes it: for the three
+# regions, in the call of board_ram_block whose first word (x0) is that
+# block's, checking the stack that call runs on (the main stack's blocks
+# on the exception stack, the others on the main stack); for the backup,
+# in board_ram_backup_march, a round's first step, which marches it whole.
+kblock=32  # kRamBlockWords
+# block_first BASE WORD: the first word (hexadecimal) of the block holding
+# WORD, in a region starting at BASE (both hexadecimal): the block's own
+# words and one below.
+block_first() {
+  local w=$(((16#$2 - 16#$1) / 8)) b
+  b=$((w / kblock))
+  printf '%x' $((16#$1 + 8 * (b == 0 ? 0 : b * kblock - 1)))
+}
+for elf in "$build/target/plc-a.elf" "$build/target/plc-b.elf"; do
+  image=$(basename "$elf" .elf)
+  syms=$(llvm-nm "$elf")
+  data=$(sym __data_start)
+  ebottom=$(sym __exception_stack_bottom)
+  etop=$(sym __exception_stack_top)
+  bottom=$(sym __stack_bottom)
+  top=$(sym __stack_top)
+  # .bss's tenth word, in the region that starts at .data.
+  for case in "bss $data $(printf '%x' $((16#$(sym __bss_start) + 8 * 10))) main" \
+    "exception_stack $ebottom $(printf '%x' $((16#$ebottom + 8 * (kblock + 3)))) main" \
+    "main_stack_top $bottom $(printf '%x' $((16#$top - 16))) exception"; do
+    read -r name base word on <<<"$case"
+    first=$(block_first "$base" "$word")
+    start "$image-run-$name" "$elf"
+    if ! stub "$tmp/$image-run-$name.gdb" flip-in-call "$(sym board_ram_block)" "$first" "$word" \
+      >"$tmp/$image-run-$name.out" 2>&1; then
+      fail "$image: the stub did not flip 0x$word in the march of its block" "$tmp/$image-run-$name.out"
+      stop
+      continue
+    fi
+    read -r _ _ sp <"$tmp/$image-run-$name.out"
+    if [ "$on" = main ]; then lo=$bottom hi=$top; else lo=$ebottom hi=$etop; fi
+    if (( 16#$sp > 16#$lo && 16#$sp <= 16#$hi )); then
+      pass
+    else
+      fail "$image: the block of 0x$word is marched with sp 0x$sp, not on the $on stack" "$tmp/$image-run-$name.out"
+    fi
+    if uart_has "$image-run-$name" "PANIC: ram: a word does not keep what is written: 0x$word$" 100; then
+      pass
+    else
+      fail "$image: a failing word of the $name at 0x$word did not halt the running image naming it" \
+        "$tmp/$image-run-$name.txt"
+    fi
+    stop
+  done
+  word=$(printf '%x' $((16#$(sym __ram_backup_start) + 8 * 7)))
+  start "$image-run-backup" "$elf"
+  if ! stub "$tmp/$image-run-backup.gdb" flip-after-write "$(sym board_ram_backup_march)" "$word" \
+    >"$tmp/$image-run-backup.out" 2>&1; then
+    fail "$image: the stub did not flip the backup's word 0x$word" "$tmp/$image-run-backup.out"
+  elif uart_has "$image-run-backup" "PANIC: ram: a word does not keep what is written: 0x$word$" 100; then
+    pass
+  else
+    fail "$image: a failing word of the backup at 0x$word did not halt the image naming it" "$tmp/$image-run-backup.txt"
+  fi
+  stop
+done
+
+# Intact RAM: a whole round, step after step, in both smoke images, and
+# what a variable of .bss and a live frame held is what they hold after.
+for elf in "$build/target/board-smoke.elf" "$build/target/board-smoke-b.elf"; do
+  image=$(basename "$elf" .elf)
+  virt_board "$tmp/$image-sweep.raw" "$elf" 2>"$tmp/$image-sweep.err"
+  if uart_has "$image-sweep" "^ram sweep: a round in [0-9]* steps, [0-9]* us, values kept$" 150; then
+    pass
+  else
+    fail "$image: no whole round of the runtime test with the values kept" "$tmp/$image-sweep.txt"
+  fi
+  stop
 done
 summary ram_test.sh

@@ -97,7 +97,7 @@ fi
 cat >"$tmp/nested" <<'SU'
 #!/usr/bin/env bash
 printf '   5392  other_root\n      128     other_root\n      288     target_main\n\n'
-printf '   5264  target_main\n      288     target_main\n\n    160  exception_common\n\n'
+printf '   5264  target_main\n      288     target_main\n\n    160  exception_common\n\n     96  board_ram_block\n\n'
 printf 'Reached from the roots but not in the given code: none\n'
 SU
 chmod +x "$tmp/nested"
@@ -107,6 +107,23 @@ if [ -f "$build/target/plc-a.elf" ]; then
     pass
   else
     fail "target-size takes a frame inside another root's chain for target_main's figure" <(echo "$out")
+  fi
+fi
+
+# The exception stack's figure is the larger of its two users': the
+# exception report and the runtime RAM test's march of a main-stack block.
+cat >"$tmp/march" <<'SU'
+#!/usr/bin/env bash
+printf '   5264  target_main\n\n    160  exception_common\n\n    400  board_ram_block\n\n'
+printf 'Reached from the roots but not in the given code: none\n'
+SU
+chmod +x "$tmp/march"
+if [ -f "$build/target/plc-a.elf" ]; then
+  out=$(STACK_USAGE="$tmp/march" scripts/target-size "$build/target/plc-a.elf" 2>&1)
+  if [ "$(awk '$1 == "plc-a.elf" {print $5, $6}' <<<"$out")" = "5264 400" ]; then
+    pass
+  else
+    fail "target-size's exception stack is not the larger of the report's and the march's chains" <(echo "$out")
   fi
 fi
 
@@ -124,8 +141,10 @@ refused_with() {
     fail "$4: target-size exits $rc" <(echo "$out")
   fi
 }
-refused_with no-exception $'   4096  target_main\n\nReached from the roots but not in the given code: none\n' \
+refused_with no-exception $'   4096  target_main\n     96  board_ram_block\n\nReached from the roots but not in the given code: none\n' \
   exception_common "no chain from the exception entry"
-refused_with not-given $'   4096  target_main\n    160  exception_common\n\nReached from the roots but not in the given code: .text (from exception_vectors); virtual send() (from plc::X::y(int, int))\n' \
+refused_with no-march $'   4096  target_main\n    160  exception_common\n\nReached from the roots but not in the given code: none\n' \
+  board_ram_block "no chain from the runtime RAM test's march"
+refused_with not-given $'   4096  target_main\n    160  exception_common\n     96  board_ram_block\n\nReached from the roots but not in the given code: .text (from exception_vectors); virtual send() (from plc::X::y(int, int))\n' \
   "virtual send()" "a call into code not in the image"
 summary target_size.sh

@@ -17,6 +17,9 @@ Usage: tests/support/gdb_stub.py SOCKET flip ADDRESS   flip bit 2 of the byte at
              run the core (started stopped) until it enters FUNCTION, then
              until it has written the 8-byte word at ADDRESS, then flip bit 2
              of that byte: memory that did not keep what was written
+       tests/support/gdb_stub.py SOCKET flip-in-call FUNCTION X0 ADDRESS
+             the same from the first entry to FUNCTION whose first argument
+             is X0 (within 5000 entries), printing x0, x1 and sp there
 
 SOCKET: the Unix socket of QEMU's `-gdb unix:SOCKET,server=on,wait=off`;
 ADDRESS in hexadecimal. The stub stops the core while connected and writes
@@ -110,7 +113,8 @@ def flip(stub, addr):
 def main():
     if not (len(sys.argv) == 4 and sys.argv[2] in ("flip", "pc")
             or len(sys.argv) == 3 and sys.argv[2] == "where"
-            or len(sys.argv) == 5 and sys.argv[2] in ("fault-in", "calls", "x0-at", "flip-after-write")):
+            or len(sys.argv) == 5 and sys.argv[2] in ("fault-in", "calls", "x0-at", "flip-after-write")
+            or len(sys.argv) == 6 and sys.argv[2] == "flip-in-call"):
         sys.exit(__doc__.split("\n\n")[1])
     stub = Stub(sys.argv[1])
     addr = int(sys.argv[-1], 16) if len(sys.argv) >= 4 else 0
@@ -130,8 +134,21 @@ def main():
     elif sys.argv[2] == "x0-at":
         run_to(stub, 0, int(sys.argv[3], 16), 4, "breakpoint")
         set_register(stub, 0, addr, "x0")
-    elif sys.argv[2] == "flip-after-write":
-        run_to(stub, 0, int(sys.argv[3], 16), 4, "breakpoint")
+    elif sys.argv[2] in ("flip-after-write", "flip-in-call"):
+        function = int(sys.argv[3], 16)
+        run_to(stub, 0, function, 4, "breakpoint")
+        if sys.argv[2] == "flip-in-call":
+            wanted = int(sys.argv[4], 16)
+            for _ in range(5000):
+                r = registers(stub)
+                if r[0] == wanted:
+                    break
+                if stub.packet("s", skip_stops=False)[:1] not in ("T", "S"):
+                    sys.exit("gdb_stub: the core did not step")
+                run_to(stub, 0, function, 4, "breakpoint")
+            else:
+                sys.exit("gdb_stub: no call of 0x%x with x0 0x%x in 5000" % (function, wanted))
+            print("%x %x %x" % (r[0], r[1], r[31]))
         run_to(stub, 2, addr, 8, "write watchpoint")
         # Whether the stub stops before or after the store, the store is done
         # once the core has stepped an instruction on.

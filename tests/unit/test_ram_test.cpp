@@ -5,6 +5,10 @@
  * with one fault in it: each fault class the test claims to find is found
  * wherever it sits, and fault-free memory passes; and the record start.S
  * keeps of the verdict, which reads as a pass only when a pass wrote it.
+ * Then the runtime test, the same march block by block through a backup:
+ * every word holds again what it held, the faults inside a block and
+ * across two blocks' edge are found, and a round takes every block of
+ * every region once, the backup first.
  */
 #include <array>
 #include <cstddef>
@@ -53,12 +57,20 @@ std::uint64_t with_bit(std::uint64_t word, unsigned b, bool value) {
   return value ? word | bit(b) : word & ~bit(b);
 }
 
-/// kWords words of memory with @p fault in them, counting every access.
-class FaultyMemory {
+/// kCells words of memory with @p fault in them, counting every access.
+template <std::size_t kCells>
+class FaultyMemoryOf {
  public:
-  explicit FaultyMemory(const Fault& fault, std::uint64_t fill = 0xDEADBEEFCAFEF00DULL)
+  explicit FaultyMemoryOf(const Fault& fault, std::uint64_t fill = 0xDEADBEEFCAFEF00DULL)
       : fault_{fault} {
     cells_.fill(fill);
+  }
+
+  /// Each cell set to a value of its own, as live data would be.
+  void fill_distinct() {
+    for (std::size_t w = 0U; w < kCells; ++w) {
+      cells_.at(w) = 0x0123456789ABCDEFULL * (w + 1U) ^ (w << 40U);
+    }
   }
 
   std::uint64_t read(std::size_t word) {
@@ -125,12 +137,14 @@ class FaultyMemory {
   }
 
   Fault fault_;
-  std::array<std::uint64_t, kWords> cells_{};
+  std::array<std::uint64_t, kCells> cells_{};
   std::size_t reads_ = 0U;
   std::size_t writes_ = 0U;
-  std::array<std::size_t, kWords> reads_of_{};
-  std::array<std::size_t, kWords> writes_of_{};
+  std::array<std::size_t, kCells> reads_of_{};
+  std::array<std::size_t, kCells> writes_of_{};
 };
+
+using FaultyMemory = FaultyMemoryOf<kWords>;
 
 target::MarchResult march(const Fault& fault) {
   FaultyMemory memory{fault};
@@ -444,6 +458,281 @@ void each_verdict_is_named_as_the_refusal_logs_it(void** /*state*/) {
   assert_string_equal(target::ram_verdict_name(RamVerdict::kUnreadable), "unreadable");
 }
 
+// ---------------------------------------------------------------- runtime test
+
+/// A region of three and a bit blocks: the last block is short.
+constexpr std::size_t kRegionWords = 3U * target::kRamBlockWords + 5U;
+using Region = FaultyMemoryOf<kRegionWords>;
+using Backup = FaultyMemoryOf<target::kRamBackupWords>;
+
+/// The blocks of a region of kRegionWords in order (a round without the backup).
+std::array<target::RamSweepBlock, 4U> region_blocks() {
+  std::array<target::RamSweepBlock, 4U> blocks{};
+  for (std::size_t b = 0U; b < blocks.size(); ++b) {
+    blocks.at(b) = target::ram_sweep_block(target::RamSweepPosition{1U, b}, kRegionWords);
+  }
+  return blocks;
+}
+
+/// Every block of the region through a fault-free backup: the first fault found, if any.
+target::BlockResult sweep_region(Region& region) {
+  Backup backup{Fault{}};
+  for (const target::RamSweepBlock& b : region_blocks()) {
+    const target::BlockResult r = target::march_block_transparent(region, b.first, b.count, backup);
+    if (!r.passed) {
+      return r;
+    }
+  }
+  return target::BlockResult{true, false, 0U, 0U, 0U};
+}
+
+void a_passed_block_test_leaves_every_word_of_the_memory_as_it_was(void** /*state*/) {
+  Region region{Fault{}};
+  region.fill_distinct();
+  Region before = region;
+  Backup backup{Fault{}};
+  const target::BlockResult r = target::march_block_transparent(region, target::kRamBlockWords - 1U,
+                                                                target::kRamBackupWords, backup);
+  assert_true(r.passed);
+  for (std::size_t w = 0U; w < kRegionWords; ++w) {
+    assert_int_equal(region.cell_value(w), before.cell_value(w));
+  }
+}
+
+void each_word_of_a_block_is_read_38_times_and_written_36_times(void** /*state*/) {
+  // The march's five reads and five writes per background, plus the copy,
+  // its check, the copy back and its check.
+  Region region{Fault{}};
+  region.fill_distinct();
+  Backup backup{Fault{}};
+  constexpr std::size_t kFirst = 10U;
+  constexpr std::size_t kCount = 20U;
+  assert_true(target::march_block_transparent(region, kFirst, kCount, backup).passed);
+  const std::size_t backgrounds = target::kMarchBackgrounds.size();
+  for (std::size_t w = 0U; w < kRegionWords; ++w) {
+    const bool inside = w >= kFirst && w < kFirst + kCount;
+    assert_int_equal(region.reads_of(w), inside ? 5U * backgrounds + 3U : 0U);
+    assert_int_equal(region.writes_of(w), inside ? 5U * backgrounds + 1U : 0U);
+  }
+}
+
+void a_stuck_bit_in_a_block_is_found_at_its_word_and_the_other_words_are_restored(
+    void** /*state*/) {
+  for (const bool value : {false, true}) {
+    Fault f{};
+    f.kind = Kind::kStuckAt;
+    f.victim_word = 40U;
+    f.victim_bit = 63U;
+    f.value = value;
+    Region region{f};
+    region.fill_distinct();
+    const Region before = region;
+    const target::BlockResult r = sweep_region(region);
+    assert_false(r.passed);
+    assert_false(r.in_backup);
+    assert_int_equal(r.word, 40U);
+    assert_int_equal(r.expected ^ r.read, bit(63U));
+    for (std::size_t w = 0U; w < kRegionWords; ++w) {
+      if (w != 40U) {
+        assert_int_equal(region.cell_value(w), before.cell_value(w));
+      }
+    }
+  }
+}
+
+void a_coupling_across_two_blocks_edge_is_found_whichever_word_is_the_aggressor(void** /*state*/) {
+  // Words 31 and 32 lie in different blocks; only the word each block
+  // takes of its neighbour brings them into one march.
+  const std::size_t edge = target::kRamBlockWords;
+  for (const Kind kind : {Kind::kCouplingInversion, Kind::kCouplingIdempotent}) {
+    for (const bool aggressor_above : {false, true}) {
+      Fault f{};
+      f.kind = kind;
+      f.victim_word = aggressor_above ? edge - 1U : edge;
+      f.aggressor_word = aggressor_above ? edge : edge - 1U;
+      f.victim_bit = 5U;
+      f.aggressor_bit = 9U;
+      f.trigger = true;
+      f.value = true;
+      Region region{f};
+      region.fill_distinct();
+      const target::BlockResult r = sweep_region(region);
+      assert_false(r.passed);
+      assert_int_equal(r.word, f.victim_word);
+    }
+  }
+}
+
+void a_fault_of_any_class_between_words_of_one_block_is_found_at_random_places(void** /*state*/) {
+  std::uint64_t x = 0xD1B54A32D192ED03ULL;
+  const auto next = [&x](std::uint64_t bound) {
+    x ^= x << 13U;
+    x ^= x >> 7U;
+    x ^= x << 17U;
+    return x % bound;
+  };
+  constexpr std::array<Kind, 8> kKinds{
+      Kind::kTwoCells, Kind::kStuckAt,           Kind::kTransition,         Kind::kNoCell,
+      Kind::kAlias,    Kind::kCouplingInversion, Kind::kCouplingIdempotent, Kind::kCouplingState};
+  const std::array<target::RamSweepBlock, 4U> blocks = region_blocks();
+  int tried = 0;
+  for (int i = 0; i < 3000; ++i) {
+    Fault f{};
+    f.kind = kKinds.at(next(kKinds.size()));
+    f.victim_word = next(kRegionWords);
+    f.aggressor_word = next(kRegionWords);
+    f.victim_bit = static_cast<unsigned>(next(64U));
+    f.aggressor_bit = static_cast<unsigned>(next(64U));
+    f.value = next(2U) == 1U;
+    f.trigger = next(2U) == 1U;
+    f.pattern = next(~std::uint64_t{0U});
+    bool together = false;
+    for (const target::RamSweepBlock& b : blocks) {
+      const auto in = [&b](std::size_t w) { return w >= b.first && w < b.first + b.count; };
+      together = together || (in(f.victim_word) && in(f.aggressor_word));
+    }
+    const bool same_cell = f.aggressor_word == f.victim_word;
+    const bool two_words = f.kind >= Kind::kAlias;
+    if ((two_words && !together) ||
+        ((f.kind == Kind::kAlias || f.kind == Kind::kTwoCells) && same_cell) ||
+        (f.kind >= Kind::kCouplingInversion && same_cell &&
+         (f.aggressor_bit == f.victim_bit || f.kind != Kind::kCouplingState))) {
+      continue;  // beyond the claim: words in no block together, or not a fault
+    }
+    Region region{f};
+    region.fill_distinct();
+    assert_false(sweep_region(region).passed);
+    ++tried;
+  }
+  assert_true(tried > 1000);
+}
+
+void a_backup_word_that_does_not_keep_the_copy_is_found_before_the_block_is_touched(
+    void** /*state*/) {
+  Fault f{};
+  f.kind = Kind::kStuckAt;
+  f.victim_word = 3U;
+  f.victim_bit = 0U;
+  Region region{Fault{}};
+  region.fill_distinct();
+  const Region before = region;
+  // Stuck at the inverse of what the copy of word 3 holds in bit 0.
+  f.value = !bit_of(region.cell_value(7U + 3U), 0U);
+  Backup backup{f};
+  const target::BlockResult r = target::march_block_transparent(region, 7U, 20U, backup);
+  assert_false(r.passed);
+  assert_true(r.in_backup);
+  assert_int_equal(r.word, 3U);
+  for (std::size_t w = 0U; w < kRegionWords; ++w) {
+    assert_int_equal(region.cell_value(w), before.cell_value(w));
+    assert_int_equal(region.writes_of(w), 0U);
+  }
+}
+
+/// A fault-free backup whose word @p word takes another value (bit 1
+/// inverted) when it is read the second time, after its block was marched:
+/// the copy-back then writes a wrong value that the copy itself agrees with.
+class DriftingBackup {
+ public:
+  explicit DriftingBackup(std::size_t word) : word_{word} {}
+  std::uint64_t read(std::size_t k) {
+    if (k == word_ && ++reads_of_word_ == 2U) {
+      cells_.at(k) ^= bit(1U);
+    }
+    return cells_.at(k);
+  }
+  void write(std::size_t k, std::uint64_t value) { cells_.at(k) = value; }
+
+ private:
+  std::size_t word_;
+  std::size_t reads_of_word_ = 0U;
+  std::array<std::uint64_t, target::kRamBackupWords> cells_{};
+};
+
+void a_backup_word_that_changes_while_its_block_is_marched_is_found_by_the_signature(
+    void** /*state*/) {
+  Region region{Fault{}};
+  region.fill_distinct();
+  DriftingBackup backup{11U};
+  const target::BlockResult r = target::march_block_transparent(region, 7U, 20U, backup);
+  assert_false(r.passed);
+  assert_true(r.in_backup);
+  assert_int_equal(r.word, 0U);
+}
+
+void a_change_of_any_single_bit_of_any_word_changes_the_signature(void** /*state*/) {
+  std::array<std::uint64_t, target::kRamBackupWords> words{};
+  for (std::size_t k = 0U; k < words.size(); ++k) {
+    words.at(k) = 0x0123456789ABCDEFULL * (k + 3U);
+  }
+  const auto signature = [&words]() {
+    std::uint64_t s = 0U;
+    for (const std::uint64_t w : words) {
+      s = target::block_signature(s, w);
+    }
+    return s;
+  };
+  const std::uint64_t intact = signature();
+  for (std::size_t k = 0U; k < words.size(); ++k) {
+    for (unsigned b = 0U; b < 64U; ++b) {
+      words.at(k) ^= bit(b);
+      assert_true(signature() != intact);
+      words.at(k) ^= bit(b);
+    }
+  }
+}
+
+void a_block_of_no_words_or_more_than_the_backup_holds_fails_untouched(void** /*state*/) {
+  for (const std::size_t count : {std::size_t{0U}, target::kRamBackupWords + 1U}) {
+    Region region{Fault{}};
+    Backup backup{Fault{}};
+    const target::BlockResult r = target::march_block_transparent(region, 4U, count, backup);
+    assert_false(r.passed);
+    assert_int_equal(region.reads() + region.writes() + backup.reads() + backup.writes(), 0U);
+  }
+}
+
+void a_round_takes_the_backup_then_every_block_of_every_region_in_address_order(void** /*state*/) {
+  // Regions: the backup, one of kRegionWords, an empty one, one of 65 words.
+  const std::array<std::size_t, 4U> words{target::kRamBackupWords, kRegionWords, 0U, 65U};
+  struct Step {
+    std::size_t region;
+    std::size_t first;
+    std::size_t count;
+  };
+  constexpr std::size_t kB = target::kRamBlockWords;
+  const std::array<Step, 8U> expected{{{0U, 0U, target::kRamBackupWords},
+                                       {1U, 0U, kB + 1U},
+                                       {1U, kB - 1U, kB + 2U},
+                                       {1U, 2U * kB - 1U, kB + 2U},
+                                       {1U, 3U * kB - 1U, 6U},
+                                       {3U, 0U, kB + 1U},
+                                       {3U, kB - 1U, kB + 2U},
+                                       {3U, 2U * kB - 1U, 2U}}};
+  target::RamSweepPosition at{0U, 0U};
+  for (int round = 0; round < 2; ++round) {
+    for (const Step& step : expected) {
+      const target::RamSweepBlock b = target::ram_sweep_block(at, words.at(at.region));
+      assert_int_equal(b.region, step.region);
+      assert_int_equal(b.first, step.first);
+      assert_int_equal(b.count, step.count);
+      at = target::ram_sweep_next(at, words);
+    }
+    assert_int_equal(at.region, 0U);  // then the next round, the backup first
+    assert_int_equal(at.block, 0U);
+  }
+}
+
+void a_position_no_round_reaches_gives_no_words_and_then_the_backup(void** /*state*/) {
+  const std::array<std::size_t, 3U> words{target::kRamBackupWords, kRegionWords, 65U};
+  const target::RamSweepBlock past =
+      target::ram_sweep_block(target::RamSweepPosition{1U, 4U}, kRegionWords);
+  assert_int_equal(past.count, 0U);
+  const target::RamSweepPosition beyond =
+      target::ram_sweep_next(target::RamSweepPosition{7U, 0U}, words);
+  assert_int_equal(beyond.region, 0U);
+  assert_int_equal(beyond.block, 0U);
+}
 }  // namespace
 
 int main() {
@@ -475,7 +764,21 @@ int main() {
       cmocka_unit_test(the_records_value_from_the_load_is_read_as_not_run),
       cmocka_unit_test(a_record_cleared_to_zero_or_holding_another_value_is_no_pass),
       cmocka_unit_test(each_verdict_is_named_as_the_refusal_logs_it),
+      cmocka_unit_test(a_passed_block_test_leaves_every_word_of_the_memory_as_it_was),
+      cmocka_unit_test(each_word_of_a_block_is_read_38_times_and_written_36_times),
+      cmocka_unit_test(
+          a_stuck_bit_in_a_block_is_found_at_its_word_and_the_other_words_are_restored),
+      cmocka_unit_test(a_coupling_across_two_blocks_edge_is_found_whichever_word_is_the_aggressor),
+      cmocka_unit_test(a_fault_of_any_class_between_words_of_one_block_is_found_at_random_places),
+      cmocka_unit_test(
+          a_backup_word_that_does_not_keep_the_copy_is_found_before_the_block_is_touched),
+      cmocka_unit_test(
+          a_backup_word_that_changes_while_its_block_is_marched_is_found_by_the_signature),
+      cmocka_unit_test(a_change_of_any_single_bit_of_any_word_changes_the_signature),
+      cmocka_unit_test(a_block_of_no_words_or_more_than_the_backup_holds_fails_untouched),
+      cmocka_unit_test(a_round_takes_the_backup_then_every_block_of_every_region_in_address_order),
+      cmocka_unit_test(a_position_no_round_reaches_gives_no_words_and_then_the_backup),
   };
-  return cmocka_run_group_tests_name("the flashed images' start-up RAM test", tests, nullptr,
-                                     nullptr);
+  return cmocka_run_group_tests_name("the flashed images' start-up and runtime RAM tests", tests,
+                                     nullptr, nullptr);
 }
