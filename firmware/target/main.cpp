@@ -69,9 +69,9 @@ constexpr std::uint64_t kFallbackPoll_us = 10'000U;
  * The image's code and constants read per pass for their CRC-32 (never while
  * an STO half waits; the pass that ends such a wait reads again). A pass
  * comes at least every fallback poll after the last one's step, so a sweep
- * of channel B's 100,816 bytes takes at most 197 passes, about 2.0 s, and a
- * byte that changes behind the sweep is found by the end of the next: 3.9 s
- * at most (channel A's 64,752 bytes: 2.5 s). A table-driven CRC-32 costs
+ * of channel B's 100,912 bytes takes at most 198 passes, about 2.0 s, and a
+ * byte that changes behind the sweep is found by the end of the next: 4.0 s
+ * at most (channel A's 64,848 bytes: 2.5 s). A table-driven CRC-32 costs
  * about 4 µs for 512 bytes on a Cortex-A53 at 1 GHz.
  */
 constexpr std::size_t kImageSliceBytes = 512U;
@@ -205,6 +205,9 @@ void ram_sweep_step_or_halt() {
   const std::uintptr_t fault = target::ram_sweep_step();
   if (fault == target::kRamSweepPlaceLost) {
     target::panic("ram: the runtime test's position names no block");
+  }
+  if (fault == target::kRamSweepBackupChanged) {
+    target::panic("ram: the backup changed while its block was marched");
   }
   if (fault != 0U) {
     target::panic_at("ram: a word does not keep what is written: ", fault);

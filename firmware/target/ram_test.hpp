@@ -26,9 +26,10 @@
  * between them shows in one of the reads. The all-zero background runs
  * last, so a passed region is left zeroed.
  *
- * The test is destructive and runs before anything is kept in the memory
- * it tests (start.S, with the MMU off: every access goes to the RAM, past
- * any cache). The algorithm is a template over the memory so that the
+ * At start-up the test is destructive and runs before anything is kept in
+ * the memory it tests (start.S, with the MMU off: every access goes to the
+ * RAM, past any cache); at run time march_block_transparent() puts each
+ * block back. The algorithm is a template over the memory so that the
  * host's tests can run it on a model with faults in it; @c Memory has
  * `std::uint64_t read(std::size_t word)` and `void write(std::size_t word,
  * std::uint64_t value)`. Every loop is bounded by the word count.
@@ -218,6 +219,9 @@ enum class RamVerdict : std::uint8_t {
  */
 inline constexpr std::size_t kRamBlockWords = 32U;
 inline constexpr std::size_t kRamBackupWords = kRamBlockWords + 2U;
+/// A BlockResult's word for a backup that changed while its block was
+/// marched (no word of the backup: which one changed is not known).
+inline constexpr std::size_t kBackupChanged = kRamBackupWords;
 
 /// What a block's test found: passed, or the first word read back wrong,
 /// in the block (an index into the memory) or in the backup.
@@ -246,9 +250,11 @@ class Window {
 
 }  // namespace march_detail
 
-/// One step of a block's signature: (sum + @p value) times an odd
-/// constant, so that any change of a single word, whatever its bits and
-/// place, changes the signature (an odd factor is invertible modulo 2^64).
+/// One step of a block's signature: (signature + @p value) times an odd
+/// constant. The factor makes each word count by its place (a sum or an
+/// XOR would not see two words swapped, or a value written to its
+/// neighbour's address instead), and being odd it is invertible modulo
+/// 2^64, so any change of a single word changes the signature.
 [[nodiscard]] constexpr std::uint64_t block_signature(std::uint64_t signature,
                                                       std::uint64_t value) {
   return (signature + value) * 0x9E3779B97F4A7C15ULL;
@@ -260,8 +266,8 @@ class Window {
 /// backup is the only copy while the block is marched: a signature of the
 /// block taken while it is copied, kept in a local, is checked against the
 /// block restored, so a backup word that changed meanwhile is a fault of
-/// the backup (its word 0: which word is not known). A @p count of 0 or
-/// above the backup's size tests nothing and fails.
+/// the backup as a whole (word kBackupChanged: which word is not known). A
+/// @p count of 0 or above the backup's size tests nothing and fails.
 template <typename Memory, typename Backup>
 [[nodiscard]] BlockResult march_block_transparent(Memory& memory, std::size_t first,
                                                   std::size_t count, Backup& backup) {
@@ -299,7 +305,7 @@ template <typename Memory, typename Backup>
     restored_signature = block_signature(restored_signature, held);
   }
   if (restored_signature != held_signature) {
-    return BlockResult{false, true, 0U, held_signature, restored_signature};
+    return BlockResult{false, true, kBackupChanged, held_signature, restored_signature};
   }
   return BlockResult{true, false, 0U, 0U, 0U};
 }

@@ -329,7 +329,7 @@ std::uintptr_t ram_sweep_step() {
   const std::array<std::size_t, kRamRegions> words = region_words();
   const RamSweepPosition at = g_ram_at;
   if (at.region >= kRamRegions ||
-      (at.region != kBackupRegion && at.block >= ram_blocks(words.at(at.region)))) {
+      at.block >= (at.region == kBackupRegion ? 1U : ram_blocks(words.at(at.region)))) {
     return kRamSweepPlaceLost;
   }
   const RamSweepBlock block = ram_sweep_block(at, words.at(at.region));
@@ -372,6 +372,9 @@ extern "C" {
   const target::BlockResult r = target::march_block_transparent(ram, 0U, words, backup);
   if (r.passed) {
     return 0U;
+  }
+  if (r.in_backup && r.word == target::kBackupChanged) {
+    return target::kRamSweepBackupChanged;
   }
   return (r.in_backup ? backup_address : first_address) + r.word * sizeof(std::uint64_t);
 }

@@ -32,14 +32,17 @@ namespace target {
  * stack). Every access cleans and invalidates its cache line, so that the
  * march reads and writes the RAM, a line at a time, not a cache. Returns 0
  * when the step passed, kRamSweepPlaceLost when the round's position (a
- * variable in the RAM it tests) names no block, else the address of the
- * word that did not keep what was written. Nothing else may run meanwhile
+ * variable in the RAM it tests) names no block, kRamSweepBackupChanged
+ * when the block restored does not match the signature taken while it was
+ * copied, else the address of the word that did not keep what was
+ * written. Nothing else may run meanwhile
  * (no interrupt is ever taken). The translation tables (read-only, walked
  * by the MMU at any access) and the guard pages (unmapped) are tested at
  * start-up only.
  */
 [[nodiscard]] std::uintptr_t ram_sweep_step();
-inline constexpr std::uintptr_t kRamSweepPlaceLost = 1U;  ///< odd: no word's address
+inline constexpr std::uintptr_t kRamSweepPlaceLost = 1U;      ///< odd: no word's address
+inline constexpr std::uintptr_t kRamSweepBackupChanged = 3U;  ///< odd: no word's address
 
 /// The rounds of the runtime RAM test completed since start-up.
 [[nodiscard]] std::uint64_t ram_sweep_rounds();

@@ -29,7 +29,8 @@
 #    the exception stack, of the main stack's top (target_main's frame)
 #    and of the backup that stops keeping what is written halts the image
 #    with "PANIC: ram: ..." naming it, each region's block marched on the
-#    stack it must be (the main stack's on the exception stack); and in
+#    stack it must be (the main stack's on the exception stack); a round's
+#    position changed to name no block halts it saying so; and in
 #    both smoke images a whole round leaves a variable of .bss and a live
 #    frame as they were.
 # Ends with "ram_test.sh: N passed, M failed"; exit 0 only if M = 0.
@@ -231,6 +232,22 @@ for elf in "$build/target/plc-a.elf" "$build/target/plc-b.elf"; do
     pass
   else
     fail "$image: a failing word of the backup at 0x$word did not halt the image naming it" "$tmp/$image-run-backup.txt"
+  fi
+  stop
+
+  # The round's position, a variable in the RAM it tests, changed to name
+  # no region (bit 2 of its region: 4 to 7, of 4): the image halts saying
+  # so, not on a word it did not test. clang++ splits the variable in two
+  # (.0, .1): the region is the lower.
+  at=$(awk '$3 ~ /g_ram_atE(\.0)?$/ {print $1}' <<<"$syms" | sort | head -1)
+  start "$image-run-place" "$elf"
+  if ! stub "$tmp/$image-run-place.gdb" flip-at "$(sym _ZN6target14ram_sweep_stepEv)" "$at" \
+    >"$tmp/$image-run-place.out" 2>&1; then
+    fail "$image: the stub did not change the round's position at 0x$at" "$tmp/$image-run-place.out"
+  elif uart_has "$image-run-place" "PANIC: ram: the runtime test's position names no block$" 100; then
+    pass
+  else
+    fail "$image: a round's position that names no block did not halt the image saying so" "$tmp/$image-run-place.txt"
   fi
   stop
 done

@@ -7,11 +7,15 @@
 #    target_main reaches code in the image (or one of the two it names);
 #  - each image's worst stack, with the stack's last reserve
 #    (kStackReserveBytes), fits the stack the linker script gives it, and
-#    its exception entry's fits the exception stack;
+#    its exception stack's figure (the larger of the exception entry's
+#    chain and the runtime RAM test's march, which also runs there) fits
+#    the exception stack;
 #  - the analysis is given the objects the image was linked from and no
 #    other (not the smoke image's, whose target_main is another; libccd's
 #    for channel B, built apart), the same however the image is named;
-#  - no chain from the exception entry makes target-size exit 1;
+#  - no chain from the exception entry, or none from the march, makes
+#    target-size exit 1, naming the root;
+#  - the exception stack's figure is the larger of the two chains;
 #  - the figure is the root's own chain, not its frame inside another's;
 #  - a call into code not in the image makes target-size exit 1, naming it
 #    (a stack-usage that reports one).

@@ -17,6 +17,9 @@ Usage: tests/support/gdb_stub.py SOCKET flip ADDRESS   flip bit 2 of the byte at
              run the core (started stopped) until it enters FUNCTION, then
              until it has written the 8-byte word at ADDRESS, then flip bit 2
              of that byte: memory that did not keep what was written
+       tests/support/gdb_stub.py SOCKET flip-at FUNCTION ADDRESS
+             run the core (started stopped) until it enters FUNCTION, then
+             flip bit 2 of the byte at ADDRESS: a variable changed there
        tests/support/gdb_stub.py SOCKET flip-in-call FUNCTION X0 ADDRESS
              the same from the first entry to FUNCTION whose first argument
              is X0 (within 5000 entries), printing x0, x1 and sp there
@@ -113,7 +116,8 @@ def flip(stub, addr):
 def main():
     if not (len(sys.argv) == 4 and sys.argv[2] in ("flip", "pc")
             or len(sys.argv) == 3 and sys.argv[2] == "where"
-            or len(sys.argv) == 5 and sys.argv[2] in ("fault-in", "calls", "x0-at", "flip-after-write")
+            or len(sys.argv) == 5 and sys.argv[2] in ("fault-in", "calls", "x0-at", "flip-after-write",
+                                                      "flip-at")
             or len(sys.argv) == 6 and sys.argv[2] == "flip-in-call"):
         sys.exit(__doc__.split("\n\n")[1])
     stub = Stub(sys.argv[1])
@@ -131,6 +135,9 @@ def main():
             # Past the entry's instruction, so that the next breakpoint is the next call.
             if stub.packet("s", skip_stops=False)[:1] not in ("T", "S"):
                 sys.exit("gdb_stub: the core did not step")
+    elif sys.argv[2] == "flip-at":
+        run_to(stub, 0, int(sys.argv[3], 16), 4, "breakpoint")
+        flip(stub, addr)
     elif sys.argv[2] == "x0-at":
         run_to(stub, 0, int(sys.argv[3], 16), 4, "breakpoint")
         set_register(stub, 0, addr, "x0")

@@ -1,6 +1,6 @@
 /**
  * @file test_ram_test.cpp
- * @brief The flashed images' start-up RAM test (March C- with seven data
+ * @brief The flashed images' RAM tests (March C- with seven data
  * backgrounds, firmware/target/ram_test.hpp), run on a model of a memory
  * with one fault in it: each fault class the test claims to find is found
  * wherever it sits, and fault-free memory passes; and the record start.S
@@ -13,6 +13,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 
 #include "firmware/target/ram_test.hpp"
 #include "tests/support/cmocka.hpp"
@@ -657,7 +658,7 @@ void a_backup_word_that_changes_while_its_block_is_marched_is_found_by_the_signa
   const target::BlockResult r = target::march_block_transparent(region, 7U, 20U, backup);
   assert_false(r.passed);
   assert_true(r.in_backup);
-  assert_int_equal(r.word, 0U);
+  assert_int_equal(r.word, target::kBackupChanged);
 }
 
 void a_change_of_any_single_bit_of_any_word_changes_the_signature(void** /*state*/) {
@@ -679,6 +680,27 @@ void a_change_of_any_single_bit_of_any_word_changes_the_signature(void** /*state
       assert_true(signature() != intact);
       words.at(k) ^= bit(b);
     }
+  }
+}
+
+void two_neighbouring_words_swapped_change_the_signature(void** /*state*/) {
+  // What a sum or an XOR of the words would not see: the place counts.
+  std::array<std::uint64_t, target::kRamBackupWords> words{};
+  for (std::size_t k = 0U; k < words.size(); ++k) {
+    words.at(k) = 0x0123456789ABCDEFULL * (k + 3U);
+  }
+  const auto signature = [](const std::array<std::uint64_t, target::kRamBackupWords>& w) {
+    std::uint64_t s = 0U;
+    for (const std::uint64_t v : w) {
+      s = target::block_signature(s, v);
+    }
+    return s;
+  };
+  const std::uint64_t intact = signature(words);
+  for (std::size_t k = 0U; k + 1U < words.size(); ++k) {
+    std::array<std::uint64_t, target::kRamBackupWords> swapped = words;
+    std::swap(swapped.at(k), swapped.at(k + 1U));
+    assert_true(signature(swapped) != intact);
   }
 }
 
@@ -775,6 +797,7 @@ int main() {
       cmocka_unit_test(
           a_backup_word_that_changes_while_its_block_is_marched_is_found_by_the_signature),
       cmocka_unit_test(a_change_of_any_single_bit_of_any_word_changes_the_signature),
+      cmocka_unit_test(two_neighbouring_words_swapped_change_the_signature),
       cmocka_unit_test(a_block_of_no_words_or_more_than_the_backup_holds_fails_untouched),
       cmocka_unit_test(a_round_takes_the_backup_then_every_block_of_every_region_in_address_order),
       cmocka_unit_test(a_position_no_round_reaches_gives_no_words_and_then_the_backup),
