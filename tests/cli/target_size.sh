@@ -96,40 +96,27 @@ if [ -f "$build/target/plc-a.elf" ] && [ -f "$build/target/plc-b.elf" ]; then
   fi
 fi
 
+# figures_with NAME REPORT FIGURES WHAT: a stack-usage printing REPORT makes
+# target-size give plc-a the worst and exception-stack FIGURES.
+figures_with() {
+  printf '#!/usr/bin/env bash\nprintf %%s %q\n' "$2" >"$tmp/$1"
+  chmod +x "$tmp/$1"
+  [ -f "$build/target/plc-a.elf" ] || return
+  out=$(STACK_USAGE="$tmp/$1" scripts/target-size "$build/target/plc-a.elf" 2>&1)
+  if [ "$(awk '$1 == "plc-a.elf" {print $5, $6}' <<<"$out")" = "$3" ]; then
+    pass
+  else
+    fail "$4" <(echo "$out")
+  fi
+}
 # A report whose deepest chain passes through target_main: the figure is
 # target_main's own chain, not the frame in the other one.
-cat >"$tmp/nested" <<'SU'
-#!/usr/bin/env bash
-printf '   5392  other_root\n      128     other_root\n      288     target_main\n\n'
-printf '   5264  target_main\n      288     target_main\n\n    160  exception_common\n\n     96  board_ram_block\n\n'
-printf 'Reached from the roots but not in the given code: none\n'
-SU
-chmod +x "$tmp/nested"
-if [ -f "$build/target/plc-a.elf" ]; then
-  out=$(STACK_USAGE="$tmp/nested" scripts/target-size "$build/target/plc-a.elf" 2>&1)
-  if [ "$(awk '$1 == "plc-a.elf" {print $5, $6}' <<<"$out")" = "5264 160" ]; then
-    pass
-  else
-    fail "target-size takes a frame inside another root's chain for target_main's figure" <(echo "$out")
-  fi
-fi
-
+figures_with nested $'   5392  other_root\n      128     other_root\n      288     target_main\n\n   5264  target_main\n      288     target_main\n\n    160  exception_common\n\n     96  board_ram_block\n\nReached from the roots but not in the given code: none\n' \
+  "5264 160" "target-size takes a frame inside another root's chain for target_main's figure"
 # The exception stack's figure is the larger of its two users': the
 # exception report and the runtime RAM test's march of a main-stack block.
-cat >"$tmp/march" <<'SU'
-#!/usr/bin/env bash
-printf '   5264  target_main\n\n    160  exception_common\n\n    400  board_ram_block\n\n'
-printf 'Reached from the roots but not in the given code: none\n'
-SU
-chmod +x "$tmp/march"
-if [ -f "$build/target/plc-a.elf" ]; then
-  out=$(STACK_USAGE="$tmp/march" scripts/target-size "$build/target/plc-a.elf" 2>&1)
-  if [ "$(awk '$1 == "plc-a.elf" {print $5, $6}' <<<"$out")" = "5264 400" ]; then
-    pass
-  else
-    fail "target-size's exception stack is not the larger of the report's and the march's chains" <(echo "$out")
-  fi
-fi
+figures_with march $'   5264  target_main\n\n    160  exception_common\n\n    400  board_ram_block\n\nReached from the roots but not in the given code: none\n' \
+  "5264 400" "target-size's exception stack is not the larger of the report's and the march's chains"
 
 # refused_with NAME REPORT PATTERN WHAT: a stack-usage printing REPORT makes
 # target-size exit 1 with PATTERN in its message.

@@ -336,27 +336,42 @@ void a_state_coupling_between_two_bits_of_one_word_is_found_for_every_pair(void*
   }
 }
 
-void a_fault_of_any_class_at_random_places_is_found(void** /*state*/) {
-  std::uint64_t x = 0x9E3779B97F4A7C15ULL;
-  const auto next = [&x](std::uint64_t bound) {
-    x ^= x << 13U;
-    x ^= x >> 7U;
-    x ^= x << 17U;
-    return x % bound;
-  };
+/// xorshift64: the random tests' faults, the same on every run.
+class Random {
+ public:
+  explicit Random(std::uint64_t seed) : x_{seed} {}
+  std::uint64_t below(std::uint64_t bound) {
+    x_ ^= x_ << 13U;
+    x_ ^= x_ >> 7U;
+    x_ ^= x_ << 17U;
+    return x_ % bound;
+  }
+
+ private:
+  std::uint64_t x_;
+};
+
+/// A fault of any class, at random places of @p words words.
+Fault random_fault(Random& random, std::size_t words) {
   constexpr std::array<Kind, 8> kKinds{
       Kind::kTwoCells, Kind::kStuckAt,           Kind::kTransition,         Kind::kNoCell,
       Kind::kAlias,    Kind::kCouplingInversion, Kind::kCouplingIdempotent, Kind::kCouplingState};
+  Fault f{};
+  f.kind = kKinds.at(random.below(kKinds.size()));
+  f.victim_word = random.below(words);
+  f.victim_bit = static_cast<unsigned>(random.below(64U));
+  f.aggressor_word = random.below(words);
+  f.aggressor_bit = static_cast<unsigned>(random.below(64U));
+  f.value = random.below(2U) == 1U;
+  f.trigger = random.below(2U) == 1U;
+  f.pattern = random.below(~std::uint64_t{0U});
+  return f;
+}
+
+void a_fault_of_any_class_at_random_places_is_found(void** /*state*/) {
+  Random random{0x9E3779B97F4A7C15ULL};
   for (int i = 0; i < 5000; ++i) {
-    Fault f{};
-    f.kind = kKinds.at(next(kKinds.size()));
-    f.victim_word = next(kWords);
-    f.victim_bit = static_cast<unsigned>(next(64U));
-    f.aggressor_word = next(kWords);
-    f.aggressor_bit = static_cast<unsigned>(next(64U));
-    f.value = next(2U) == 1U;
-    f.trigger = next(2U) == 1U;
-    f.pattern = next(~std::uint64_t{0U});
+    const Fault f = random_fault(random, kWords);
     const bool same_cell = f.aggressor_word == f.victim_word;
     if (((f.kind == Kind::kAlias || f.kind == Kind::kTwoCells) && same_cell) ||
         (f.kind >= Kind::kCouplingInversion && same_cell && f.aggressor_bit == f.victim_bit)) {
@@ -565,28 +580,11 @@ void a_coupling_across_two_blocks_edge_is_found_whichever_word_is_the_aggressor(
 }
 
 void a_fault_of_any_class_between_words_of_one_block_is_found_at_random_places(void** /*state*/) {
-  std::uint64_t x = 0xD1B54A32D192ED03ULL;
-  const auto next = [&x](std::uint64_t bound) {
-    x ^= x << 13U;
-    x ^= x >> 7U;
-    x ^= x << 17U;
-    return x % bound;
-  };
-  constexpr std::array<Kind, 8> kKinds{
-      Kind::kTwoCells, Kind::kStuckAt,           Kind::kTransition,         Kind::kNoCell,
-      Kind::kAlias,    Kind::kCouplingInversion, Kind::kCouplingIdempotent, Kind::kCouplingState};
+  Random random{0xD1B54A32D192ED03ULL};
   const std::array<target::RamSweepBlock, 4U> blocks = region_blocks();
   int tried = 0;
   for (int i = 0; i < 3000; ++i) {
-    Fault f{};
-    f.kind = kKinds.at(next(kKinds.size()));
-    f.victim_word = next(kRegionWords);
-    f.aggressor_word = next(kRegionWords);
-    f.victim_bit = static_cast<unsigned>(next(64U));
-    f.aggressor_bit = static_cast<unsigned>(next(64U));
-    f.value = next(2U) == 1U;
-    f.trigger = next(2U) == 1U;
-    f.pattern = next(~std::uint64_t{0U});
+    const Fault f = random_fault(random, kRegionWords);
     bool together = false;
     for (const target::RamSweepBlock& b : blocks) {
       const auto in = [&b](std::size_t w) { return w >= b.first && w < b.first + b.count; };
@@ -661,23 +659,32 @@ void a_backup_word_that_changes_while_its_block_is_marched_is_found_by_the_signa
   assert_int_equal(r.word, target::kBackupChanged);
 }
 
-void a_change_of_any_single_bit_of_any_word_changes_the_signature(void** /*state*/) {
-  std::array<std::uint64_t, target::kRamBackupWords> words{};
+using Words = std::array<std::uint64_t, target::kRamBackupWords>;
+
+/// A backup's worth of distinct words.
+Words distinct_words() {
+  Words words{};
   for (std::size_t k = 0U; k < words.size(); ++k) {
     words.at(k) = 0x0123456789ABCDEFULL * (k + 3U);
   }
-  const auto signature = [&words]() {
-    std::uint64_t s = 0U;
-    for (const std::uint64_t w : words) {
-      s = target::block_signature(s, w);
-    }
-    return s;
-  };
-  const std::uint64_t intact = signature();
+  return words;
+}
+
+std::uint64_t signature_of(const Words& words) {
+  std::uint64_t s = 0U;
+  for (const std::uint64_t w : words) {
+    s = target::block_signature(s, w);
+  }
+  return s;
+}
+
+void a_change_of_any_single_bit_of_any_word_changes_the_signature(void** /*state*/) {
+  Words words = distinct_words();
+  const std::uint64_t intact = signature_of(words);
   for (std::size_t k = 0U; k < words.size(); ++k) {
     for (unsigned b = 0U; b < 64U; ++b) {
       words.at(k) ^= bit(b);
-      assert_true(signature() != intact);
+      assert_true(signature_of(words) != intact);
       words.at(k) ^= bit(b);
     }
   }
@@ -685,22 +692,12 @@ void a_change_of_any_single_bit_of_any_word_changes_the_signature(void** /*state
 
 void two_neighbouring_words_swapped_change_the_signature(void** /*state*/) {
   // What a sum or an XOR of the words would not see: the place counts.
-  std::array<std::uint64_t, target::kRamBackupWords> words{};
-  for (std::size_t k = 0U; k < words.size(); ++k) {
-    words.at(k) = 0x0123456789ABCDEFULL * (k + 3U);
-  }
-  const auto signature = [](const std::array<std::uint64_t, target::kRamBackupWords>& w) {
-    std::uint64_t s = 0U;
-    for (const std::uint64_t v : w) {
-      s = target::block_signature(s, v);
-    }
-    return s;
-  };
-  const std::uint64_t intact = signature(words);
+  const Words words = distinct_words();
+  const std::uint64_t intact = signature_of(words);
   for (std::size_t k = 0U; k + 1U < words.size(); ++k) {
-    std::array<std::uint64_t, target::kRamBackupWords> swapped = words;
+    Words swapped = words;
     std::swap(swapped.at(k), swapped.at(k + 1U));
-    assert_true(signature(swapped) != intact);
+    assert_true(signature_of(swapped) != intact);
   }
 }
 
