@@ -174,11 +174,11 @@ Controller start_controller(const hal::Clock& rx_clock) {
 
 /// Start the engine, or refuse with what failed: the image's own code and
 /// constants (checked first thing, @p image_intact), the RAM start.S
-/// tested, the clock, the
-/// controller, the parameter block (boot() names it).
-void start_plc(plc::FlashedPlc& plc, bool image_intact, const hal::target::GenericTimerClock& clock,
-               const Controller& can, plc::ChannelId id) {
-  const target::RamVerdict ram = target::ram_test_result();
+/// tested (@p ram), the clock, the controller, the parameter block (boot()
+/// names it).
+void start_plc(plc::FlashedPlc& plc, bool image_intact, target::RamVerdict ram,
+               const hal::target::GenericTimerClock& clock, const Controller& can,
+               plc::ChannelId id) {
   if (!image_intact) {
     // Not the code the build made: nothing it would compute can be trusted.
     plc.refuse("image", "crc", clock.now_us());
@@ -248,10 +248,12 @@ extern "C" void target_main() {
 
   const Controller can = start_controller(pass);
   const std::uint64_t poll_us = can.rx_interrupt ? kFallbackPoll_us : kPoll_us;
-  start_plc(plc, image_intact, clock, can, id);
-  // The runtime RAM test follows only start.S's pass: an image refused for
-  // its RAM keeps naming that fault instead of halting on it.
-  const bool ram_tested = target::ram_test_result() == target::RamVerdict::kPassed;
+  // The record read once, for the refusal and for the runtime RAM test,
+  // which follows only start.S's pass: an image refused for its RAM keeps
+  // naming that fault instead of halting on it.
+  const target::RamVerdict ram = target::ram_test_result();
+  start_plc(plc, image_intact, ram, clock, can, id);
+  const bool ram_tested = ram == target::RamVerdict::kPassed;
   plc::FlashedPlc::Health health{};
   for (;;) {  // the cyclic executive: the MCU's whole life
     const std::uint64_t now = read_now_us(clock);
