@@ -286,12 +286,9 @@ void report_ram_sweep(const hal::Clock& clock) {
   const std::uint64_t start_us = clock.now_us();
   std::uint32_t steps = 0U;
   std::uintptr_t fault = 0U;
-  for (std::uint32_t step = 0U; step < 100'000U && fault == 0U; ++step) {
+  while (steps < 100'000U && fault == 0U && target::ram_sweep_rounds() == rounds) {
     fault = target::ram_sweep_step();
     ++steps;
-    if (target::ram_sweep_rounds() != rounds) {
-      break;
-    }
   }
   const std::uint64_t took_us = elapsed_us(clock, start_us);
   asm volatile("" : : "r"(frame.data()), "r"(g_held.data()) : "memory");

@@ -141,8 +141,9 @@ template <typename Memory>
 /// The RAM test's verdicts, as start.S hands them on: a half returns 0
 /// when it passed, else the first failing word's address, or
 /// kRamTestBadRange. The image's record of them (a word of .data, written
-/// after the test and covered by nothing after) holds kRamTestPassed for a
-/// pass, so that a record cleared to 0 or never written reads as no pass.
+/// after the test; the runtime test marches it too, but takes whatever it
+/// holds as its content) holds kRamTestPassed for a pass, so that a record
+/// cleared to 0 or never written reads as no pass.
 /// None of the three is a word's address: words are 8-byte aligned.
 inline constexpr std::uintptr_t kRamTestBadRange = 1U;  ///< bounds unaligned, reversed or empty
 inline constexpr std::uintptr_t kRamTestNotRun = 3U;    ///< the record's initial value (.data)

@@ -35,10 +35,9 @@ namespace target {
  * variable in the RAM it tests) names no block, kRamSweepBackupChanged
  * when the block restored does not match the signature taken while it was
  * copied, else the address of the word that did not keep what was
- * written. Nothing else may run meanwhile
- * (no interrupt is ever taken). The translation tables (read-only, walked
- * by the MMU at any access) and the guard pages (unmapped) are tested at
- * start-up only.
+ * written. Nothing else may run meanwhile (no interrupt is ever taken).
+ * The translation tables (read-only, walked by the MMU at any access) and
+ * the guard pages (unmapped) are tested at start-up only.
  */
 [[nodiscard]] std::uintptr_t ram_sweep_step();
 inline constexpr std::uintptr_t kRamSweepPlaceLost = 1U;      ///< odd: no word's address

@@ -283,7 +283,7 @@ exception_common:
 9:	wfe
 	b	9b
 
-/* board_ram_block_on_exception_stack(first, count): board_ram_block
+/* board_ram_block_on_exception_stack(first_address, words): board_ram_block
  * (runtime.cpp) run on the exception stack, so that the runtime RAM test
  * can take a block of the main stack, the callers' frames among them:
  * while the block is marched, nothing runs on the main stack, and the

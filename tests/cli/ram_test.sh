@@ -82,16 +82,23 @@ stop() {
 # sym NAME: NAME's address (hexadecimal, no 0x) in the image whose symbols
 # are in $syms.
 sym() { awk -v n="$1" '$3 == n {print $1}' <<<"$syms"; }
-
-for elf in "$build/target/board-smoke.elf" "$build/target/board-smoke-b.elf"; do
-  image=$(basename "$elf" .elf)
-  syms=$(llvm-nm "$elf")
+# image_symbols ELF: ELF's symbols into $syms, and the addresses the checks
+# use (hexadecimal): the start-up test's function, .data's start, both
+# stacks' ends and the main stack's guard.
+image_symbols() {
+  syms=$(llvm-nm "$1")
   fn=$(sym board_ram_test)
   data=$(sym __data_start)
   guard=$(sym __stack_guard)
-  top=$(sym __stack_top)
-  etop=$(sym __exception_stack_top)
   bottom=$(sym __stack_bottom)
+  top=$(sym __stack_top)
+  ebottom=$(sym __exception_stack_bottom)
+  etop=$(sym __exception_stack_top)
+}
+
+for elf in "$build/target/board-smoke.elf" "$build/target/board-smoke-b.elf"; do
+  image=$(basename "$elf" .elf)
+  image_symbols "$elf"
 
   # The two halves, their ranges and their stacks.
   start "$image-calls" "$elf"
@@ -131,8 +138,7 @@ done
 fault='"event":"fault","check":"ram","value":null,"bound":null,"detail":"march"'
 for elf in "$build/target/plc-a.elf" "$build/target/plc-b.elf"; do
   image=$(basename "$elf" .elf)
-  syms=$(llvm-nm "$elf")
-  fn=$(sym board_ram_test)
+  image_symbols "$elf"
   word=$(printf '%x' $((16#$(sym __bss_start) + 8)))
   start "$image" "$elf"
   if ! stub "$tmp/$image.gdb" flip-after-write "$fn" "$word" >"$tmp/$image.out" 2>&1; then
@@ -189,12 +195,7 @@ block_first() {
 }
 for elf in "$build/target/plc-a.elf" "$build/target/plc-b.elf"; do
   image=$(basename "$elf" .elf)
-  syms=$(llvm-nm "$elf")
-  data=$(sym __data_start)
-  ebottom=$(sym __exception_stack_bottom)
-  etop=$(sym __exception_stack_top)
-  bottom=$(sym __stack_bottom)
-  top=$(sym __stack_top)
+  image_symbols "$elf"
   # .bss's tenth word, in the region that starts at .data.
   for case in "bss $data $(printf '%x' $((16#$(sym __bss_start) + 8 * 10))) main" \
     "exception_stack $ebottom $(printf '%x' $((16#$ebottom + 8 * (kblock + 3)))) main" \
