@@ -70,6 +70,12 @@ void FlashedPlc::step(hal::CanPort& field, hal::CanPort& link, std::uint64_t now
   engine_.poll(now_us);
 }
 
+void FlashedPlc::background(BoardBackground& work, std::uint64_t stepped_us) {
+  if (!log_held()) {
+    work.run(stepped_us);
+  }
+}
+
 EngineEvent FlashedPlc::health_record(const Health& health, std::uint64_t now_us) const {
   switch (health_step_) {
     case 0U:

@@ -31,6 +31,23 @@
 
 namespace plc {
 
+/**
+ * @brief What the board does in a pass once the pass's STO half has left:
+ * its self-tests (the image's CRC slice, a step of the runtime RAM test)
+ * and its log. FlashedPlc::background() decides when it runs.
+ */
+class BoardBackground {
+ public:
+  BoardBackground() = default;
+  BoardBackground(const BoardBackground&) = delete;
+  BoardBackground& operator=(const BoardBackground&) = delete;
+  BoardBackground(BoardBackground&&) = delete;
+  BoardBackground& operator=(BoardBackground&&) = delete;
+  virtual ~BoardBackground() = default;
+  /// Background context, @p stepped_us the time the pass's step ended.
+  virtual void run(std::uint64_t stepped_us) = 0;
+};
+
 class FlashedPlc {
  public:
   /// Health figures are logged this often (the stack's high-water mark).
@@ -71,6 +88,14 @@ class FlashedPlc {
   /// true when they were logged: the board starts its next period), then
   /// the engine's events; nothing while log_held().
   [[nodiscard]] bool drain(EventSink& log, const Health& health, std::uint64_t now_us);
+
+  /**
+   * @brief Background context, after step(): the board's @p work, unless a
+   * decided cycle's STO half waits for the peer's verdict (log_held()). The
+   * safety output never waits for a self-test or a log line; a pass that
+   * ends the wait (the verdict, or the peer deadline) runs the work.
+   */
+  void background(BoardBackground& work, std::uint64_t stepped_us);
 
   /// The log waits: the STO half of a decided cycle waits for the peer's
   /// verdict, and no UART byte may delay it (the board's loop holds its

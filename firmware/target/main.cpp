@@ -4,9 +4,10 @@
  * up, the parameter block checked, then the cyclic executive for ever.
  *
  * The one loop: take the controller's received frames (the engine sends its
- * link verdict and STO half from there), let time pass, then the UART log
- * (not while a decided cycle's STO half waits for the peer's verdict),
- * then sleep in WFI until the engine's next deadline, a received frame (the
+ * link verdict and STO half from there), let time pass, then the
+ * self-tests and the UART log (FlashedPlc::background(): not while a
+ * decided cycle's STO half waits for the peer's verdict), then sleep in WFI
+ * until the engine's next deadline, a received frame (the
  * controller's receive interrupt, forwarded by the GIC but never taken) or
  * the fallback poll, whichever is first.
  * A pass reads the counter twice: before the engine's step (the time of the
@@ -69,9 +70,9 @@ constexpr std::uint64_t kFallbackPoll_us = 10'000U;
  * The image's code and constants read per pass for their CRC-32 (never while
  * an STO half waits; the pass that ends such a wait reads again). A pass
  * comes at least every fallback poll after the last one's step, so a sweep
- * of channel B's 100,928 bytes takes at most 198 passes, about 2.0 s, and a
+ * of channel B's 100,976 bytes takes at most 198 passes, about 2.0 s, and a
  * byte that changes behind the sweep is found by the end of the next: 4.0 s
- * at most (channel A's 64,880 bytes: 2.5 s). A table-driven CRC-32 costs
+ * at most (channel A's 64,912 bytes: 2.5 s). A table-driven CRC-32 costs
  * about 4 µs for 512 bytes on a Cortex-A53 at 1 GHz.
  */
 constexpr std::size_t kImageSliceBytes = 512U;
@@ -214,12 +215,10 @@ void ram_sweep_step_or_halt() {
   }
 }
 
-/// After the pass's STO half has left (the caller checks that none waits):
-/// the image's CRC slice and a step of the runtime RAM test, each halting
+/// The image's CRC slice and a step of the runtime RAM test, each halting
 /// the core on a fault, their time since @p stepped_us into @p health.
-void background_work(plc::ImageCheck& image, bool image_intact, bool ram_tested,
-                     const hal::Clock& clock, std::uint64_t stepped_us,
-                     plc::FlashedPlc::Health& health) {
+void self_tests(plc::ImageCheck& image, bool image_intact, bool ram_tested, const hal::Clock& clock,
+                std::uint64_t stepped_us, plc::FlashedPlc::Health& health) {
   // An image refused at boot keeps naming why instead.
   if (image_intact && image.slice() == plc::ImageCheck::Result::kCorrupt) {
     target::panic("image_crc: the code or its constants changed");
@@ -233,8 +232,7 @@ void background_work(plc::ImageCheck& image, bool image_intact, bool ram_tested,
   }
 }
 
-/// After the pass's STO half has left (the caller checks that none waits):
-/// the stack scan when a health record is due, then the log to the UART.
+/// The stack scan when a health record is due, then the log to the UART.
 void scan_and_log(plc::FlashedPlc& plc, plc::LineLog& log, plc::FlashedPlc::Health& health,
                   std::uint64_t stepped_us) {
   if (plc.health_due(stepped_us)) {  // the scan reads the whole painted stack
@@ -246,6 +244,35 @@ void scan_and_log(plc::FlashedPlc& plc, plc::LineLog& log, plc::FlashedPlc::Heal
   }
   (void)log.flush();  // a full UART keeps the rest for the next pass
 }
+
+/// A pass's work once its STO half has left (FlashedPlc::background()
+/// decides when): the self-tests, then the log.
+class PassBackground final : public plc::BoardBackground {
+ public:
+  PassBackground(plc::FlashedPlc& plc, plc::LineLog& log, plc::ImageCheck& image, bool image_intact,
+                 bool ram_tested, const hal::Clock& clock, plc::FlashedPlc::Health& health)
+      : plc_{plc},
+        log_{log},
+        image_{image},
+        image_intact_{image_intact},
+        ram_tested_{ram_tested},
+        clock_{clock},
+        health_{health} {}
+
+  void run(std::uint64_t stepped_us) override {
+    self_tests(image_, image_intact_, ram_tested_, clock_, stepped_us, health_);
+    scan_and_log(plc_, log_, health_, stepped_us);
+  }
+
+ private:
+  plc::FlashedPlc& plc_;
+  plc::LineLog& log_;
+  plc::ImageCheck& image_;
+  bool image_intact_;
+  bool ram_tested_;
+  const hal::Clock& clock_;
+  plc::FlashedPlc::Health& health_;
+};
 
 }  // namespace
 
@@ -273,8 +300,9 @@ extern "C" void target_main() {
   // naming that fault instead of halting on it.
   const target::RamVerdict ram = target::ram_test_result();
   start_plc(plc, image_intact, ram, clock, can, id);
-  const bool ram_tested = ram == target::RamVerdict::kPassed;
   plc::FlashedPlc::Health health{};
+  PassBackground background{plc,   log,   image, image_intact, ram == target::RamVerdict::kPassed,
+                            clock, health};
   for (;;) {  // the cyclic executive: the MCU's whole life
     const std::uint64_t now = read_now_us(clock);
     pass.advance_to(now);
@@ -294,10 +322,7 @@ extern "C" void target_main() {
     if (!target::stack_reserve_intact()) {
       target::panic("stack overflow: its last reserve is written");
     }
-    if (!plc.log_held()) {  // the cycle's STO half first, then the background work
-      background_work(image, image_intact, ram_tested, clock, stepped, health);
-      scan_and_log(plc, log, health, stepped);
-    }
+    plc.background(background, stepped);  // not while the cycle's STO half waits
     const std::uint64_t due = plc.next_deadline_us(now);
     const std::uint64_t poll = stepped + poll_us;
     const std::uint64_t until = due < poll ? due : poll;

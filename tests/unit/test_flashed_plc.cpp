@@ -62,6 +62,20 @@ plc::ParamBuffer good_image() {
   return out;
 }
 
+/// The board's background work as main.cpp's: the self-tests (here: the
+/// frames the drive had received when they ran), then the log.
+struct Background final : plc::BoardBackground {
+  plc::FlashedPlc& plc;
+  Events& log;
+  const hal::VirtualPort& drive;
+  std::vector<std::size_t> drive_frames_seen;  ///< one entry a run
+  Background(plc::FlashedPlc& p, Events& l, const hal::VirtualPort& d) : plc{p}, log{l}, drive{d} {}
+  void run(std::uint64_t stepped_us) override {
+    drive_frames_seen.push_back(drive.queued());
+    (void)plc.drain(log, plc::FlashedPlc::Health{1234U, 56U, 78U}, stepped_us);
+  }
+};
+
 /// One flashed channel A on virtual buses, a drive listening on the field bus.
 struct Board {
   hal::VirtualBus field_bus;
@@ -72,18 +86,20 @@ struct Board {
   plc::CoreA core;
   plc::FlashedPlc plc;
   Events log;
+  Background background{plc, log, *drive};
 
   [[nodiscard]] bool boot(const plc::ParamBuffer& block) {
     field_bus.advance_to(kBoot_us);
     link_bus.advance_to(kBoot_us);
     return plc.boot(block.data(), block.size(), plc::ChannelId::kA, core, *field, *link, kBoot_us);
   }
-  /// One pass of the main loop at @p t_us: the frames up to then, time, the log.
+  /// One pass of the main loop at @p t_us: the frames up to then, time,
+  /// the background work.
   void pass(std::uint64_t t_us) {
     field_bus.advance_to(t_us);
     link_bus.advance_to(t_us);
     plc.step(*field, *link, t_us);
-    (void)plc.drain(log, plc::FlashedPlc::Health{1234U, 56U, 78U}, t_us);
+    plc.background(background, t_us);
   }
   /// The main loop for @p duration_us of nothing but time, 1 ms a pass.
   void run(std::uint64_t duration_us) {
@@ -273,6 +289,48 @@ void a_silent_peer_holds_the_log_no_longer_than_the_peer_deadline(void** /*state
   assert_int_equal(sto_halves(*d.b.drive), 1);
   assert_int_equal(d.b.log.count("start:channel_a"), 1);
   assert_int_equal(d.b.log.count("link:peer_verdict_missing"), 1);
+}
+
+void a_drain_outside_the_background_work_takes_no_event_while_the_sto_half_waits(void** /*state*/) {
+  DecidedBoard d;
+  (void)d.b.plc.drain(d.b.log, plc::FlashedPlc::Health{1234U, 56U, 78U}, kBoot_us + 1200U);
+  assert_int_equal(d.b.log.lines.size(), 0U);
+}
+
+void no_self_test_runs_while_the_cycles_sto_half_waits_for_the_peers_verdict(void** /*state*/) {
+  DecidedBoard d;
+  assert_true(d.b.plc.log_held());
+  assert_int_equal(d.b.background.drive_frames_seen.size(), 0U);
+  d.b.pass(kBoot_us + 1200U);  // the verdict not yet in: still nothing
+  assert_int_equal(d.b.background.drive_frames_seen.size(), 0U);
+}
+
+void the_pass_that_votes_runs_the_self_tests_after_its_sto_half_has_left(void** /*state*/) {
+  DecidedBoard d;
+  const std::size_t before = d.b.drive->queued();
+  assert_true(d.b.link_bus.inject(peer_verdict(d.producer.last_counter()), kBoot_us + 1500U));
+  d.b.pass(kBoot_us + 2000U);
+  assert_int_equal(d.b.background.drive_frames_seen.size(), 1U);
+  assert_int_equal(d.b.background.drive_frames_seen[0], before + 1U);  // the STO half was out
+  assert_int_equal(sto_halves(*d.b.drive), 1);
+}
+
+void a_silent_peer_holds_the_self_tests_no_longer_than_the_peer_deadline(void** /*state*/) {
+  DecidedBoard d;
+  const std::uint64_t deadline = d.b.plc.engine().next_deadline_us();
+  d.b.pass(deadline - 1U);
+  assert_int_equal(d.b.background.drive_frames_seen.size(), 0U);
+  d.b.pass(deadline);
+  assert_int_equal(d.b.background.drive_frames_seen.size(), 1U);
+}
+
+void a_channel_refused_at_boot_runs_its_self_tests_every_pass(void** /*state*/) {
+  Board b;
+  plc::ParamBuffer image = good_image();
+  image[100] ^= 0x01U;
+  assert_false(b.boot(image));
+  b.run(10000U);
+  assert_int_equal(b.background.drive_frames_seen.size(), 11U);
 }
 
 void a_pass_finding_the_next_cycle_before_the_peers_verdict_for_the_last_votes_both_with_theirs(
@@ -519,6 +577,11 @@ int main() {
       cmocka_unit_test(the_uart_log_refuses_an_event_while_part_of_a_line_is_held),
       cmocka_unit_test(no_log_line_leaves_while_the_cycles_sto_half_waits_for_the_peers_verdict),
       cmocka_unit_test(a_silent_peer_holds_the_log_no_longer_than_the_peer_deadline),
+      cmocka_unit_test(a_drain_outside_the_background_work_takes_no_event_while_the_sto_half_waits),
+      cmocka_unit_test(no_self_test_runs_while_the_cycles_sto_half_waits_for_the_peers_verdict),
+      cmocka_unit_test(the_pass_that_votes_runs_the_self_tests_after_its_sto_half_has_left),
+      cmocka_unit_test(a_silent_peer_holds_the_self_tests_no_longer_than_the_peer_deadline),
+      cmocka_unit_test(a_channel_refused_at_boot_runs_its_self_tests_every_pass),
       cmocka_unit_test(
           a_pass_finding_the_next_cycle_before_the_peers_verdict_for_the_last_votes_both_with_theirs),
       cmocka_unit_test(
