@@ -59,10 +59,12 @@ std::uint32_t check_clearance(const Config& config, const Bounds& bounds, const 
 }
 
 /// Approach velocity of each watched end point towards the nearest point of
-/// the operator's axis, found by clamping the height.
+/// the operator's axis, found by clamping the height. Every joint's rate is
+/// an input of the check: a non-finite one fails it, also where it moves no
+/// watched point (the propagation never reaches it there).
 void check_approach(const Chain& chain, const std::array<Vec3, kEndPoints>& velocity,
-                    const Vec3& handle, real height_m, real max_approach_m_s,
-                    std::uint32_t watched_points, Verdict& v) {
+                    const Joints& rate_rad_s, const Vec3& handle, real height_m,
+                    real max_approach_m_s, std::uint32_t watched_points, Verdict& v) {
   v.max_approach_m_s = -std::numeric_limits<real>::infinity();
   v.approach_ok = true;
   bool nan_seen = false;
@@ -85,6 +87,12 @@ void check_approach(const Chain& chain, const std::array<Vec3, kEndPoints>& velo
       v.max_approach_m_s = approach;
       v.max_approach_point = static_cast<std::uint8_t>(i);
       nan_seen = std::isnan(approach);
+    }
+  }
+  for (std::size_t k = 0U; k < kAxes; ++k) {
+    if (!std::isfinite(rate_rad_s[k])) {
+      v.approach_ok = false;
+      v.max_approach_m_s = std::numeric_limits<real>::quiet_NaN();
     }
   }
 }
@@ -124,7 +132,8 @@ Verdict Monitor::judge(const Motion& m) const {
                        h.radius_m};
 
   const std::uint32_t watched_points = check_clearance(config_, bounds_, chain, person, v);
-  check_approach(chain, velocity, handle, h.height_m, bounds_.max_approach_m_s, watched_points, v);
+  check_approach(chain, velocity, m.rate_rad_s, handle, h.height_m, bounds_.max_approach_m_s,
+                 watched_points, v);
   return v;
 }
 

@@ -260,6 +260,22 @@ void a_nan_velocity_fails_the_checks_that_use_it(void** /*state*/) {
   expect_bit(r, canp::kVerdictJointAcc, true);
 }
 
+void a_nan_velocity_of_a_joint_past_every_monitored_capsule_fails_the_approach_check(
+    void** /*state*/) {
+  // Joint 6 moves none of the shipped cell's monitored points (capsules
+  // 1-3): its rate is an input of the check all the same.
+  plc::JointStateSi s;
+  s.qd_rad_s[5] = std::numeric_limits<double>::quiet_NaN();
+  expect_bit(check(s), canp::kVerdictRelVel, false);
+}
+
+void an_infinite_velocity_of_a_joint_past_every_monitored_capsule_fails_the_approach_check(
+    void** /*state*/) {
+  plc::JointStateSi s;
+  s.qd_rad_s[3] = -std::numeric_limits<double>::infinity();
+  expect_bit(check(s), canp::kVerdictRelVel, false);
+}
+
 void an_infinite_acceleration_fails_the_acceleration_check(void** /*state*/) {
   plc::JointStateSi s;
   s.qdd_rad_s2[0] = std::numeric_limits<double>::infinity();
@@ -308,6 +324,10 @@ int main() {
       cmocka_unit_test(moving_away_from_the_operator_is_no_approach),
       cmocka_unit_test(the_approach_is_measured_towards_the_nearest_point_of_the_axis),
       cmocka_unit_test(a_nan_velocity_fails_the_checks_that_use_it),
+      cmocka_unit_test(
+          a_nan_velocity_of_a_joint_past_every_monitored_capsule_fails_the_approach_check),
+      cmocka_unit_test(
+          an_infinite_velocity_of_a_joint_past_every_monitored_capsule_fails_the_approach_check),
       cmocka_unit_test(an_infinite_acceleration_fails_the_acceleration_check),
       cmocka_unit_test(a_nan_position_fails_every_check_that_uses_the_pose),
       cmocka_unit_test(a_resting_robot_in_the_reference_pose_passes_everything),
