@@ -12,6 +12,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <numbers>
 
 namespace plc {
 
@@ -115,5 +116,84 @@ struct CellConfig {
   LimitsConfig limits{};
   OperatorConfig op{};
 };
+
+/// The file's degrees in the record's radians.
+inline constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+/// A numeric range of CONFIG.md, in the file's units.
+struct Range {
+  double lo;
+  double hi;
+  bool lo_open;  ///< true: lo itself is refused
+};
+
+/// True when @p v, in the file's units times @p unit, lies in @p r (false
+/// for NaN). Scaling by a positive unit keeps the order, so a value the
+/// loader read in degrees and converted stays in the range converted alike.
+[[nodiscard]] constexpr bool in_range(double v, const Range& r, double unit = 1.0) {
+  return (r.lo_open ? v > r.lo * unit : v >= r.lo * unit) && v <= r.hi * unit;
+}
+
+/// The ranges of CONFIG.md's real keys, in the file's units: the loader
+/// reads each key in its range, and cell_values_in_range() holds a record
+/// (the flashed parameter image's) to the same.
+inline constexpr Range kLengthRange_m{-5.0, 5.0, false};         ///< dh a_m, d_m; operator offset_m
+inline constexpr Range kDhAngleRange_deg{-360.0, 360.0, false};  ///< alpha, theta offset
+inline constexpr Range kToolRange_m{-2.0, 2.0, false};
+inline constexpr Range kJointRange_deg{-720.0, 720.0, false};  ///< q_min, q_max, q_ref
+/// Below the largest speed the ICD's velocity field (int16 mrad/s) reports,
+/// 32.767 rad/s (1877 deg/s): a bound at or above it would pass a reading
+/// that saturated there.
+inline constexpr Range kJointSpeedRange_deg_s{0.0, 1800.0, true};
+inline constexpr Range kJointAccelRange_deg_s2{0.0, 36000.0, true};
+inline constexpr Range kCapsuleRadiusRange_m{0.0, 2.0, false};
+/// tcp_speed_max_m_s, stop_time_s, max_rel_velocity_m_s.
+inline constexpr Range kLimitRange{0.0, 10.0, true};
+inline constexpr Range kMinDistanceRange_m{0.0, 10.0, false};
+inline constexpr Range kOperatorRadiusRange_m{0.0, 2.0, true};
+inline constexpr Range kOperatorHeightRange_m{0.0, 3.0, true};
+
+/// True when every value of @p c is one the loader accepts from a file:
+/// the cycle timing, each real in its range (in the record's units), each
+/// joint range non-empty and holding its reference, the optional limits
+/// where given, 1 to 7 capsules monitored. A parameter image's CRC says its
+/// bytes are the ones written, not that their writer kept these rules.
+[[nodiscard]] constexpr bool cell_values_in_range(const CellConfig& c) {
+  const auto all_in = [](const auto& values, const Range& r, double unit) {
+    bool ok = true;
+    for (const double v : values) {
+      ok = ok && in_range(v, r, unit);
+    }
+    return ok;
+  };
+  const RobotConfig& r = c.robot;
+  bool ok = cycle_timing_in_range(c.cycle);
+  for (const DhRow& row : r.dh) {
+    ok = ok && in_range(row.a_m, kLengthRange_m) && in_range(row.d_m, kLengthRange_m) &&
+         in_range(row.alpha_rad, kDhAngleRange_deg, kDegToRad) &&
+         in_range(row.theta_offset_rad, kDhAngleRange_deg, kDegToRad);
+  }
+  ok = ok && all_in(r.tool_m, kToolRange_m, 1.0) &&
+       all_in(r.q_min_rad, kJointRange_deg, kDegToRad) &&
+       all_in(r.q_max_rad, kJointRange_deg, kDegToRad) &&
+       all_in(r.q_ref_rad, kJointRange_deg, kDegToRad) &&
+       all_in(r.qdot_max_rad_s, kJointSpeedRange_deg_s, kDegToRad) &&
+       all_in(r.qddot_max_rad_s2, kJointAccelRange_deg_s2, kDegToRad) &&
+       all_in(r.capsule_radius_m, kCapsuleRadiusRange_m, 1.0);
+  for (std::size_t k = 0U; k < kJointCount; ++k) {
+    ok = ok && r.q_min_rad[k] < r.q_max_rad[k] && r.q_ref_rad[k] >= r.q_min_rad[k] &&
+         r.q_ref_rad[k] <= r.q_max_rad[k];
+  }
+  const LimitsConfig& l = c.limits;
+  ok = ok && in_range(l.tcp_speed_max_m_s, kLimitRange) && in_range(l.stop_time_s, kLimitRange) &&
+       (!l.min_distance_given || in_range(l.min_distance_m, kMinDistanceRange_m)) &&
+       (!l.max_rel_velocity_given || in_range(l.max_rel_velocity_m_s, kLimitRange));
+  const OperatorConfig& o = c.op;
+  constexpr std::uint32_t kAllCapsules = (1U << kCapsuleCount) - 1U;
+  return ok && all_in(o.offset_m, kLengthRange_m, 1.0) &&
+         in_range(o.radius_m, kOperatorRadiusRange_m) &&
+         in_range(o.height_m, kOperatorHeightRange_m) && o.monitored_mask != 0U &&
+         (o.monitored_mask & ~kAllCapsules) == 0U;
+}
 
 }  // namespace plc

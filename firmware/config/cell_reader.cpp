@@ -207,15 +207,8 @@ const toml::array* require_array(Checker& chk, const toml::table& table, const K
   return arr;
 }
 
-// Only read_real checks a range itself; the sections pass theirs to it.
-namespace {
-
-bool in_range(double v, const Range& r) {
-  return (r.lo_open ? v > r.lo : v >= r.lo) && v <= r.hi;
-}
-
-}  // namespace
-
+// Only read_real checks a range itself (plc::in_range); the sections pass
+// theirs to it.
 /// A real value: TOML integer or float, finite, inside @p range.
 bool read_real(Checker& chk, const toml::node* node, const KeyPath& path, const Range& range,
                double& out) {

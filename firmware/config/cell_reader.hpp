@@ -58,12 +58,7 @@ class KeyPath {
   std::array<char, kLoadKeyCapacity> buf_{};
 };
 
-/// Inclusive or exclusive numeric range with its printable form.
-struct Range {
-  double lo;
-  double hi;
-  bool lo_open;  ///< true: lo itself is refused
-};
+using plc::Range;  // the one of cell_config.hpp, which the parameter image checks too
 
 /// The shortest text that reads back as @p v ("0.35", "3600.0001", "nan").
 void number_text(double v, NumberText& out);

@@ -12,7 +12,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <numbers>
 #include <string_view>
 
 #include "firmware/config/cell_reader.hpp"
@@ -22,7 +21,6 @@ namespace {
 
 using namespace cellfile;
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr std::size_t kMaxFileBytes = 1U << 20U;  // a cell file is a few kB
 
 bool load_cycle(Checker& chk, const toml::table& t, CycleConfig& c) {
@@ -59,14 +57,6 @@ bool load_bus(Checker& chk, const toml::table& t, BusConfig& b) {
          read_ifname(chk, t, p, "field", b.field) && read_ifname(chk, t, p, "link", b.link);
 }
 
-constexpr Range kLength{-5.0, 5.0, false};
-constexpr Range kAngleDeg{-360.0, 360.0, false};
-constexpr Range kJointDeg{-720.0, 720.0, false};
-/// Below the largest speed the ICD's velocity field (int16 mrad/s) reports,
-/// 32.767 rad/s (1877 deg/s): a bound at or above it would pass a reading
-/// that saturated there.
-constexpr Range kJointSpeedDegS{0.0, 1800.0, true};
-
 bool load_dh(Checker& chk, const toml::table& robot, const KeyPath& parent,
              std::array<DhRow, kJointCount>& dh) {
   const KeyPath path{parent, "dh"};
@@ -86,10 +76,10 @@ bool load_dh(Checker& chk, const toml::table& robot, const KeyPath& parent,
     }
     double alpha_deg = 0.0;
     double offset_deg = 0.0;
-    if (!read_real_key(chk, *row, row_path, "a_m", kLength, dh[j].a_m) ||
-        !read_real_key(chk, *row, row_path, "alpha_deg", kAngleDeg, alpha_deg) ||
-        !read_real_key(chk, *row, row_path, "d_m", kLength, dh[j].d_m) ||
-        !read_real_key(chk, *row, row_path, "theta_offset_deg", kAngleDeg, offset_deg)) {
+    if (!read_real_key(chk, *row, row_path, "a_m", kLengthRange_m, dh[j].a_m) ||
+        !read_real_key(chk, *row, row_path, "alpha_deg", kDhAngleRange_deg, alpha_deg) ||
+        !read_real_key(chk, *row, row_path, "d_m", kLengthRange_m, dh[j].d_m) ||
+        !read_real_key(chk, *row, row_path, "theta_offset_deg", kDhAngleRange_deg, offset_deg)) {
       return false;
     }
     dh[j].alpha_rad = alpha_deg * kDegToRad;
@@ -107,14 +97,15 @@ bool load_robot(Checker& chk, const toml::table& t, RobotConfig& r) {
   }
   const bool read =
       load_dh(chk, t, p, r.dh) &&
-      read_real_array(chk, t, p, "tool_m", Range{-2.0, 2.0, false}, 1.0, r.tool_m) &&
-      read_real_array(chk, t, p, "q_min_deg", kJointDeg, kDegToRad, r.q_min_rad) &&
-      read_real_array(chk, t, p, "q_max_deg", kJointDeg, kDegToRad, r.q_max_rad) &&
-      read_real_array(chk, t, p, "qdot_max_deg_s", kJointSpeedDegS, kDegToRad, r.qdot_max_rad_s) &&
-      read_real_array(chk, t, p, "qddot_max_deg_s2", Range{0.0, 36000.0, true}, kDegToRad,
+      read_real_array(chk, t, p, "tool_m", kToolRange_m, 1.0, r.tool_m) &&
+      read_real_array(chk, t, p, "q_min_deg", kJointRange_deg, kDegToRad, r.q_min_rad) &&
+      read_real_array(chk, t, p, "q_max_deg", kJointRange_deg, kDegToRad, r.q_max_rad) &&
+      read_real_array(chk, t, p, "qdot_max_deg_s", kJointSpeedRange_deg_s, kDegToRad,
+                      r.qdot_max_rad_s) &&
+      read_real_array(chk, t, p, "qddot_max_deg_s2", kJointAccelRange_deg_s2, kDegToRad,
                       r.qddot_max_rad_s2) &&
-      read_real_array(chk, t, p, "q_ref_deg", kJointDeg, kDegToRad, r.q_ref_rad) &&
-      read_real_array(chk, t, p, "capsule_radius_m", Range{0.0, 2.0, false}, 1.0,
+      read_real_array(chk, t, p, "q_ref_deg", kJointRange_deg, kDegToRad, r.q_ref_rad) &&
+      read_real_array(chk, t, p, "capsule_radius_m", kCapsuleRadiusRange_m, 1.0,
                       r.capsule_radius_m);
   if (!read) {
     return false;
@@ -157,20 +148,19 @@ bool load_limits(Checker& chk, const toml::table& t, LimitsConfig& l) {
           {"tcp_speed_max_m_s", "stop_time_s", "min_distance_m", "max_rel_velocity_m_s"})) {
     return false;
   }
-  constexpr Range kPositive{0.0, 10.0, true};
-  if (!read_real_key(chk, t, p, "tcp_speed_max_m_s", kPositive, l.tcp_speed_max_m_s) ||
-      !read_real_key(chk, t, p, "stop_time_s", kPositive, l.stop_time_s)) {
+  if (!read_real_key(chk, t, p, "tcp_speed_max_m_s", kLimitRange, l.tcp_speed_max_m_s) ||
+      !read_real_key(chk, t, p, "stop_time_s", kLimitRange, l.stop_time_s)) {
     return false;
   }
   // Optional keys: the channels derive the defaults (CONFIG.md) themselves.
   l.min_distance_given = t.get("min_distance_m") != nullptr;
   l.max_rel_velocity_given = t.get("max_rel_velocity_m_s") != nullptr;
   if (l.min_distance_given &&
-      !read_real_key(chk, t, p, "min_distance_m", Range{0.0, 10.0, false}, l.min_distance_m)) {
+      !read_real_key(chk, t, p, "min_distance_m", kMinDistanceRange_m, l.min_distance_m)) {
     return false;
   }
   return !l.max_rel_velocity_given ||
-         read_real_key(chk, t, p, "max_rel_velocity_m_s", kPositive, l.max_rel_velocity_m_s);
+         read_real_key(chk, t, p, "max_rel_velocity_m_s", kLimitRange, l.max_rel_velocity_m_s);
 }
 
 bool load_monitored(Checker& chk, const toml::table& t, const KeyPath& parent,
@@ -220,7 +210,7 @@ bool load_operator(Checker& chk, const toml::table& t, OperatorConfig& o) {
           {"offset_m", "offset_frame", "radius_m", "height_m", "monitored_capsules"})) {
     return false;
   }
-  if (!read_real_array(chk, t, p, "offset_m", kLength, 1.0, o.offset_m)) {
+  if (!read_real_array(chk, t, p, "offset_m", kLengthRange_m, 1.0, o.offset_m)) {
     return false;
   }
   const KeyPath frame_path{p, "offset_frame"};
@@ -244,8 +234,8 @@ bool load_operator(Checker& chk, const toml::table& t, OperatorConfig& o) {
                         "unknown frame %s: expected \"flange\" or \"world\"", shown.data());
     return chk.fail(LoadFault::kBadValue, frame_path.c_str(), frame, reason.data());
   }
-  return read_real_key(chk, t, p, "radius_m", Range{0.0, 2.0, true}, o.radius_m) &&
-         read_real_key(chk, t, p, "height_m", Range{0.0, 3.0, true}, o.height_m) &&
+  return read_real_key(chk, t, p, "radius_m", kOperatorRadiusRange_m, o.radius_m) &&
+         read_real_key(chk, t, p, "height_m", kOperatorHeightRange_m, o.height_m) &&
          load_monitored(chk, t, p, o.monitored_mask);
 }
 

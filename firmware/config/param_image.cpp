@@ -193,17 +193,6 @@ struct Reader {
   }
 };
 
-/// The loader's structural rules that make the record meaningful to a channel
-/// (each channel still checks the ranges of its own parameters at init).
-bool values_in_range(const CellConfig& c) {
-  bool ok = cycle_timing_in_range(c.cycle);
-  for (std::size_t k = 0U; k < kJointCount; ++k) {
-    ok = ok && c.robot.q_min_rad[k] < c.robot.q_max_rad[k];
-  }
-  constexpr std::uint32_t kAllCapsules = (1U << kCapsuleCount) - 1U;
-  return ok && c.op.monitored_mask != 0U && (c.op.monitored_mask & ~kAllCapsules) == 0U;
-}
-
 }  // namespace
 
 const char* param_error_name(ParamError e) {
@@ -239,7 +228,7 @@ std::uint32_t param_crc32(const std::uint8_t* data, std::size_t length) {
 hal::Expected<std::size_t, ParamError> encode(const CellConfig& cell, std::uint32_t sig_a,
                                               std::uint32_t sig_b, ParamBuffer& out) {
   // Never write an image the firmware would refuse.
-  if (!values_in_range(cell)) {
+  if (!cell_values_in_range(cell)) {
     return hal::make_error(ParamError::kBadValue);
   }
   std::uint8_t* const base = out.data();
@@ -292,7 +281,7 @@ hal::Expected<DecodedImage, ParamError> decode(const std::uint8_t* data, std::si
   DecodedImage image;
   Reader r{data + kParamHeaderSize};
   fields(image.cell, r);
-  if (!r.valid || !values_in_range(image.cell)) {
+  if (!r.valid || !cell_values_in_range(image.cell)) {
     return hal::make_error(ParamError::kBadValue);
   }
   image.sig_a = get_u32(data + kSigAOffset);

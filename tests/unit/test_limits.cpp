@@ -118,6 +118,15 @@ void the_default_min_distance_is_stop_time_times_tcp_speed(void** /*state*/) {
   assert_near(b.max_rel_velocity_m_s, 1.30, 0.0);
 }
 
+void channel_bs_default_min_distance_is_the_binary64_product_it_signs(void** /*state*/) {
+  plc::CellConfig cell = testcells::shipped();
+  cell.limits.min_distance_given = false;
+  chb::Bounds b{};
+  assert_true(chb::derive_bounds(plc::to_channel_b(cell), b).accepted());
+  const double product = 0.35 * 1.3;  // 0.45499999999999996, not 0.455
+  assert_true(b.min_distance_m == static_cast<long double>(product));
+}
+
 void given_thresholds_override_the_defaults(void** /*state*/) {
   plc::CellConfig cell = testcells::shipped();
   cell.limits.min_distance_m = 0.6;
@@ -199,6 +208,7 @@ int main() {
       cmocka_unit_test(the_speed_bound_saturates_alone_when_the_stop_is_slow),
       cmocka_unit_test(a_lower_joint_maximum_caps_a_lever_arm_bound),
       cmocka_unit_test(the_default_min_distance_is_stop_time_times_tcp_speed),
+      cmocka_unit_test(channel_bs_default_min_distance_is_the_binary64_product_it_signs),
       cmocka_unit_test(given_thresholds_override_the_defaults),
       cmocka_unit_test(the_reference_tcp_is_reported_by_both_channels),
       cmocka_unit_test(a_zero_stopping_time_is_refused_by_both_channels_naming_it),

@@ -4,6 +4,7 @@
  * its layout, its round trip, and every way a bad image is refused.
  */
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -378,6 +379,108 @@ void an_srvt_of_zero_or_above_the_period_is_refused(void** /*state*/) {
   assert_true(taken(image_timed(4000U, 10000U, 4000U, 20000U)));
 }
 
+/// A real field of the payload and the range CONFIG.md gives its key, in
+/// the record's units (a degree key's range converted to radians).
+struct RealField {
+  const char* name;
+  std::size_t at;
+  plc::Range range;
+  double unit;
+};
+
+constexpr double kDeg = plc::kDegToRad;
+/// One field of each range (the first of an array, the first DH row).
+constexpr std::array<RealField, 16> kRealFields{{
+    {"dh[0].a_m", kDhA0At, plc::kLengthRange_m, 1.0},
+    {"dh[0].alpha_rad", kDhA0At + 8U, plc::kDhAngleRange_deg, kDeg},
+    {"dh[0].d_m", kDhA0At + 16U, plc::kLengthRange_m, 1.0},
+    {"dh[0].theta_offset_rad", kDhA0At + 24U, plc::kDhAngleRange_deg, kDeg},
+    {"tool_m[0]", 220U, plc::kToolRange_m, 1.0},
+    {"q_min_rad[0]", 244U, plc::kJointRange_deg, kDeg},
+    {"qdot_max_rad_s[0]", 340U, plc::kJointSpeedRange_deg_s, kDeg},
+    {"qddot_max_rad_s2[0]", 388U, plc::kJointAccelRange_deg_s2, kDeg},
+    {"capsule_radius_m[0]", 484U, plc::kCapsuleRadiusRange_m, 1.0},
+    {"tcp_speed_max_m_s", 540U, plc::kLimitRange, 1.0},
+    {"stop_time_s", 548U, plc::kLimitRange, 1.0},
+    {"min_distance_m", 556U, plc::kMinDistanceRange_m, 1.0},
+    {"max_rel_velocity_m_s", 565U, plc::kLimitRange, 1.0},
+    {"offset_m[0]", 574U, plc::kLengthRange_m, 1.0},
+    {"radius_m", 602U, plc::kOperatorRadiusRange_m, 1.0},
+    {"height_m", 610U, plc::kOperatorHeightRange_m, 1.0},
+}};
+
+/// The shipped cell with both optional limits given, so that every real
+/// field of the image is one the decoder reads as a value.
+plc::ParamBuffer image_with_every_value() {
+  plc::CellConfig cell = testcells::shipped();
+  cell.limits.min_distance_given = true;
+  cell.limits.min_distance_m = 0.455;
+  cell.limits.max_rel_velocity_given = true;
+  cell.limits.max_rel_velocity_m_s = 1.3;
+  return image_of(cell);
+}
+
+/// The image with @p f set to @p v (its CRC renewed) is taken, or not.
+void expect_taken(const RealField& f, double v, bool expected) {
+  plc::ParamBuffer b = image_with_every_value();
+  put_f64(b, f.at, v);
+  reseal(b);
+  const bool ok = taken(b);
+  if (ok != expected) {
+    print_error("%s = %.17g %s\n", f.name, v, ok ? "taken" : "refused");
+    fail();
+  }
+}
+
+void a_value_just_outside_its_keys_range_is_refused_even_with_a_good_crc(void** /*state*/) {
+  for (const RealField& f : kRealFields) {
+    const double lo = f.range.lo * f.unit;
+    const double hi = f.range.hi * f.unit;
+    const double below = f.range.lo_open ? lo : std::nextafter(lo, -1e300);
+    expect_taken(f, below, false);
+    expect_taken(f, std::nextafter(hi, 1e300), false);
+  }
+}
+
+void a_value_at_the_edge_of_its_keys_range_is_taken(void** /*state*/) {
+  for (const RealField& f : kRealFields) {
+    const double lo = f.range.lo * f.unit;
+    const double hi = f.range.hi * f.unit;
+    expect_taken(f, f.range.lo_open ? std::nextafter(lo, 1e300) : lo, true);
+    if (f.at != 244U) {  // q_min at 720 deg would be no joint range (a rule of its own, below)
+      expect_taken(f, hi, true);
+    }
+  }
+}
+
+void a_reference_pose_outside_its_joint_range_is_refused_even_with_a_good_crc(void** /*state*/) {
+  const plc::CellConfig cell = testcells::shipped();
+  plc::ParamBuffer b = shipped_image();
+  put_f64(b, 436U, std::nextafter(cell.robot.q_max_rad[0], 1e300));
+  reseal(b);
+  assert_int_equal(refusal(b), plc::ParamError::kBadValue);
+  put_f64(b, 436U, cell.robot.q_max_rad[0]);  // at the end of its range: taken
+  reseal(b);
+  assert_true(taken(b));
+}
+
+void a_joint_range_that_is_empty_is_refused_even_with_a_good_crc(void** /*state*/) {
+  const plc::CellConfig cell = testcells::shipped();
+  plc::ParamBuffer b = shipped_image();
+  put_f64(b, 292U, cell.robot.q_min_rad[0]);  // q_max = q_min
+  reseal(b);
+  assert_int_equal(refusal(b), plc::ParamError::kBadValue);
+}
+
+void encode_refuses_a_cell_with_a_negative_capsule_radius(void** /*state*/) {
+  plc::CellConfig cell = testcells::shipped();
+  cell.robot.capsule_radius_m[2] = -0.01;
+  plc::ParamBuffer b{};
+  const auto n = plc::encode(cell, kSigA, kSigB, b);
+  assert_false(n.has_value());
+  assert_int_equal(n.error(), plc::ParamError::kBadValue);
+}
+
 void a_flag_byte_other_than_0_or_1_is_refused(void** /*state*/) {
   plc::ParamBuffer b = shipped_image();
   b[kMinDistanceGivenAt] = 2U;
@@ -457,6 +560,11 @@ int main() {
       cmocka_unit_test(a_discrepancy_time_above_1000_ms_is_refused_and_1000_ms_is_taken),
       cmocka_unit_test(a_time_that_is_not_a_whole_millisecond_is_refused),
       cmocka_unit_test(an_srvt_of_zero_or_above_the_period_is_refused),
+      cmocka_unit_test(a_value_just_outside_its_keys_range_is_refused_even_with_a_good_crc),
+      cmocka_unit_test(a_value_at_the_edge_of_its_keys_range_is_taken),
+      cmocka_unit_test(a_reference_pose_outside_its_joint_range_is_refused_even_with_a_good_crc),
+      cmocka_unit_test(a_joint_range_that_is_empty_is_refused_even_with_a_good_crc),
+      cmocka_unit_test(encode_refuses_a_cell_with_a_negative_capsule_radius),
       cmocka_unit_test(a_flag_byte_other_than_0_or_1_is_refused),
       cmocka_unit_test(an_unknown_offset_frame_is_refused),
       cmocka_unit_test(encode_refuses_a_cell_with_a_nan_value),
