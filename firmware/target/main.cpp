@@ -70,9 +70,9 @@ constexpr std::uint64_t kFallbackPoll_us = 10'000U;
  * The image's code and constants read per pass for their CRC-32 (never while
  * an STO half waits; the pass that ends such a wait reads again). A pass
  * comes at least every fallback poll after the last one's step, so a sweep
- * of channel B's 100,976 bytes takes at most 198 passes, about 2.0 s, and a
- * byte that changes behind the sweep is found by the end of the next: 4.0 s
- * at most (channel A's 64,912 bytes: 2.5 s). A table-driven CRC-32 costs
+ * of channel B's 105,184 bytes takes at most 206 passes, about 2.1 s, and a
+ * byte that changes behind the sweep is found by the end of the next: 4.1 s
+ * at most (channel A's 64,976 bytes: 2.5 s). A table-driven CRC-32 costs
  * about 4 µs for 512 bytes on a Cortex-A53 at 1 GHz.
  */
 constexpr std::size_t kImageSliceBytes = 512U;
