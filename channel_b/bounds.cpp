@@ -63,14 +63,8 @@ BoundsOutcome derive_bounds(const Config& config, Bounds& out) {
     b.rate_ub_rad_s[k] = rate;
     b.accel_ub_rad_s2[k] = accel;
   }
-  // The default is the binary64 product, the value the signature holds
-  // (CONFIG.md): the channel uses what both channels signed, not a closer
-  // long double product.
-  const double default_distance_m =
-      static_cast<double>(task.stop_time_s) * static_cast<double>(task.tcp_speed_max_m_s);
-  b.min_distance_m =
-      task.min_distance_set ? task.min_distance_m : static_cast<real>(default_distance_m);
-  b.max_approach_m_s = task.max_approach_set ? task.max_approach_m_s : task.tcp_speed_max_m_s;
+  b.min_distance_m = task.min_distance_or_default_m();
+  b.max_approach_m_s = task.max_approach_or_default_m_s();
   b.tcp_at_ref_m = chain.end_point[kEndPoints - 1U];
   for (const real c : {b.tcp_at_ref_m.x, b.tcp_at_ref_m.y, b.tcp_at_ref_m.z}) {
     if (!std::isfinite(c)) {

@@ -99,13 +99,11 @@ bool fingerprint(const Config& c, std::uint32_t& signature) {
   for (const real r : c.link_radius_m) {
     s.real64(r);
   }
-  const double speed = static_cast<double>(c.task.tcp_speed_max_m_s);
-  const double stop = static_cast<double>(c.task.stop_time_s);
   s.real64(c.task.tcp_speed_max_m_s);
   s.real64(c.task.stop_time_s);
-  // Defaults are serialised as the binary64 product, as the specification says.
-  s.real64(c.task.min_distance_set ? c.task.min_distance_m : static_cast<real>(stop * speed));
-  s.real64(c.task.max_approach_set ? c.task.max_approach_m_s : static_cast<real>(speed));
+  // Defaults are serialised resolved, as the specification says.
+  s.real64(c.task.min_distance_or_default_m());
+  s.real64(c.task.max_approach_or_default_m_s());
   s.vec(c.human.handle_offset_m);
   s.word(c.human.offset_in_world ? 1U : 0U);
   s.real64(c.human.radius_m);

@@ -48,6 +48,19 @@ struct Task {
   bool min_distance_set{false};
   real max_approach_m_s{0.0L};
   bool max_approach_set{false};
+
+  /// The minimum distance: the one set, else the binary64 product of stop
+  /// time and TCP speed, the value the signature holds (not a closer long
+  /// double product: the channel uses what both channels signed).
+  [[nodiscard]] real min_distance_or_default_m() const {
+    return min_distance_set ? min_distance_m
+                            : static_cast<real>(static_cast<double>(stop_time_s) *
+                                                static_cast<double>(tcp_speed_max_m_s));
+  }
+  /// The approach bound: the one set, else the TCP speed bound.
+  [[nodiscard]] real max_approach_or_default_m_s() const {
+    return max_approach_set ? max_approach_m_s : tcp_speed_max_m_s;
+  }
 };
 
 /// The operator's capsule and which links are watched against it.

@@ -153,10 +153,16 @@ inline constexpr Range kMinDistanceRange_m{0.0, 10.0, false};
 inline constexpr Range kOperatorRadiusRange_m{0.0, 2.0, true};
 inline constexpr Range kOperatorHeightRange_m{0.0, 3.0, true};
 
+/// A joint's range q_min..q_max holds @p q (its reference pose), ends included.
+[[nodiscard]] constexpr bool joint_range_holds(double q_min, double q_max, double q) {
+  return q >= q_min && q <= q_max;
+}
+
 /// True when every value of @p c is one the loader accepts from a file:
 /// the cycle timing, each real in its range (in the record's units), each
 /// joint range non-empty and holding its reference, the optional limits
-/// where given, 1 to 7 capsules monitored. A parameter image's CRC says its
+/// in range where given and 0 where not (as LimitsConfig has them), 1 to 7
+/// capsules monitored. A parameter image's CRC says its
 /// bytes are the ones written, not that their writer kept these rules.
 [[nodiscard]] constexpr bool cell_values_in_range(const CellConfig& c) {
   const auto all_in = [](const auto& values, const Range& r, double unit) {
@@ -181,13 +187,15 @@ inline constexpr Range kOperatorHeightRange_m{0.0, 3.0, true};
        all_in(r.qddot_max_rad_s2, kJointAccelRange_deg_s2, kDegToRad) &&
        all_in(r.capsule_radius_m, kCapsuleRadiusRange_m, 1.0);
   for (std::size_t k = 0U; k < kJointCount; ++k) {
-    ok = ok && r.q_min_rad[k] < r.q_max_rad[k] && r.q_ref_rad[k] >= r.q_min_rad[k] &&
-         r.q_ref_rad[k] <= r.q_max_rad[k];
+    ok = ok && r.q_min_rad[k] < r.q_max_rad[k] &&
+         joint_range_holds(r.q_min_rad[k], r.q_max_rad[k], r.q_ref_rad[k]);
   }
   const LimitsConfig& l = c.limits;
   ok = ok && in_range(l.tcp_speed_max_m_s, kLimitRange) && in_range(l.stop_time_s, kLimitRange) &&
-       (!l.min_distance_given || in_range(l.min_distance_m, kMinDistanceRange_m)) &&
-       (!l.max_rel_velocity_given || in_range(l.max_rel_velocity_m_s, kLimitRange));
+       (l.min_distance_given ? in_range(l.min_distance_m, kMinDistanceRange_m)
+                             : l.min_distance_m == 0.0) &&
+       (l.max_rel_velocity_given ? in_range(l.max_rel_velocity_m_s, kLimitRange)
+                                 : l.max_rel_velocity_m_s == 0.0);
   const OperatorConfig& o = c.op;
   constexpr std::uint32_t kAllCapsules = (1U << kCapsuleCount) - 1U;
   return ok && all_in(o.offset_m, kLengthRange_m, 1.0) &&

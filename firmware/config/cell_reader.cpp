@@ -211,7 +211,7 @@ const toml::array* require_array(Checker& chk, const toml::table& table, const K
 // theirs to it.
 /// A real value: TOML integer or float, finite, inside @p range.
 bool read_real(Checker& chk, const toml::node* node, const KeyPath& path, const Range& range,
-               double& out) {
+               double& out, double unit) {
   if (node == nullptr || !chk.ok()) {
     return false;
   }
@@ -233,7 +233,12 @@ bool read_real(Checker& chk, const toml::node* node, const KeyPath& path, const 
   if (!in_range(v, range)) {
     return chk.fail_range(path.c_str(), node, text.data(), range, "");
   }
-  out = v;
+  // A positive value so small that its radians underflow to 0 would be
+  // refused by the parameter image (cell_values_in_range) and the channels.
+  if (!in_range(v * unit, range, unit)) {
+    return chk.fail_range(path.c_str(), node, text.data(), range, " once converted to SI");
+  }
+  out = v * unit;
   return true;
 }
 

@@ -110,9 +110,10 @@ class Checker {
                                                const KeyPath& path, const char* key,
                                                std::size_t length);
 
-/// A real value: TOML integer or float, finite, inside @p range.
+/// A real value: TOML integer or float, finite, inside @p range, and
+/// still inside it once converted by @p unit (file units to SI) into @p out.
 [[nodiscard]] bool read_real(Checker& chk, const toml::node* node, const KeyPath& path,
-                             const Range& range, double& out);
+                             const Range& range, double& out, double unit = 1.0);
 
 /// A whole number of milliseconds inside [lo, hi], converted to microseconds;
 /// @p note says where a bound comes from ("" when it is the key's own).
@@ -135,11 +136,9 @@ template <std::size_t N>
     return false;
   }
   for (std::size_t k = 0U; k < N; ++k) {
-    double v = 0.0;
-    if (!read_real(chk, arr->get(k), KeyPath{path, k}, range, v)) {
+    if (!read_real(chk, arr->get(k), KeyPath{path, k}, range, out[k], scale)) {
       return false;
     }
-    out[k] = v * scale;
   }
   return true;
 }

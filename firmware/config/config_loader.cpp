@@ -130,7 +130,7 @@ bool load_robot(Checker& chk, const toml::table& t, RobotConfig& r) {
       return chk.fail(LoadFault::kInconsistent, KeyPath{KeyPath{p, "q_max_deg"}, k}.c_str(),
                       qmax->get(k), reason.data());
     }
-    if (r.q_ref_rad[k] < r.q_min_rad[k] || r.q_ref_rad[k] > r.q_max_rad[k]) {
+    if (!joint_range_holds(r.q_min_rad[k], r.q_max_rad[k], r.q_ref_rad[k])) {
       (void)std::snprintf(reason.data(), reason.size(),
                           "%s is outside q_min_deg..q_max_deg of the same joint (%s..%s)",
                           ref.data(), lo.data(), hi.data());

@@ -70,10 +70,16 @@ void FlashedPlc::step(hal::CanPort& field, hal::CanPort& link, std::uint64_t now
   engine_.poll(now_us);
 }
 
-void FlashedPlc::background(BoardBackground& work, std::uint64_t stepped_us) {
-  if (!log_held()) {
-    work.run(stepped_us);
+std::uint64_t FlashedPlc::pass(hal::CanPort* field, hal::CanPort* link, std::uint64_t now_us,
+                               BoardPass& board) {
+  if (field != nullptr && link != nullptr) {
+    step(*field, *link, now_us);
   }
+  const std::uint64_t stepped_us = board.after_step(now_us);
+  if (!log_held()) {
+    board.background(stepped_us);
+  }
+  return stepped_us;
 }
 
 EngineEvent FlashedPlc::health_record(const Health& health, std::uint64_t now_us) const {

@@ -32,20 +32,27 @@
 namespace plc {
 
 /**
- * @brief What the board does in a pass once the pass's STO half has left:
- * its self-tests (the image's CRC slice, a step of the runtime RAM test)
- * and its log. FlashedPlc::background() decides when it runs.
+ * @brief What the board does in each pass of its loop around the engine's
+ * step; FlashedPlc::pass() calls it, in its order, and nothing else does.
  */
-class BoardBackground {
+class BoardPass {
  public:
-  BoardBackground() = default;
-  BoardBackground(const BoardBackground&) = delete;
-  BoardBackground& operator=(const BoardBackground&) = delete;
-  BoardBackground(BoardBackground&&) = delete;
-  BoardBackground& operator=(BoardBackground&&) = delete;
-  virtual ~BoardBackground() = default;
-  /// Background context, @p stepped_us the time the pass's step ended.
-  virtual void run(std::uint64_t stepped_us) = 0;
+  BoardPass() = default;
+  BoardPass(const BoardPass&) = delete;
+  BoardPass& operator=(const BoardPass&) = delete;
+  BoardPass(BoardPass&&) = delete;
+  BoardPass& operator=(BoardPass&&) = delete;
+  virtual ~BoardPass() = default;
+
+ private:
+  friend class FlashedPlc;
+  /// After every step, also while an STO half waits: the step's end (the
+  /// board reads its counter), its figures, the stack check. @return the
+  /// time the step ended
+  [[nodiscard]] virtual std::uint64_t after_step(std::uint64_t now_us) = 0;
+  /// Once the pass's STO half has left: the board's self-tests (the
+  /// image's CRC slice, a step of the runtime RAM test) and its log.
+  virtual void background(std::uint64_t stepped_us) = 0;
 };
 
 class FlashedPlc {
@@ -90,12 +97,16 @@ class FlashedPlc {
   [[nodiscard]] bool drain(EventSink& log, const Health& health, std::uint64_t now_us);
 
   /**
-   * @brief Background context, after step(): the board's @p work, unless a
-   * decided cycle's STO half waits for the peer's verdict (log_held()). The
-   * safety output never waits for a self-test or a log line; a pass that
-   * ends the wait (the verdict, or the peer deadline) runs the work.
+   * @brief One pass of the board's loop at @p now_us: step() on the ports
+   * (none when the controller did not start: the channel was refused),
+   * then @p board's after_step(), then its background() unless a decided
+   * cycle's STO half waits for the peer's verdict (log_held()). The safety
+   * output never waits for a self-test or a log line; the pass that ends
+   * the wait (the verdict, or the peer deadline) runs them.
+   * @return the time the step ended (after_step())
    */
-  void background(BoardBackground& work, std::uint64_t stepped_us);
+  [[nodiscard]] std::uint64_t pass(hal::CanPort* field, hal::CanPort* link, std::uint64_t now_us,
+                                   BoardPass& board);
 
   /// The log waits: the STO half of a decided cycle waits for the peer's
   /// verdict, and no UART byte may delay it (the board's loop holds its

@@ -5,7 +5,7 @@
  *
  * The one loop: take the controller's received frames (the engine sends its
  * link verdict and STO half from there), let time pass, then the
- * self-tests and the UART log (FlashedPlc::background(): not while a
+ * self-tests and the UART log (FlashedPlc::pass(): not while a
  * decided cycle's STO half waits for the peer's verdict), then sleep in WFI
  * until the engine's next deadline, a received frame (the
  * controller's receive interrupt, forwarded by the GIC but never taken) or
@@ -245,32 +245,47 @@ void scan_and_log(plc::FlashedPlc& plc, plc::LineLog& log, plc::FlashedPlc::Heal
   (void)log.flush();  // a full UART keeps the rest for the next pass
 }
 
-/// A pass's work once its STO half has left (FlashedPlc::background()
-/// decides when): the self-tests, then the log.
-class PassBackground final : public plc::BoardBackground {
+/// The board's part of each pass (FlashedPlc::pass() calls it in order).
+class BoardLoop final : public plc::BoardPass {
  public:
-  PassBackground(plc::FlashedPlc& plc, plc::LineLog& log, plc::ImageCheck& image, bool image_intact,
-                 bool ram_tested, const hal::Clock& clock, plc::FlashedPlc::Health& health)
+  BoardLoop(plc::FlashedPlc& plc, plc::LineLog& log, plc::ImageCheck& image, bool image_intact,
+            bool ram_tested, const hal::Clock& clock, hal::VirtualClock& pass_time,
+            plc::FlashedPlc::Health& health)
       : plc_{plc},
         log_{log},
         image_{image},
         image_intact_{image_intact},
         ram_tested_{ram_tested},
         clock_{clock},
+        pass_time_{pass_time},
         health_{health} {}
 
-  void run(std::uint64_t stepped_us) override {
+ private:
+  std::uint64_t after_step(std::uint64_t now_us) override {
+    const std::uint64_t stepped_us = read_now_us(clock_);
+    pass_time_.advance_to(stepped_us);
+    const std::uint64_t took_us = stepped_us - now_us;
+    if (took_us > health_.longest_step_us) {
+      health_.longest_step_us = static_cast<std::uint32_t>(took_us);
+    }
+    if (!target::stack_reserve_intact()) {
+      target::panic("stack overflow: its last reserve is written");
+    }
+    return stepped_us;
+  }
+
+  void background(std::uint64_t stepped_us) override {
     self_tests(image_, image_intact_, ram_tested_, clock_, stepped_us, health_);
     scan_and_log(plc_, log_, health_, stepped_us);
   }
 
- private:
   plc::FlashedPlc& plc_;
   plc::LineLog& log_;
   plc::ImageCheck& image_;
   bool image_intact_;
   bool ram_tested_;
   const hal::Clock& clock_;
+  hal::VirtualClock& pass_time_;
   plc::FlashedPlc::Health& health_;
 };
 
@@ -301,8 +316,8 @@ extern "C" void target_main() {
   const target::RamVerdict ram = target::ram_test_result();
   start_plc(plc, image_intact, ram, clock, can, id);
   plc::FlashedPlc::Health health{};
-  PassBackground background{plc,   log,   image, image_intact, ram == target::RamVerdict::kPassed,
-                            clock, health};
+  BoardLoop board{plc,   log,  image, image_intact, ram == target::RamVerdict::kPassed,
+                  clock, pass, health};
   for (;;) {  // the cyclic executive: the MCU's whole life
     const std::uint64_t now = read_now_us(clock);
     pass.advance_to(now);
@@ -311,18 +326,10 @@ extern "C" void target_main() {
       // the interrupt again, so none waits for the fallback poll.
       can.field->acknowledge_rx();
       can.link->acknowledge_rx();
-      plc.step(*can.field, *can.link, now);
     }
-    const std::uint64_t stepped = read_now_us(clock);
-    pass.advance_to(stepped);
-    const std::uint64_t took_us = stepped - now;
-    if (took_us > health.longest_step_us) {
-      health.longest_step_us = static_cast<std::uint32_t>(took_us);
-    }
-    if (!target::stack_reserve_intact()) {
-      target::panic("stack overflow: its last reserve is written");
-    }
-    plc.background(background, stepped);  // not while the cycle's STO half waits
+    // The step, then the board's figures, then (not while the cycle's STO
+    // half waits) its self-tests and log.
+    const std::uint64_t stepped = plc.pass(can.field, can.link, now, board);
     const std::uint64_t due = plc.next_deadline_us(now);
     const std::uint64_t poll = stepped + poll_us;
     const std::uint64_t until = due < poll ? due : poll;

@@ -21,7 +21,7 @@
 #  - a byte of constants flipped in a running image (through QEMU's gdb
 #    stub, which writes past the MMU's read-only mapping) halts it with
 #    "PANIC: image_crc" within 10 s (two sweeps at the fallback poll: at most
-#    4.0 s), and not before the flip.
+#    4.1 s), and not before the flip.
 # Ends with "image_integrity.sh: N passed, M failed"; exit 0 only if M = 0.
 set -uo pipefail
 build=${1:-build}

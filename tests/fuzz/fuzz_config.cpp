@@ -6,7 +6,8 @@
  * The loader must accept or refuse, never crash, hang or leak (toml++ parses
  * with exceptions off). On top of that:
  *  - an accepted cell obeys every range of docs/CONFIG.md, checked here again
- *    on the converted (SI) values;
+ *    on the converted (SI) values, and the parameter image takes it
+ *    (plc::cell_values_in_range);
  *  - a refused file gives a NUL-terminated message that starts with the
  *    source name and names the key and the line the error names (if any);
  *  - the verdict, the message and the cell do not depend on anything but the
@@ -69,6 +70,9 @@ void check_accepted(const plc::CellConfig& c) {
              cy.discrepancy_us <= 1000000U);
   // The parameter image's form of the same rules agrees with them.
   FUZZ_CHECK(plc::cycle_timing_in_range(cy));
+  // And of all its rules on values: a cell the loader takes, plc-param
+  // writes and the firmware decodes.
+  FUZZ_CHECK(plc::cell_values_in_range(c));
   FUZZ_CHECK(good_ifname(c.bus.field) && good_ifname(c.bus.link));
 
   const plc::RobotConfig& r = c.robot;

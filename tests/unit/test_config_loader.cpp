@@ -195,6 +195,9 @@ REFUSED(a_negative_capsule_radius_is_refused_with_value_and_range, "negative_rad
         "robot.capsule_radius_m[1]", "-0.2 is out of range [0, 2]")
 REFUSED(a_zero_joint_speed_limit_is_refused_against_an_open_range, "zero_joint_speed", kOutOfRange,
         "robot.qdot_max_deg_s[0]", "0 is out of range (0, 1800]")
+REFUSED(a_joint_speed_limit_whose_radians_underflow_to_zero_is_refused,
+        "joint_speed_vanishing_in_radians", kOutOfRange, "robot.qdot_max_deg_s[0]",
+        "1e-322 is out of range (0, 1800] once converted to SI")
 REFUSED(a_joint_speed_limit_beyond_the_icds_velocity_field_is_refused,
         "joint_speed_beyond_velocity_field", kOutOfRange, "robot.qdot_max_deg_s[0]",
         "1900 is out of range (0, 1800]")
@@ -255,6 +258,7 @@ int main() {
       cmocka_unit_test(a_negative_capsule_radius_is_refused_with_value_and_range),
       cmocka_unit_test(a_zero_joint_speed_limit_is_refused_against_an_open_range),
       cmocka_unit_test(a_discrepancy_time_under_three_periods_is_refused_naming_them),
+      cmocka_unit_test(a_joint_speed_limit_whose_radians_underflow_to_zero_is_refused),
       cmocka_unit_test(a_joint_speed_limit_beyond_the_icds_velocity_field_is_refused),
       cmocka_unit_test(an_empty_joint_range_is_refused_with_both_ends),
       cmocka_unit_test(a_reference_pose_outside_the_range_is_refused_with_the_range),

@@ -62,16 +62,24 @@ plc::ParamBuffer good_image() {
   return out;
 }
 
-/// The board's background work as main.cpp's: the self-tests (here: the
-/// frames the drive had received when they ran), then the log.
-struct Background final : plc::BoardBackground {
+/// The board's part of a pass as main.cpp's, recording what the drive had
+/// received when each part ran (its self-tests and log: the log here).
+struct BoardDouble final : plc::BoardPass {
   plc::FlashedPlc& plc;
   Events& log;
   const hal::VirtualPort& drive;
-  std::vector<std::size_t> drive_frames_seen;  ///< one entry a run
-  Background(plc::FlashedPlc& p, Events& l, const hal::VirtualPort& d) : plc{p}, log{l}, drive{d} {}
-  void run(std::uint64_t stepped_us) override {
-    drive_frames_seen.push_back(drive.queued());
+  std::vector<std::size_t> after_step_saw;  ///< one entry a pass
+  std::vector<std::size_t> background_saw;  ///< one entry a pass that ran it
+  BoardDouble(plc::FlashedPlc& p, Events& l, const hal::VirtualPort& d)
+      : plc{p}, log{l}, drive{d} {}
+
+ private:
+  std::uint64_t after_step(std::uint64_t now_us) override {
+    after_step_saw.push_back(drive.queued());
+    return now_us;  // virtual time: the step took none
+  }
+  void background(std::uint64_t stepped_us) override {
+    background_saw.push_back(drive.queued());
     (void)plc.drain(log, plc::FlashedPlc::Health{1234U, 56U, 78U}, stepped_us);
   }
 };
@@ -86,7 +94,7 @@ struct Board {
   plc::CoreA core;
   plc::FlashedPlc plc;
   Events log;
-  Background background{plc, log, *drive};
+  BoardDouble board{plc, log, *drive};
 
   [[nodiscard]] bool boot(const plc::ParamBuffer& block) {
     field_bus.advance_to(kBoot_us);
@@ -94,12 +102,11 @@ struct Board {
     return plc.boot(block.data(), block.size(), plc::ChannelId::kA, core, *field, *link, kBoot_us);
   }
   /// One pass of the main loop at @p t_us: the frames up to then, time,
-  /// the background work.
+  /// the board's part.
   void pass(std::uint64_t t_us) {
     field_bus.advance_to(t_us);
     link_bus.advance_to(t_us);
-    plc.step(*field, *link, t_us);
-    plc.background(background, t_us);
+    assert_int_equal(plc.pass(field, link, t_us, board), t_us);
   }
   /// The main loop for @p duration_us of nothing but time, 1 ms a pass.
   void run(std::uint64_t duration_us) {
@@ -292,6 +299,8 @@ void a_silent_peer_holds_the_log_no_longer_than_the_peer_deadline(void** /*state
 }
 
 void a_drain_outside_the_background_work_takes_no_event_while_the_sto_half_waits(void** /*state*/) {
+  // The log's own hold, for a caller other than pass() (which holds the
+  // whole background before the log is reached).
   DecidedBoard d;
   (void)d.b.plc.drain(d.b.log, plc::FlashedPlc::Health{1234U, 56U, 78U}, kBoot_us + 1200U);
   assert_int_equal(d.b.log.lines.size(), 0U);
@@ -300,9 +309,9 @@ void a_drain_outside_the_background_work_takes_no_event_while_the_sto_half_waits
 void no_self_test_runs_while_the_cycles_sto_half_waits_for_the_peers_verdict(void** /*state*/) {
   DecidedBoard d;
   assert_true(d.b.plc.log_held());
-  assert_int_equal(d.b.background.drive_frames_seen.size(), 0U);
+  assert_int_equal(d.b.board.background_saw.size(), 0U);
   d.b.pass(kBoot_us + 1200U);  // the verdict not yet in: still nothing
-  assert_int_equal(d.b.background.drive_frames_seen.size(), 0U);
+  assert_int_equal(d.b.board.background_saw.size(), 0U);
 }
 
 void the_pass_that_votes_runs_the_self_tests_after_its_sto_half_has_left(void** /*state*/) {
@@ -310,8 +319,8 @@ void the_pass_that_votes_runs_the_self_tests_after_its_sto_half_has_left(void** 
   const std::size_t before = d.b.drive->queued();
   assert_true(d.b.link_bus.inject(peer_verdict(d.producer.last_counter()), kBoot_us + 1500U));
   d.b.pass(kBoot_us + 2000U);
-  assert_int_equal(d.b.background.drive_frames_seen.size(), 1U);
-  assert_int_equal(d.b.background.drive_frames_seen[0], before + 1U);  // the STO half was out
+  assert_int_equal(d.b.board.background_saw.size(), 1U);
+  assert_int_equal(d.b.board.background_saw[0], before + 1U);  // the STO half was out
   assert_int_equal(sto_halves(*d.b.drive), 1);
 }
 
@@ -319,9 +328,36 @@ void a_silent_peer_holds_the_self_tests_no_longer_than_the_peer_deadline(void** 
   DecidedBoard d;
   const std::uint64_t deadline = d.b.plc.engine().next_deadline_us();
   d.b.pass(deadline - 1U);
-  assert_int_equal(d.b.background.drive_frames_seen.size(), 0U);
+  assert_int_equal(d.b.board.background_saw.size(), 0U);
   d.b.pass(deadline);
-  assert_int_equal(d.b.background.drive_frames_seen.size(), 1U);
+  assert_int_equal(d.b.board.background_saw.size(), 1U);
+}
+
+void the_boards_figures_and_stack_check_run_every_pass_also_while_the_sto_half_waits(
+    void** /*state*/) {
+  DecidedBoard d;  // its first pass decided the cycle
+  assert_int_equal(d.b.board.after_step_saw.size(), 1U);
+  d.b.pass(kBoot_us + 1200U);
+  assert_true(d.b.plc.log_held());
+  assert_int_equal(d.b.board.after_step_saw.size(), 2U);
+  assert_int_equal(d.b.board.background_saw.size(), 0U);
+}
+
+void the_boards_figures_are_taken_after_the_step(void** /*state*/) {
+  DecidedBoard d;
+  const std::size_t before = d.b.drive->queued();
+  assert_true(d.b.link_bus.inject(peer_verdict(d.producer.last_counter()), kBoot_us + 1500U));
+  d.b.pass(kBoot_us + 2000U);
+  assert_int_equal(d.b.board.after_step_saw.back(), before + 1U);  // the vote's STO half was out
+}
+
+void a_pass_without_a_controller_runs_the_boards_part_and_names_the_fault(void** /*state*/) {
+  Board b;
+  b.plc.refuse("can_controller", "none", kBoot_us);
+  assert_int_equal(b.plc.pass(nullptr, nullptr, kBoot_us, b.board), kBoot_us);
+  assert_int_equal(b.board.after_step_saw.size(), 1U);
+  assert_int_equal(b.board.background_saw.size(), 1U);
+  assert_int_equal(b.log.count("fault:can_controller"), 1);
 }
 
 void a_channel_refused_at_boot_runs_its_self_tests_every_pass(void** /*state*/) {
@@ -330,7 +366,7 @@ void a_channel_refused_at_boot_runs_its_self_tests_every_pass(void** /*state*/) 
   image[100] ^= 0x01U;
   assert_false(b.boot(image));
   b.run(10000U);
-  assert_int_equal(b.background.drive_frames_seen.size(), 11U);
+  assert_int_equal(b.board.background_saw.size(), 11U);
 }
 
 void a_pass_finding_the_next_cycle_before_the_peers_verdict_for_the_last_votes_both_with_theirs(
@@ -581,6 +617,10 @@ int main() {
       cmocka_unit_test(no_self_test_runs_while_the_cycles_sto_half_waits_for_the_peers_verdict),
       cmocka_unit_test(the_pass_that_votes_runs_the_self_tests_after_its_sto_half_has_left),
       cmocka_unit_test(a_silent_peer_holds_the_self_tests_no_longer_than_the_peer_deadline),
+      cmocka_unit_test(
+          the_boards_figures_and_stack_check_run_every_pass_also_while_the_sto_half_waits),
+      cmocka_unit_test(the_boards_figures_are_taken_after_the_step),
+      cmocka_unit_test(a_pass_without_a_controller_runs_the_boards_part_and_names_the_fault),
       cmocka_unit_test(a_channel_refused_at_boot_runs_its_self_tests_every_pass),
       cmocka_unit_test(
           a_pass_finding_the_next_cycle_before_the_peers_verdict_for_the_last_votes_both_with_theirs),

@@ -8,6 +8,9 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <numbers>
+#include <string>
+#include <vector>
 
 #include "firmware/adapt/channel_adapters.hpp"
 #include "firmware/config/param_image.hpp"
@@ -379,35 +382,59 @@ void an_srvt_of_zero_or_above_the_period_is_refused(void** /*state*/) {
   assert_true(taken(image_timed(4000U, 10000U, 4000U, 20000U)));
 }
 
-/// A real field of the payload and the range CONFIG.md gives its key, in
-/// the record's units (a degree key's range converted to radians).
+/// A real field of the payload and the range docs/CONFIG.md gives its key,
+/// in the record's units (a degree key's range converted to radians).
 struct RealField {
-  const char* name;
+  std::string name;
   std::size_t at;
-  plc::Range range;
-  double unit;
+  double lo;
+  double hi;
+  bool lo_open;
+  bool lo_taken{true};  ///< false: the edge breaks another rule (q_max at -720 deg)
+  bool hi_taken{true};  ///< false: the edge breaks another rule (q_min at 720 deg)
 };
 
-constexpr double kDeg = plc::kDegToRad;
-/// One field of each range (the first of an array, the first DH row).
-constexpr std::array<RealField, 16> kRealFields{{
-    {"dh[0].a_m", kDhA0At, plc::kLengthRange_m, 1.0},
-    {"dh[0].alpha_rad", kDhA0At + 8U, plc::kDhAngleRange_deg, kDeg},
-    {"dh[0].d_m", kDhA0At + 16U, plc::kLengthRange_m, 1.0},
-    {"dh[0].theta_offset_rad", kDhA0At + 24U, plc::kDhAngleRange_deg, kDeg},
-    {"tool_m[0]", 220U, plc::kToolRange_m, 1.0},
-    {"q_min_rad[0]", 244U, plc::kJointRange_deg, kDeg},
-    {"qdot_max_rad_s[0]", 340U, plc::kJointSpeedRange_deg_s, kDeg},
-    {"qddot_max_rad_s2[0]", 388U, plc::kJointAccelRange_deg_s2, kDeg},
-    {"capsule_radius_m[0]", 484U, plc::kCapsuleRadiusRange_m, 1.0},
-    {"tcp_speed_max_m_s", 540U, plc::kLimitRange, 1.0},
-    {"stop_time_s", 548U, plc::kLimitRange, 1.0},
-    {"min_distance_m", 556U, plc::kMinDistanceRange_m, 1.0},
-    {"max_rel_velocity_m_s", 565U, plc::kLimitRange, 1.0},
-    {"offset_m[0]", 574U, plc::kLengthRange_m, 1.0},
-    {"radius_m", 602U, plc::kOperatorRadiusRange_m, 1.0},
-    {"height_m", 610U, plc::kOperatorHeightRange_m, 1.0},
-}};
+constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+
+/// Every real field of the image: each element of each array, each DH row.
+std::vector<RealField> real_fields() {
+  std::vector<RealField> f;
+  const auto array = [&f](const char* name, std::size_t at, std::size_t n, double lo, double hi,
+                          bool lo_open) {
+    for (std::size_t i = 0U; i < n; ++i) {
+      f.push_back(
+          {std::string{name} + "[" + std::to_string(i) + "]", at + 8U * i, lo, hi, lo_open});
+    }
+  };
+  for (std::size_t j = 0U; j < 6U; ++j) {
+    const std::size_t row = kDhA0At + 32U * j;
+    const std::string n = "dh[" + std::to_string(j) + "].";
+    f.push_back({n + "a_m", row, -5.0, 5.0, false});
+    f.push_back({n + "alpha_rad", row + 8U, -360.0 * kRadPerDeg, 360.0 * kRadPerDeg, false});
+    f.push_back({n + "d_m", row + 16U, -5.0, 5.0, false});
+    f.push_back(
+        {n + "theta_offset_rad", row + 24U, -360.0 * kRadPerDeg, 360.0 * kRadPerDeg, false});
+  }
+  array("tool_m", 220U, 3U, -2.0, 2.0, false);
+  const std::size_t q_min_first = f.size();
+  array("q_min_rad", 244U, 6U, -720.0 * kRadPerDeg, 720.0 * kRadPerDeg, false);
+  array("q_max_rad", 292U, 6U, -720.0 * kRadPerDeg, 720.0 * kRadPerDeg, false);
+  for (std::size_t i = 0U; i < 6U; ++i) {
+    f[q_min_first + i].hi_taken = false;
+    f[q_min_first + 6U + i].lo_taken = false;
+  }
+  array("qdot_max_rad_s", 340U, 6U, 0.0, 1800.0 * kRadPerDeg, true);
+  array("qddot_max_rad_s2", 388U, 6U, 0.0, 36000.0 * kRadPerDeg, true);
+  array("capsule_radius_m", 484U, 7U, 0.0, 2.0, false);
+  f.push_back({"tcp_speed_max_m_s", 540U, 0.0, 10.0, true});
+  f.push_back({"stop_time_s", 548U, 0.0, 10.0, true});
+  f.push_back({"min_distance_m", 556U, 0.0, 10.0, false});
+  f.push_back({"max_rel_velocity_m_s", 565U, 0.0, 10.0, true});
+  array("offset_m", 574U, 3U, -5.0, 5.0, false);
+  f.push_back({"radius_m", 602U, 0.0, 2.0, true});
+  f.push_back({"height_m", 610U, 0.0, 3.0, true});
+  return f;
+}
 
 /// The shipped cell with both optional limits given, so that every real
 /// field of the image is one the decoder reads as a value.
@@ -420,35 +447,35 @@ plc::ParamBuffer image_with_every_value() {
   return image_of(cell);
 }
 
-/// The image with @p f set to @p v (its CRC renewed) is taken, or not.
+/// The image with @p f set to @p v (its CRC renewed) is taken, or refused
+/// for its values.
 void expect_taken(const RealField& f, double v, bool expected) {
   plc::ParamBuffer b = image_with_every_value();
   put_f64(b, f.at, v);
   reseal(b);
-  const bool ok = taken(b);
-  if (ok != expected) {
-    print_error("%s = %.17g %s\n", f.name, v, ok ? "taken" : "refused");
+  const auto d = plc::decode(b.data(), plc::kParamImageSize);
+  const bool as_expected =
+      expected ? d.has_value() : !d.has_value() && d.error() == plc::ParamError::kBadValue;
+  if (!as_expected) {
+    print_error("%s = %.17g %s\n", f.name.c_str(), v, d.has_value() ? "taken" : "refused");
     fail();
   }
 }
 
 void a_value_just_outside_its_keys_range_is_refused_even_with_a_good_crc(void** /*state*/) {
-  for (const RealField& f : kRealFields) {
-    const double lo = f.range.lo * f.unit;
-    const double hi = f.range.hi * f.unit;
-    const double below = f.range.lo_open ? lo : std::nextafter(lo, -1e300);
-    expect_taken(f, below, false);
-    expect_taken(f, std::nextafter(hi, 1e300), false);
+  for (const RealField& f : real_fields()) {
+    expect_taken(f, f.lo_open ? f.lo : std::nextafter(f.lo, -1e300), false);
+    expect_taken(f, std::nextafter(f.hi, 1e300), false);
   }
 }
 
 void a_value_at_the_edge_of_its_keys_range_is_taken(void** /*state*/) {
-  for (const RealField& f : kRealFields) {
-    const double lo = f.range.lo * f.unit;
-    const double hi = f.range.hi * f.unit;
-    expect_taken(f, f.range.lo_open ? std::nextafter(lo, 1e300) : lo, true);
-    if (f.at != 244U) {  // q_min at 720 deg would be no joint range (a rule of its own, below)
-      expect_taken(f, hi, true);
+  for (const RealField& f : real_fields()) {
+    if (f.lo_taken) {
+      expect_taken(f, f.lo_open ? std::nextafter(f.lo, 1e300) : f.lo, true);
+    }
+    if (f.hi_taken) {
+      expect_taken(f, f.hi, true);
     }
   }
 }
@@ -459,9 +486,28 @@ void a_reference_pose_outside_its_joint_range_is_refused_even_with_a_good_crc(vo
   put_f64(b, 436U, std::nextafter(cell.robot.q_max_rad[0], 1e300));
   reseal(b);
   assert_int_equal(refusal(b), plc::ParamError::kBadValue);
-  put_f64(b, 436U, cell.robot.q_max_rad[0]);  // at the end of its range: taken
+}
+
+void a_reference_pose_at_the_end_of_its_joint_range_is_taken(void** /*state*/) {
+  const plc::CellConfig cell = testcells::shipped();
+  plc::ParamBuffer b = shipped_image();
+  put_f64(b, 436U, cell.robot.q_max_rad[0]);
   reseal(b);
   assert_true(taken(b));
+}
+
+void an_omitted_limit_holding_a_value_is_refused_even_with_a_good_crc(void** /*state*/) {
+  plc::CellConfig cell = testcells::shipped();
+  cell.limits.min_distance_given = false;
+  cell.limits.min_distance_m = 0.0;
+  cell.limits.max_rel_velocity_given = false;
+  cell.limits.max_rel_velocity_m_s = 0.0;
+  for (const std::size_t at : {556U, 565U}) {  // min_distance_m, max_rel_velocity_m_s
+    plc::ParamBuffer b = image_of(cell);
+    put_f64(b, at, 0.5);
+    reseal(b);
+    assert_int_equal(refusal(b), plc::ParamError::kBadValue);
+  }
 }
 
 void a_joint_range_that_is_empty_is_refused_even_with_a_good_crc(void** /*state*/) {
@@ -563,6 +609,8 @@ int main() {
       cmocka_unit_test(a_value_just_outside_its_keys_range_is_refused_even_with_a_good_crc),
       cmocka_unit_test(a_value_at_the_edge_of_its_keys_range_is_taken),
       cmocka_unit_test(a_reference_pose_outside_its_joint_range_is_refused_even_with_a_good_crc),
+      cmocka_unit_test(a_reference_pose_at_the_end_of_its_joint_range_is_taken),
+      cmocka_unit_test(an_omitted_limit_holding_a_value_is_refused_even_with_a_good_crc),
       cmocka_unit_test(a_joint_range_that_is_empty_is_refused_even_with_a_good_crc),
       cmocka_unit_test(encode_refuses_a_cell_with_a_negative_capsule_radius),
       cmocka_unit_test(a_flag_byte_other_than_0_or_1_is_refused),
