@@ -104,10 +104,12 @@ class Drive:
             self._set(t_us, False, "counter_repeated" if counter == self.last_counter
                       else "counter_skipped")
             return
+        # A pair that passes rules 1-5 moves the counter on even when its
+        # state byte is undefined (can_protocol/ICD.md): its data count not.
+        self.last_counter = counter
         if normal[1] > 3:
             self._set(t_us, False, "invalid_content")
             return
-        self.last_counter = counter
         self.last_valid_us = t_us
         self._set(t_us, normal[0] == 0xA5, "torque_off_command" if normal[0] != 0xA5 else "ok")
 
