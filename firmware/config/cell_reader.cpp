@@ -209,7 +209,8 @@ const toml::array* require_array(Checker& chk, const toml::table& table, const K
 
 // Only read_real checks a range itself (plc::in_range); the sections pass
 // theirs to it.
-/// A real value: TOML integer or float, finite, inside @p range.
+/// A real value: TOML integer or float, finite, inside @p range, and still
+/// inside it once converted by @p unit into @p out.
 bool read_real(Checker& chk, const toml::node* node, const KeyPath& path, const Range& range,
                double& out, double unit) {
   if (node == nullptr || !chk.ok()) {
@@ -236,7 +237,8 @@ bool read_real(Checker& chk, const toml::node* node, const KeyPath& path, const 
   // A positive value so small that its radians underflow to 0 would be
   // refused by the parameter image (cell_values_in_range) and the channels.
   if (!in_range(v * unit, range, unit)) {
-    return chk.fail_range(path.c_str(), node, text.data(), range, " once converted to SI");
+    return chk.fail_range(path.c_str(), node, text.data(), range,
+                          ": in radians it underflows to 0");
   }
   out = v * unit;
   return true;

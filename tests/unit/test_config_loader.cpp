@@ -197,7 +197,7 @@ REFUSED(a_zero_joint_speed_limit_is_refused_against_an_open_range, "zero_joint_s
         "robot.qdot_max_deg_s[0]", "0 is out of range (0, 1800]")
 REFUSED(a_joint_speed_limit_whose_radians_underflow_to_zero_is_refused,
         "joint_speed_vanishing_in_radians", kOutOfRange, "robot.qdot_max_deg_s[0]",
-        "1e-322 is out of range (0, 1800] once converted to SI")
+        "1e-322 is out of range (0, 1800]: in radians it underflows to 0")
 REFUSED(a_joint_speed_limit_beyond_the_icds_velocity_field_is_refused,
         "joint_speed_beyond_velocity_field", kOutOfRange, "robot.qdot_max_deg_s[0]",
         "1900 is out of range (0, 1800]")

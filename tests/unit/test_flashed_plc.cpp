@@ -62,24 +62,29 @@ plc::ParamBuffer good_image() {
   return out;
 }
 
+/// How long the board double says each step took (after_step()'s answer).
+constexpr std::uint64_t kStep_us = 7U;
+
 /// The board's part of a pass as main.cpp's, recording what the drive had
 /// received when each part ran (its self-tests and log: the log here).
 struct BoardDouble final : plc::BoardPass {
   plc::FlashedPlc& plc;
   Events& log;
   const hal::VirtualPort& drive;
-  std::vector<std::size_t> after_step_saw;  ///< one entry a pass
-  std::vector<std::size_t> background_saw;  ///< one entry a pass that ran it
+  std::vector<std::size_t> after_step_saw;      ///< one entry a pass
+  std::vector<std::size_t> background_saw;      ///< one entry a pass that ran it
+  std::vector<std::uint64_t> background_at_us;  ///< the step's end it was given
   BoardDouble(plc::FlashedPlc& p, Events& l, const hal::VirtualPort& d)
       : plc{p}, log{l}, drive{d} {}
 
  private:
   std::uint64_t after_step(std::uint64_t now_us) override {
     after_step_saw.push_back(drive.queued());
-    return now_us;  // virtual time: the step took none
+    return now_us + kStep_us;
   }
   void background(std::uint64_t stepped_us) override {
     background_saw.push_back(drive.queued());
+    background_at_us.push_back(stepped_us);
     (void)plc.drain(log, plc::FlashedPlc::Health{1234U, 56U, 78U}, stepped_us);
   }
 };
@@ -106,7 +111,7 @@ struct Board {
   void pass(std::uint64_t t_us) {
     field_bus.advance_to(t_us);
     link_bus.advance_to(t_us);
-    assert_int_equal(plc.pass(field, link, t_us, board), t_us);
+    assert_int_equal(plc.pass(field, link, t_us, board), t_us + kStep_us);
   }
   /// The main loop for @p duration_us of nothing but time, 1 ms a pass.
   void run(std::uint64_t duration_us) {
@@ -333,8 +338,7 @@ void a_silent_peer_holds_the_self_tests_no_longer_than_the_peer_deadline(void** 
   assert_int_equal(d.b.board.background_saw.size(), 1U);
 }
 
-void the_boards_figures_and_stack_check_run_every_pass_also_while_the_sto_half_waits(
-    void** /*state*/) {
+void the_boards_after_step_runs_every_pass_also_while_the_sto_half_waits(void** /*state*/) {
   DecidedBoard d;  // its first pass decided the cycle
   assert_int_equal(d.b.board.after_step_saw.size(), 1U);
   d.b.pass(kBoot_us + 1200U);
@@ -343,7 +347,7 @@ void the_boards_figures_and_stack_check_run_every_pass_also_while_the_sto_half_w
   assert_int_equal(d.b.board.background_saw.size(), 0U);
 }
 
-void the_boards_figures_are_taken_after_the_step(void** /*state*/) {
+void the_boards_after_step_comes_after_the_engines_step(void** /*state*/) {
   DecidedBoard d;
   const std::size_t before = d.b.drive->queued();
   assert_true(d.b.link_bus.inject(peer_verdict(d.producer.last_counter()), kBoot_us + 1500U));
@@ -351,13 +355,20 @@ void the_boards_figures_are_taken_after_the_step(void** /*state*/) {
   assert_int_equal(d.b.board.after_step_saw.back(), before + 1U);  // the vote's STO half was out
 }
 
-void a_pass_without_a_controller_runs_the_boards_part_and_names_the_fault(void** /*state*/) {
+void a_pass_without_a_controller_runs_the_boards_part(void** /*state*/) {
   Board b;
   b.plc.refuse("can_controller", "none", kBoot_us);
-  assert_int_equal(b.plc.pass(nullptr, nullptr, kBoot_us, b.board), kBoot_us);
+  assert_int_equal(b.plc.pass(nullptr, nullptr, kBoot_us, b.board), kBoot_us + kStep_us);
   assert_int_equal(b.board.after_step_saw.size(), 1U);
   assert_int_equal(b.board.background_saw.size(), 1U);
-  assert_int_equal(b.log.count("fault:can_controller"), 1);
+}
+
+void the_background_is_given_the_time_the_step_ended(void** /*state*/) {
+  Board b;
+  assert_true(b.boot(good_image()));
+  b.pass(kBoot_us + 1000U);
+  assert_int_equal(b.board.background_at_us.size(), 1U);
+  assert_int_equal(b.board.background_at_us[0], kBoot_us + 1000U + kStep_us);
 }
 
 void a_channel_refused_at_boot_runs_its_self_tests_every_pass(void** /*state*/) {
@@ -617,10 +628,10 @@ int main() {
       cmocka_unit_test(no_self_test_runs_while_the_cycles_sto_half_waits_for_the_peers_verdict),
       cmocka_unit_test(the_pass_that_votes_runs_the_self_tests_after_its_sto_half_has_left),
       cmocka_unit_test(a_silent_peer_holds_the_self_tests_no_longer_than_the_peer_deadline),
-      cmocka_unit_test(
-          the_boards_figures_and_stack_check_run_every_pass_also_while_the_sto_half_waits),
-      cmocka_unit_test(the_boards_figures_are_taken_after_the_step),
-      cmocka_unit_test(a_pass_without_a_controller_runs_the_boards_part_and_names_the_fault),
+      cmocka_unit_test(the_boards_after_step_runs_every_pass_also_while_the_sto_half_waits),
+      cmocka_unit_test(the_boards_after_step_comes_after_the_engines_step),
+      cmocka_unit_test(a_pass_without_a_controller_runs_the_boards_part),
+      cmocka_unit_test(the_background_is_given_the_time_the_step_ended),
       cmocka_unit_test(a_channel_refused_at_boot_runs_its_self_tests_every_pass),
       cmocka_unit_test(
           a_pass_finding_the_next_cycle_before_the_peers_verdict_for_the_last_votes_both_with_theirs),

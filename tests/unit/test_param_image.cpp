@@ -396,7 +396,8 @@ struct RealField {
 
 constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
-/// Every real field of the image: each element of each array, each DH row.
+/// Every real field of the image but q_ref (each element of each array,
+/// each DH row): q_ref's range is its joint's, tested below.
 std::vector<RealField> real_fields() {
   std::vector<RealField> f;
   const auto array = [&f](const char* name, std::size_t at, std::size_t n, double lo, double hi,
