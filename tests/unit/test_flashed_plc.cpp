@@ -319,11 +319,18 @@ void no_self_test_runs_while_the_cycles_sto_half_waits_for_the_peers_verdict(voi
   assert_int_equal(d.b.board.background_saw.size(), 0U);
 }
 
-void the_pass_that_votes_runs_the_self_tests_after_its_sto_half_has_left(void** /*state*/) {
-  DecidedBoard d;
+/// The peer's verdict for @p d's cycle, then a pass: the vote. @return the
+/// frames the drive had received before that pass
+std::size_t pass_with_the_peers_verdict(DecidedBoard& d) {
   const std::size_t before = d.b.drive->queued();
   assert_true(d.b.link_bus.inject(peer_verdict(d.producer.last_counter()), kBoot_us + 1500U));
   d.b.pass(kBoot_us + 2000U);
+  return before;
+}
+
+void the_pass_that_votes_runs_the_self_tests_after_its_sto_half_has_left(void** /*state*/) {
+  DecidedBoard d;
+  const std::size_t before = pass_with_the_peers_verdict(d);
   assert_int_equal(d.b.board.background_saw.size(), 1U);
   assert_int_equal(d.b.board.background_saw[0], before + 1U);  // the STO half was out
   assert_int_equal(sto_halves(*d.b.drive), 1);
@@ -349,9 +356,7 @@ void the_boards_after_step_runs_every_pass_also_while_the_sto_half_waits(void** 
 
 void the_boards_after_step_comes_after_the_engines_step(void** /*state*/) {
   DecidedBoard d;
-  const std::size_t before = d.b.drive->queued();
-  assert_true(d.b.link_bus.inject(peer_verdict(d.producer.last_counter()), kBoot_us + 1500U));
-  d.b.pass(kBoot_us + 2000U);
+  const std::size_t before = pass_with_the_peers_verdict(d);
   assert_int_equal(d.b.board.after_step_saw.back(), before + 1U);  // the vote's STO half was out
 }
 

@@ -137,12 +137,18 @@ void the_shipped_cell_round_trips_field_by_field(void** /*state*/) {
   assert_int_equal(d.value().sig_b, kSigB);
 }
 
-void a_cell_with_both_optional_limits_absent_and_a_world_frame_round_trips(void** /*state*/) {
+/// The shipped cell with both optional limits omitted, as the loader leaves them.
+plc::CellConfig without_optional_limits() {
   plc::CellConfig cell = testcells::shipped();
   cell.limits.min_distance_given = false;
   cell.limits.min_distance_m = 0.0;
   cell.limits.max_rel_velocity_given = false;
   cell.limits.max_rel_velocity_m_s = 0.0;
+  return cell;
+}
+
+void a_cell_with_both_optional_limits_absent_and_a_world_frame_round_trips(void** /*state*/) {
+  plc::CellConfig cell = without_optional_limits();
   cell.op.offset_frame = plc::OffsetFrame::kWorld;
   cell.robot.tool_m[0] = -0.0;
   const plc::ParamBuffer b = image_of(cell);
@@ -498,11 +504,7 @@ void a_reference_pose_at_the_end_of_its_joint_range_is_taken(void** /*state*/) {
 }
 
 void an_omitted_limit_holding_a_value_is_refused_even_with_a_good_crc(void** /*state*/) {
-  plc::CellConfig cell = testcells::shipped();
-  cell.limits.min_distance_given = false;
-  cell.limits.min_distance_m = 0.0;
-  cell.limits.max_rel_velocity_given = false;
-  cell.limits.max_rel_velocity_m_s = 0.0;
+  plc::CellConfig cell = without_optional_limits();
   for (const std::size_t at : {556U, 565U}) {  // min_distance_m, max_rel_velocity_m_s
     plc::ParamBuffer b = image_of(cell);
     put_f64(b, at, 0.5);
