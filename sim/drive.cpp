@@ -68,6 +68,12 @@ void StoDrive::advance_to(std::uint64_t now_us) {
       break;
     }
     // SCT: the last accepted pair (or the last reset) is more than SCT old.
+    if (permitted_) {
+      if (stats_.torque_timeouts == 0U) {
+        stats_.first_torque_timeout_us = sct_at;
+      }
+      ++stats_.torque_timeouts;
+    }
     set_permitted(false, sct_at);
     ++stats_.timeouts;
     (void)rx_.poll(sct_at);  // the receiver counts the outage

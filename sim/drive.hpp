@@ -32,10 +32,14 @@ struct TorqueChanges {
 
 /// Counters of what the drive saw.
 struct DriveStats {
-  std::uint32_t accepted{0U};     ///< STO pairs accepted
-  std::uint32_t rejected{0U};     ///< frames or pairs the receiver rejected
-  std::uint32_t timeouts{0U};     ///< SCT timeouts (each followed by a receiver reset)
-  std::uint32_t torque_offs{0U};  ///< transitions from permitted to off
+  std::uint32_t accepted{0U};  ///< STO pairs accepted
+  std::uint32_t rejected{0U};  ///< frames or pairs the receiver rejected
+  std::uint32_t timeouts{0U};  ///< SCT timeouts (each followed by a receiver reset)
+  /// SCT timeouts that took torque off: the PLC's pairs came late (a stall
+  /// of the bus or the host), whatever it decided.
+  std::uint32_t torque_timeouts{0U};
+  std::uint64_t first_torque_timeout_us{0U};  ///< the first of them; valid when torque_timeouts > 0
+  std::uint32_t torque_offs{0U};              ///< transitions from permitted to off
 };
 
 /// One STO pair as the drive accepted it.

@@ -347,6 +347,15 @@ std::string summary_line(const Scenario& s, const Observed& o, bool matches,
     (void)std::snprintf(buf, sizeof buf, "; standstill %.3f s after", o.stop_s);
     line += buf;
   }
+  if (o.drive_torque_timeouts > 0U) {
+    // Torque lost at the drive because the PLC's pairs came late: a trip
+    // that follows may be the PLC seeing the brake, not the motion.
+    (void)std::snprintf(
+        buf, sizeof buf,
+        "; the drive lost its STO pair to SCT with torque on %u times, first at %.3f s",
+        o.drive_torque_timeouts, o.drive_first_torque_timeout_s);
+    line += buf;
+  }
   (void)std::snprintf(buf, sizeof buf,
                       "; peak TCP %.3f m/s, min distance %.3f m, max approach %.3f m/s; %u cycles",
                       o.peak_tcp_speed_m_s, o.min_distance_m, o.max_approach_m_s, o.cycles);

@@ -330,6 +330,12 @@ RunResult Simulation::run() {
   }
   out_.observed.cycles = cycle_;
   out_.observed.final_state = drive_.last_pair().valid ? drive_.last_pair().sample.state : kStartup;
+  const DriveStats& drive = drive_.stats();
+  out_.observed.drive_torque_timeouts = drive.torque_timeouts;
+  if (drive.torque_timeouts > 0U) {
+    out_.observed.drive_first_torque_timeout_s =
+        static_cast<double>(drive.first_torque_timeout_us - t0_us_) * 1e-6;
+  }
   if (log_open_) {
     log_ok_ = log_.close() && log_ok_;
     if (!log_ok_ && out_.ran) {
