@@ -50,8 +50,19 @@ void StoDrive::note(const canp::PairEvent& e) {
   } else if (e.kind == canp::PairEvent::Kind::kRejected) {
     // ICD: a rejected pair means safe torque off, whatever was held before.
     ++stats_.rejected;
-    set_permitted(false, e.time_us);
+    lose_torque(canp::rejection_name(e.cause), e.time_us);
   }
+}
+
+void StoDrive::lose_torque(const char* cause, std::uint64_t t_us) {
+  if (permitted_) {
+    if (stats_.torque_losses == 0U) {
+      stats_.first_loss_us = t_us;
+      stats_.first_loss_cause = cause;
+    }
+    ++stats_.torque_losses;
+  }
+  set_permitted(false, t_us);
 }
 
 void StoDrive::advance_to(std::uint64_t now_us) {
@@ -68,13 +79,7 @@ void StoDrive::advance_to(std::uint64_t now_us) {
       break;
     }
     // SCT: the last accepted pair (or the last reset) is more than SCT old.
-    if (permitted_) {
-      if (stats_.torque_timeouts == 0U) {
-        stats_.first_torque_timeout_us = sct_at;
-      }
-      ++stats_.torque_timeouts;
-    }
-    set_permitted(false, sct_at);
+    lose_torque("sct_timeout", sct_at);
     ++stats_.timeouts;
     (void)rx_.poll(sct_at);  // the receiver counts the outage
     rx_.reset(sct_at);       // resynchronise: the next pair is accepted with any counter

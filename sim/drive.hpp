@@ -35,11 +35,13 @@ struct DriveStats {
   std::uint32_t accepted{0U};  ///< STO pairs accepted
   std::uint32_t rejected{0U};  ///< frames or pairs the receiver rejected
   std::uint32_t timeouts{0U};  ///< SCT timeouts (each followed by a receiver reset)
-  /// SCT timeouts that took torque off: the PLC's pairs came late (a stall
-  /// of the bus or the host), whatever it decided.
-  std::uint32_t torque_timeouts{0U};
-  std::uint64_t first_torque_timeout_us{0U};  ///< the first of them; valid when torque_timeouts > 0
-  std::uint32_t torque_offs{0U};              ///< transitions from permitted to off
+  /// Torque taken off by the drive itself, not by a command: a rejected
+  /// pair or an SCT timeout while the held pair permitted torque (the PLC's
+  /// halves came late or apart: a stall of the bus or the host).
+  std::uint32_t torque_losses{0U};
+  std::uint64_t first_loss_us{0U};       ///< the first of them; valid when torque_losses > 0
+  const char* first_loss_cause{"none"};  ///< its rejection's name, or "sct_timeout"
+  std::uint32_t torque_offs{0U};         ///< transitions from permitted to off
 };
 
 /// One STO pair as the drive accepted it.
@@ -79,6 +81,8 @@ class StoDrive {
 
  private:
   void set_permitted(bool on, std::uint64_t t_us);
+  /// Torque off by the drive itself at @p t_us (counted when it was on).
+  void lose_torque(const char* cause, std::uint64_t t_us);
   void note(const canp::PairEvent& e);
 
   canp::SrdoReceiver rx_{};

@@ -347,13 +347,12 @@ std::string summary_line(const Scenario& s, const Observed& o, bool matches,
     (void)std::snprintf(buf, sizeof buf, "; standstill %.3f s after", o.stop_s);
     line += buf;
   }
-  if (o.drive_torque_timeouts > 0U) {
-    // Torque lost at the drive because the PLC's pairs came late: a trip
-    // that follows may be the PLC seeing the brake, not the motion.
+  if (o.drive_torque_losses > 0U) {
+    // Torque taken off by the drive because the PLC's halves came late or
+    // apart: a trip that follows may be the PLC seeing the brake.
     (void)std::snprintf(
-        buf, sizeof buf,
-        "; the drive lost its STO pair to SCT with torque on %u times, first at %.3f s",
-        o.drive_torque_timeouts, o.drive_first_torque_timeout_s);
+        buf, sizeof buf, "; the drive took torque off itself %u times, first at %.3f s (%s)",
+        o.drive_torque_losses, o.drive_first_loss_s, o.drive_first_loss_cause.c_str());
     line += buf;
   }
   (void)std::snprintf(buf, sizeof buf,

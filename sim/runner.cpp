@@ -331,10 +331,10 @@ RunResult Simulation::run() {
   out_.observed.cycles = cycle_;
   out_.observed.final_state = drive_.last_pair().valid ? drive_.last_pair().sample.state : kStartup;
   const DriveStats& drive = drive_.stats();
-  out_.observed.drive_torque_timeouts = drive.torque_timeouts;
-  if (drive.torque_timeouts > 0U) {
-    out_.observed.drive_first_torque_timeout_s =
-        static_cast<double>(drive.first_torque_timeout_us - t0_us_) * 1e-6;
+  out_.observed.drive_torque_losses = drive.torque_losses;
+  if (drive.torque_losses > 0U) {
+    out_.observed.drive_first_loss_cause = drive.first_loss_cause;
+    out_.observed.drive_first_loss_s = static_cast<double>(drive.first_loss_us - t0_us_) * 1e-6;
   }
   if (log_open_) {
     log_ok_ = log_.close() && log_ok_;

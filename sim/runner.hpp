@@ -94,10 +94,12 @@ struct Observed {
   double max_approach_m_s{0.0};
   std::uint32_t cycles{0U};
   std::uint8_t final_state{canp::state_byte(canp::PlcState::kStartup)};
-  /// Times the drive lost its STO pair to SCT while torque was on (the
-  /// PLC's pairs came late), and the sample time of the first.
-  std::uint32_t drive_torque_timeouts{0U};
-  double drive_first_torque_timeout_s{0.0};
+  /// Times the drive itself took torque off (a rejected pair, an SCT
+  /// timeout: the PLC's halves came late or apart), the first's cause and
+  /// sample time.
+  std::uint32_t drive_torque_losses{0U};
+  std::string drive_first_loss_cause{};
+  double drive_first_loss_s{0.0};
   // The simulator's own truth, whatever the PLC did, on the cycles before the
   // PLC first took torque away (trip or torque off), or on all of them when it
   // never did (tests/availability: a missed trip is a failure here without one).

@@ -163,21 +163,39 @@ void a_pair_older_than_sct_takes_torque_off_and_the_receiver_resynchronises(void
   assert_true(d.torque_permitted());
 }
 
-void a_timeout_that_takes_torque_off_is_counted_with_its_time(void** /*state*/) {
+void a_timeout_that_takes_torque_off_is_counted_as_lost_with_its_time(void** /*state*/) {
   sim::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
   const std::uint64_t accepted = kT0 + 1050U;
   d.advance_to(accepted + kSct_us + 1U);
-  assert_int_equal(d.stats().torque_timeouts, 1U);
-  assert_int_equal(d.stats().first_torque_timeout_us, accepted + kSct_us + 1U);
+  assert_int_equal(d.stats().torque_losses, 1U);
+  assert_int_equal(d.stats().first_loss_us, accepted + kSct_us + 1U);
+  assert_string_equal(d.stats().first_loss_cause, "sct_timeout");
 }
 
-void a_timeout_while_torque_is_already_off_is_no_torque_lost(void** /*state*/) {
+void a_rejected_pair_that_takes_torque_off_is_counted_as_lost_with_its_cause(void** /*state*/) {
+  sim::StoDrive d = fresh();
+  feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
+  feed(d, sto(canp::kTorquePermitted, 3U), kT0 + 5000U);  // counter 2 skipped
+  assert_false(d.torque_permitted());
+  assert_int_equal(d.stats().torque_losses, 1U);
+  assert_string_equal(d.stats().first_loss_cause, "counter_skipped");
+}
+
+void a_commanded_torque_off_is_no_loss(void** /*state*/) {
+  sim::StoDrive d = fresh();
+  feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
+  feed(d, sto(canp::kSafeTorqueOff, 2U), kT0 + 5000U);
+  assert_false(d.torque_permitted());
+  assert_int_equal(d.stats().torque_losses, 0U);
+}
+
+void a_timeout_while_torque_is_already_off_is_no_loss(void** /*state*/) {
   sim::StoDrive d = fresh();
   feed(d, sto(canp::kSafeTorqueOff, 1U), kT0 + 1000U);
   d.advance_to(kT0 + 1050U + kSct_us + 1U);
   assert_int_equal(d.stats().timeouts, 1U);
-  assert_int_equal(d.stats().torque_timeouts, 0U);
+  assert_int_equal(d.stats().torque_losses, 0U);
 }
 
 void frames_of_other_objects_are_ignored(void** /*state*/) {
@@ -207,8 +225,10 @@ int main() {
       cmocka_unit_test(a_wrong_dlc_takes_torque_off),
       cmocka_unit_test(an_undefined_state_byte_takes_torque_off),
       cmocka_unit_test(a_pair_older_than_sct_takes_torque_off_and_the_receiver_resynchronises),
-      cmocka_unit_test(a_timeout_that_takes_torque_off_is_counted_with_its_time),
-      cmocka_unit_test(a_timeout_while_torque_is_already_off_is_no_torque_lost),
+      cmocka_unit_test(a_timeout_that_takes_torque_off_is_counted_as_lost_with_its_time),
+      cmocka_unit_test(a_rejected_pair_that_takes_torque_off_is_counted_as_lost_with_its_cause),
+      cmocka_unit_test(a_commanded_torque_off_is_no_loss),
+      cmocka_unit_test(a_timeout_while_torque_is_already_off_is_no_loss),
       cmocka_unit_test(frames_of_other_objects_are_ignored),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);

@@ -243,19 +243,20 @@ void a_scenario_with_a_missing_program_file_is_bad_input(void** /*state*/) {
   assert_true(r.error.find("no_such_program.csv") != std::string::npos);
 }
 
-void the_summary_says_when_the_drive_lost_its_sto_pair_with_torque_on(void** /*state*/) {
+void the_summary_says_when_the_drive_took_torque_off_itself(void** /*state*/) {
   sim::Observed o;
-  o.drive_torque_timeouts = 2U;
-  o.drive_first_torque_timeout_s = 1.5;
+  o.drive_torque_losses = 2U;
+  o.drive_first_loss_s = 1.5;
+  o.drive_first_loss_cause = "srvt_timeout";
   const std::string line = sim::summary_line(scenario("nominal_strokes"), o, false, "why");
-  assert_true(line.find("; the drive lost its STO pair to SCT with torque on 2 times, first at "
-                        "1.500 s; peak TCP") != std::string::npos);
+  assert_true(line.find("; the drive took torque off itself 2 times, first at 1.500 s "
+                        "(srvt_timeout); peak TCP") != std::string::npos);
 }
 
-void a_summary_without_a_lost_pair_does_not_mention_one(void** /*state*/) {
+void a_summary_without_a_loss_at_the_drive_does_not_mention_one(void** /*state*/) {
   const std::string line =
       sim::summary_line(scenario("nominal_strokes"), sim::Observed{}, true, "");
-  assert_true(line.find("lost its STO pair") == std::string::npos);
+  assert_true(line.find("took torque off itself") == std::string::npos);
 }
 
 }  // namespace
@@ -264,8 +265,8 @@ int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(every_scenario_file_gives_its_expected_outcome),
       cmocka_unit_test(nominal_strokes_at_1_2_m_s_never_trip),
-      cmocka_unit_test(the_summary_says_when_the_drive_lost_its_sto_pair_with_torque_on),
-      cmocka_unit_test(a_summary_without_a_lost_pair_does_not_mention_one),
+      cmocka_unit_test(the_summary_says_when_the_drive_took_torque_off_itself),
+      cmocka_unit_test(a_summary_without_a_loss_at_the_drive_does_not_mention_one),
       cmocka_unit_test(a_tcp_over_speed_trips_on_the_first_cycle_above_1_3_m_s),
       cmocka_unit_test(pulling_the_gun_back_to_the_body_trips_min_distance),
       cmocka_unit_test(an_elbow_swinging_at_the_operator_trips_approach_velocity),
