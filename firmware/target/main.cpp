@@ -215,36 +215,6 @@ void ram_sweep_step_or_halt() {
   }
 }
 
-/// The image's CRC slice and a step of the runtime RAM test, each halting
-/// the core on a fault, their time since @p stepped_us into @p health.
-void self_tests(plc::ImageCheck& image, bool image_intact, bool ram_tested, const hal::Clock& clock,
-                std::uint64_t stepped_us, plc::FlashedPlc::Health& health) {
-  // An image refused at boot keeps naming why instead.
-  if (image_intact && image.slice() == plc::ImageCheck::Result::kCorrupt) {
-    target::panic("image_crc: the code or its constants changed");
-  }
-  if (ram_tested) {
-    ram_sweep_step_or_halt();
-  }
-  const std::uint64_t took_us = read_now_us(clock) - stepped_us;
-  if (took_us > health.longest_background_us) {
-    health.longest_background_us = static_cast<std::uint32_t>(took_us);
-  }
-}
-
-/// The stack scan when a health record is due, then the log to the UART.
-void scan_and_log(plc::FlashedPlc& plc, plc::LineLog& log, plc::FlashedPlc::Health& health,
-                  std::uint64_t stepped_us) {
-  if (plc.health_due(stepped_us)) {  // the scan reads the whole painted stack
-    health.stack_high_water_bytes = target::stack_high_water_bytes();
-  }
-  if (plc.drain(log, health, stepped_us)) {
-    health.longest_step_us = 0U;
-    health.longest_background_us = 0U;
-  }
-  (void)log.flush();  // a full UART keeps the rest for the next pass
-}
-
 /// The board's part of each pass (FlashedPlc::pass() calls it in order).
 class BoardLoop final : public plc::BoardPass {
  public:
@@ -275,8 +245,36 @@ class BoardLoop final : public plc::BoardPass {
   }
 
   void background(std::uint64_t stepped_us) override {
-    self_tests(image_, image_intact_, ram_tested_, clock_, stepped_us, health_);
-    scan_and_log(plc_, log_, health_, stepped_us);
+    self_tests(stepped_us);
+    scan_and_log(stepped_us);
+  }
+
+  /// The image's CRC slice and a step of the runtime RAM test, each halting
+  /// the core on a fault, their time since @p stepped_us into the health.
+  void self_tests(std::uint64_t stepped_us) {
+    // An image refused at boot keeps naming why instead.
+    if (image_intact_ && image_.slice() == plc::ImageCheck::Result::kCorrupt) {
+      target::panic("image_crc: the code or its constants changed");
+    }
+    if (ram_tested_) {
+      ram_sweep_step_or_halt();
+    }
+    const std::uint64_t took_us = read_now_us(clock_) - stepped_us;
+    if (took_us > health_.longest_background_us) {
+      health_.longest_background_us = static_cast<std::uint32_t>(took_us);
+    }
+  }
+
+  /// The stack scan when a health record is due, then the log to the UART.
+  void scan_and_log(std::uint64_t stepped_us) {
+    if (plc_.health_due(stepped_us)) {  // the scan reads the whole painted stack
+      health_.stack_high_water_bytes = target::stack_high_water_bytes();
+    }
+    if (plc_.drain(log_, health_, stepped_us)) {
+      health_.longest_step_us = 0U;
+      health_.longest_background_us = 0U;
+    }
+    (void)log_.flush();  // a full UART keeps the rest for the next pass
   }
 
   plc::FlashedPlc& plc_;

@@ -137,18 +137,19 @@ void the_shipped_cell_round_trips_field_by_field(void** /*state*/) {
   assert_int_equal(d.value().sig_b, kSigB);
 }
 
-/// The shipped cell with both optional limits omitted, as the loader leaves them.
-plc::CellConfig without_optional_limits() {
+/// The shipped cell with both optional limits given (the paper's 0.455 m
+/// and 1.3 m/s) or omitted (0, as the loader leaves them).
+plc::CellConfig with_optional_limits(bool given) {
   plc::CellConfig cell = testcells::shipped();
-  cell.limits.min_distance_given = false;
-  cell.limits.min_distance_m = 0.0;
-  cell.limits.max_rel_velocity_given = false;
-  cell.limits.max_rel_velocity_m_s = 0.0;
+  cell.limits.min_distance_given = given;
+  cell.limits.min_distance_m = given ? 0.455 : 0.0;
+  cell.limits.max_rel_velocity_given = given;
+  cell.limits.max_rel_velocity_m_s = given ? 1.3 : 0.0;
   return cell;
 }
 
 void a_cell_with_both_optional_limits_absent_and_a_world_frame_round_trips(void** /*state*/) {
-  plc::CellConfig cell = without_optional_limits();
+  plc::CellConfig cell = with_optional_limits(false);
   cell.op.offset_frame = plc::OffsetFrame::kWorld;
   cell.robot.tool_m[0] = -0.0;
   const plc::ParamBuffer b = image_of(cell);
@@ -446,12 +447,7 @@ std::vector<RealField> real_fields() {
 /// The shipped cell with both optional limits given, so that every real
 /// field of the image is one the decoder reads as a value.
 plc::ParamBuffer image_with_every_value() {
-  plc::CellConfig cell = testcells::shipped();
-  cell.limits.min_distance_given = true;
-  cell.limits.min_distance_m = 0.455;
-  cell.limits.max_rel_velocity_given = true;
-  cell.limits.max_rel_velocity_m_s = 1.3;
-  return image_of(cell);
+  return image_of(with_optional_limits(true));
 }
 
 /// The image with @p f set to @p v (its CRC renewed) is taken, or refused
@@ -504,7 +500,7 @@ void a_reference_pose_at_the_end_of_its_joint_range_is_taken(void** /*state*/) {
 }
 
 void an_omitted_limit_holding_a_value_is_refused_even_with_a_good_crc(void** /*state*/) {
-  plc::CellConfig cell = without_optional_limits();
+  plc::CellConfig cell = with_optional_limits(false);
   for (const std::size_t at : {556U, 565U}) {  // min_distance_m, max_rel_velocity_m_s
     plc::ParamBuffer b = image_of(cell);
     put_f64(b, at, 0.5);
