@@ -32,7 +32,7 @@ bool SrdoReceiver::configure(const SrdoConfig& config, std::uint64_t now_us) {
 }
 
 void SrdoReceiver::reset(std::uint64_t now_us) {
-  pending_ = false;
+  waiting_count_ = 0U;
   has_counter_ = false;
   last_accept_us_ = now_us;
   outage_counted_ = false;
@@ -63,8 +63,33 @@ bool SrdoReceiver::outage_uncounted(std::uint64_t now_us) const {
   return !outage_counted_ && timed_out(now_us);
 }
 
+bool SrdoReceiver::overdue(const Waiting& half, std::uint64_t now_us) const {
+  return elapsed(now_us, half.rx_us) > config_.srvt_us;
+}
+
 bool SrdoReceiver::half_expired(std::uint64_t now_us) const {
-  return pending_ && elapsed(now_us, pending_us_) > config_.srvt_us;
+  for (std::size_t i = 0U; i < waiting_count_; ++i) {
+    if (overdue(waiting_[i], now_us)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+std::uint64_t SrdoReceiver::next_srvt_expiry_us() const {
+  std::uint64_t earliest = UINT64_MAX;
+  for (std::size_t i = 0U; i < waiting_count_; ++i) {
+    const std::uint64_t at = waiting_[i].rx_us + config_.srvt_us + 1U;
+    earliest = at < earliest ? at : earliest;
+  }
+  return earliest;
+}
+
+void SrdoReceiver::drop_waiting(std::size_t index) {
+  for (std::size_t i = index + 1U; i < waiting_count_; ++i) {
+    waiting_[i - 1U] = waiting_[i];
+  }
+  --waiting_count_;
 }
 
 PairEvent SrdoReceiver::expire(std::uint64_t now_us) {
@@ -72,11 +97,19 @@ PairEvent SrdoReceiver::expire(std::uint64_t now_us) {
     outage_counted_ = true;
     count(Rejection::kSctTimeout);
   }
-  if (half_expired(now_us)) {
-    pending_ = false;
-    return reject(Rejection::kSrvtTimeout, now_us);
+  // Each half that waited too long is a rejection of its own; the caller
+  // hears of one (any rejection is the same doubt to it).
+  bool any = false;
+  for (std::size_t i = waiting_count_; i > 0U; --i) {
+    if (overdue(waiting_[i - 1U], now_us)) {
+      drop_waiting(i - 1U);
+      if (any) {
+        count(Rejection::kSrvtTimeout);
+      }
+      any = true;
+    }
   }
-  return PairEvent{};
+  return any ? reject(Rejection::kSrvtTimeout, now_us) : PairEvent{};
 }
 
 PairEvent SrdoReceiver::poll(std::uint64_t now_us) {
@@ -98,32 +131,68 @@ PairEvent SrdoReceiver::take(const hal::CanFrame& frame, std::uint64_t rx_time_u
   if (!owns(frame.id)) {
     return PairEvent{};
   }
-  // A malformed frame on this object's COB-ID spoils the pair it belongs to.
+  // A malformed frame on this object's COB-ID spoils the pairs in flight.
   if ((frame.flags & kNotClassicData) != 0U) {
-    pending_ = false;
+    waiting_count_ = 0U;
     return reject(Rejection::kWrongFormat, rx_time_us);
   }
   if (frame.len != config_.dlc) {
-    pending_ = false;
+    waiting_count_ = 0U;
     return reject(Rejection::kWrongDlc, rx_time_us);
   }
   const bool is_normal = frame.id == config_.normal_cob_id;
-  if (!pending_) {
-    pending_ = true;
-    pending_is_normal_ = is_normal;
-    pending_frame_ = frame;
-    pending_us_ = rx_time_us;
-    return PairEvent{};
+  if (waiting_count_ > 0U && waiting_are_normal_ != is_normal) {
+    return pair_with_waiting(frame, is_normal, rx_time_us);
   }
-  if (pending_is_normal_ == is_normal) {
-    // The same half twice within SRVT: keep the newer one, it may yet pair.
-    pending_frame_ = frame;
-    pending_us_ = rx_time_us;
+  return wait(frame, rx_time_us);
+}
+
+PairEvent SrdoReceiver::pair_with_waiting(const hal::CanFrame& frame, bool is_normal,
+                                          std::uint64_t rx_time_us) {
+  const std::uint8_t n = config_.dlc;
+  for (std::size_t w = 0U; w < waiting_count_; ++w) {
+    const hal::CanFrame& other = waiting_[w].frame;
+    bool inverts = true;
+    for (std::uint8_t i = 0U; i < n; ++i) {
+      inverts = inverts && other.data[i] == static_cast<std::uint8_t>(~frame.data[i]);
+    }
+    if (inverts) {
+      const hal::CanFrame partner = other;
+      drop_waiting(w);
+      return is_normal ? complete(frame, partner, rx_time_us)
+                       : complete(partner, frame, rx_time_us);
+    }
+  }
+  // No waiting half is its partner: it and the oldest waiting half, whose
+  // partner it came in place of, are rejected together (not inverted).
+  const hal::CanFrame oldest = waiting_[0].frame;
+  drop_waiting(0U);
+  return is_normal ? complete(frame, oldest, rx_time_us) : complete(oldest, frame, rx_time_us);
+}
+
+PairEvent SrdoReceiver::wait(const hal::CanFrame& frame, std::uint64_t rx_time_us) {
+  bool duplicate = false;
+  for (std::size_t w = 0U; w < waiting_count_ && !duplicate; ++w) {
+    if (hal::same_frame(waiting_[w].frame, frame)) {
+      // The same half twice within SRVT: keep the newer one, it may yet pair.
+      drop_waiting(w);
+      duplicate = true;
+    }
+  }
+  const bool overflow = !duplicate && waiting_count_ == kMaxWaitingHalves;
+  if (overflow) {
+    drop_waiting(0U);
+  }
+  waiting_are_normal_ = frame.id == config_.normal_cob_id;
+  waiting_[waiting_count_] = Waiting{frame, rx_time_us};
+  ++waiting_count_;
+  if (duplicate) {
     return reject(Rejection::kDuplicateHalf, rx_time_us);
   }
-  pending_ = false;
-  return is_normal ? complete(frame, pending_frame_, rx_time_us)
-                   : complete(pending_frame_, frame, rx_time_us);
+  if (overflow) {
+    return reject(Rejection::kWaitingOverflow, rx_time_us);
+  }
+  return PairEvent{};
 }
 
 PairEvent SrdoReceiver::complete(const hal::CanFrame& normal, const hal::CanFrame& inverted,

@@ -10,6 +10,12 @@
  * previous accepted counter + 1 (mod 256), any counter being accepted first
  * after start-up or reset(); the content obeys the ICD. SCT: a producer whose
  * last accepted pair is older than SCT has timed out.
+ *
+ * Halves of several cycles may be in flight at once (a producer that sends
+ * its halves of two cycles before the other producer's halves of them, as
+ * the two PLC channels do after a stall): up to kMaxWaitingHalves halves of
+ * one kind wait, each for the partner that is its bitwise NOT, so that every
+ * pair meeting the ICD's rules is taken as a pair.
  */
 #pragma once
 
@@ -34,6 +40,7 @@ enum class Rejection : std::uint8_t {
   kDuplicateHalf,         ///< the same half again within SRVT, the first discarded
   kInvalidContent,        ///< a field value the ICD does not define
   kSctTimeout,            ///< no accepted pair within SCT (counted once per outage)
+  kWaitingOverflow,       ///< more halves of one kind waiting than the receiver holds
   kUnknownCobId,          ///< a frame no receiver of the node is for (router only)
   kLast = kUnknownCobId,  ///< not a cause of its own: keep it naming the last one
 };
@@ -62,6 +69,8 @@ inline constexpr std::size_t kRejectionCount = static_cast<std::size_t>(Rejectio
       return "invalid_content";
     case Rejection::kSctTimeout:
       return "sct_timeout";
+    case Rejection::kWaitingOverflow:
+      return "waiting_overflow";
     case Rejection::kUnknownCobId:
       return "unknown_cob_id";
   }
@@ -96,6 +105,10 @@ struct SrdoDiagnostics {
   }
 };
 
+/// Halves of one kind a receiver holds while they wait for their partners:
+/// one producer's halves of four cycles ahead of the other's, within SRVT.
+inline constexpr std::size_t kMaxWaitingHalves = 4U;
+
 /// Static description of one SRDO.
 struct SrdoConfig {
   std::uint16_t normal_cob_id{0U};  ///< the inverted frame uses normal + 1
@@ -113,7 +126,7 @@ struct PairEvent {
   std::array<std::uint8_t, hal::kClassicMaxPayload> payload{};
   std::uint8_t counter{0U};   ///< the byte before the CRC when kAccepted
   std::uint64_t time_us{0U};  ///< receive time of the frame that completed the pair
-  /// on_frame() only: a pending half of this object expired (srvt_timeout)
+  /// on_frame() only: a waiting half of this object expired (srvt_timeout)
   /// when time advanced to this frame, before the frame was taken.
   bool half_expired{false};
 };
@@ -129,7 +142,7 @@ class SrdoReceiver {
    */
   [[nodiscard]] bool configure(const SrdoConfig& config, std::uint64_t now_us);
 
-  /// Forget the pending half and the counter; restart the SCT from @p now_us.
+  /// Forget the waiting halves and the counter; restart the SCT from @p now_us.
   void reset(std::uint64_t now_us);
 
   /// True for the two COB-IDs of this object.
@@ -143,15 +156,22 @@ class SrdoReceiver {
   [[nodiscard]] PairEvent on_frame(const hal::CanFrame& frame, std::uint64_t rx_time_us);
 
   /**
-   * @brief Advance time without a frame: a pending half older than SRVT is
-   * rejected; an SCT outage is counted once.
-   * @return the SRVT rejection if one happened
+   * @brief Advance time without a frame: every waiting half older than SRVT
+   * is rejected (each counted); an SCT outage is counted once.
+   * @return an SRVT rejection if one happened
    */
   [[nodiscard]] PairEvent poll(std::uint64_t now_us);
 
   /// True when poll(@p now_us) would reject or count something: a half
   /// waiting longer than SRVT, or an SCT outage not yet counted.
   [[nodiscard]] bool expiry_due(std::uint64_t now_us) const;
+
+  /// The earliest time at which a waiting half is older than SRVT (its
+  /// receive time + SRVT + 1 us), or UINT64_MAX when no half waits.
+  [[nodiscard]] std::uint64_t next_srvt_expiry_us() const;
+
+  /// Halves waiting for their partners.
+  [[nodiscard]] std::size_t waiting_halves() const { return waiting_count_; }
 
   /// True when the last accepted pair (or the reset) is more than SCT before @p now_us.
   [[nodiscard]] bool timed_out(std::uint64_t now_us) const;
@@ -166,6 +186,12 @@ class SrdoReceiver {
   [[nodiscard]] const SrdoConfig& config() const { return config_; }
 
  private:
+  /// A half that waits for its partner, with its receive time.
+  struct Waiting {
+    hal::CanFrame frame{};
+    std::uint64_t rx_us{0U};
+  };
+
   /// Count @p cause in the diagnostics (an SCT outage has no pair to report).
   void count(Rejection cause);
   /// Count @p cause and report the rejection at @p time_us.
@@ -177,14 +203,24 @@ class SrdoReceiver {
   [[nodiscard]] bool outage_uncounted(std::uint64_t now_us) const;
   /// A half has waited for its partner longer than SRVT.
   [[nodiscard]] bool half_expired(std::uint64_t now_us) const;
+  /// True when @p half, still waiting at @p now_us, is older than SRVT.
+  [[nodiscard]] bool overdue(const Waiting& half, std::uint64_t now_us) const;
   [[nodiscard]] PairEvent take(const hal::CanFrame& frame, std::uint64_t rx_time_us);
+  /// Take the opposite kind's waiting half that @p frame inverts, or reject.
+  [[nodiscard]] PairEvent pair_with_waiting(const hal::CanFrame& frame, bool is_normal,
+                                            std::uint64_t rx_time_us);
+  /// Let @p frame wait for its partner beside the other waiting halves.
+  [[nodiscard]] PairEvent wait(const hal::CanFrame& frame, std::uint64_t rx_time_us);
+  /// Remove waiting half @p index, keeping the others in arrival order.
+  void drop_waiting(std::size_t index);
 
   SrdoConfig config_{};
   bool valid_{false};
-  bool pending_{false};
-  bool pending_is_normal_{false};
-  hal::CanFrame pending_frame_{};
-  std::uint64_t pending_us_{0U};
+  /// Halves waiting, oldest first. All of one kind: a half of the other kind
+  /// pairs with one of them or is rejected with one, and never waits beside them.
+  std::array<Waiting, kMaxWaitingHalves> waiting_{};
+  std::size_t waiting_count_{0U};
+  bool waiting_are_normal_{false};
   bool has_counter_{false};
   std::uint8_t last_counter_{0U};
   std::uint64_t last_accept_us_{0U};

@@ -50,7 +50,10 @@ RoutedEvent SrdoRouter::on_frame(const hal::CanFrame& frame, std::uint64_t rx_ti
 std::uint32_t SrdoRouter::poll(std::uint64_t now_us) {
   std::uint32_t expired = 0U;
   for (std::size_t i = 0U; i < count_; ++i) {
-    expired += rx_[i].poll(now_us).kind == PairEvent::Kind::kRejected ? 1U : 0U;
+    // One event per receiver, but each half it expired is counted.
+    const std::uint32_t before = rx_[i].diagnostics().count(Rejection::kSrvtTimeout);
+    (void)rx_[i].poll(now_us);
+    expired += rx_[i].diagnostics().count(Rejection::kSrvtTimeout) - before;
   }
   return expired;
 }

@@ -38,7 +38,7 @@ class SrdoRouter {
 
   /**
    * @brief Advance every receiver's time (SRVT expiry, SCT outage counting).
-   * @return how many pending halves expired (srvt_timeout) in this call
+   * @return how many waiting halves expired (srvt_timeout) in this call
    */
   [[nodiscard]] std::uint32_t poll(std::uint64_t now_us);
   /// True when poll(@p now_us) would reject or count something in any receiver.

@@ -14,9 +14,7 @@ constexpr int kMaxTimeoutsPerAdvance = 100000;
 
 bool StoDrive::configure(std::uint32_t srvt_us, std::uint32_t sct_us, std::uint64_t now_us) {
   sct_us_ = sct_us;
-  srvt_us_ = srvt_us;
   permitted_ = false;
-  pending_ = false;
   last_ = StoSeen{};
   changes_ = TorqueChanges{};
   stats_ = DriveStats{};
@@ -67,11 +65,10 @@ void StoDrive::lose_torque(const char* cause, std::uint64_t t_us) {
 
 void StoDrive::advance_to(std::uint64_t now_us) {
   for (int i = 0; i < kMaxTimeoutsPerAdvance; ++i) {
-    // The earliest of: the waiting half's SRVT expiry, the held pair's SCT age.
-    const std::uint64_t srvt_at = pending_ ? pending_us_ + srvt_us_ + 1U : UINT64_MAX;
+    // The earliest of: a waiting half's SRVT expiry, the held pair's SCT age.
+    const std::uint64_t srvt_at = rx_.next_srvt_expiry_us();
     const std::uint64_t sct_at = rx_.last_accept_us() + sct_us_ + 1U;
     if (srvt_at <= now_us && srvt_at <= sct_at) {
-      pending_ = false;
       note(rx_.poll(srvt_at));
       continue;
     }
@@ -83,7 +80,6 @@ void StoDrive::advance_to(std::uint64_t now_us) {
     ++stats_.timeouts;
     (void)rx_.poll(sct_at);  // the receiver counts the outage
     rx_.reset(sct_at);       // resynchronise: the next pair is accepted with any counter
-    pending_ = false;
   }
 }
 
@@ -92,16 +88,7 @@ void StoDrive::on_frame(const hal::CanFrame& frame, std::uint64_t rx_time_us) {
     return;
   }
   advance_to(rx_time_us);
-  const canp::PairEvent e = rx_.on_frame(frame, rx_time_us);
-  note(e);
-  // Mirror the receiver's waiting half, to expire it at the exact SRVT time.
-  const bool waits =
-      e.kind == canp::PairEvent::Kind::kNone ||
-      (e.kind == canp::PairEvent::Kind::kRejected && e.cause == canp::Rejection::kDuplicateHalf);
-  pending_ = waits;
-  if (waits) {
-    pending_us_ = rx_time_us;
-  }
+  note(rx_.on_frame(frame, rx_time_us));
 }
 
 TorqueChanges StoDrive::take_changes() {

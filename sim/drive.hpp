@@ -87,9 +87,6 @@ class StoDrive {
 
   canp::SrdoReceiver rx_{};
   std::uint32_t sct_us_{0U};
-  std::uint32_t srvt_us_{0U};
-  bool pending_{false};  ///< the receiver holds a half waiting for its partner
-  std::uint64_t pending_us_{0U};
   bool permitted_{false};
   StoSeen last_{};
   TorqueChanges changes_{};

@@ -27,20 +27,27 @@ STO_A, STO_B = 0x101, 0x102
 STATES = {0: "run", 1: "tripped", 2: "fault", 3: "start-up"}
 
 
-def read_candump(path):
-    """(t_us, cob_id, bytes) of the classic data frames of a candump -L log."""
+def read_candump(path, every_format=False):
+    """(t_us, cob_id, bytes) of the classic data frames of a candump -L log;
+    with every_format, (t_us, cob_id, bytes, classic) of its remote and FD
+    frames and classic frames with a DLC code above 8 too (classic False)."""
     frames = []
     if not os.path.exists(path):
         return frames
-    pat = re.compile(r"^\((\d+)\.(\d+)\)\s+\S+\s+([0-9A-Fa-f]+)#([0-9A-Fa-f]*)\s*$")
+    pat = re.compile(r"^\((\d+)\.(\d+)\)\s+\S+\s+([0-9A-Fa-f]+)#(#[0-9A-Fa-f]|R\d*|)"
+                     r"([0-9A-Fa-f]*)(_[0-9A-Fa-f])?\s*$")
     with open(path) as f:
         for line in f:
             m = pat.match(line.strip())
             if not m or len(m.group(3)) > 3:
                 continue  # error frames and extended IDs carry 8-digit IDs
+            classic = m.group(4) == "" and m.group(6) is None
+            if not classic and not every_format:
+                continue
             frac = m.group(2)
             t_us = int(m.group(1)) * 1000000 + int(frac.ljust(6, "0")[:6])
-            frames.append((t_us, int(m.group(3), 16), bytes.fromhex(m.group(4))))
+            data = bytes.fromhex(m.group(5)) if len(m.group(5)) % 2 == 0 else b""
+            frames.append((t_us, int(m.group(3), 16), data) + ((classic,) if every_format else ()))
     frames.sort(key=lambda x: x[0])
     return frames
 
@@ -48,11 +55,15 @@ def read_candump(path):
 class Drive:
     """A drive per the ICD: torque only while it holds a valid STO pair
     with 0xA5 not older than SCT; a rejected pair, a timeout or 0x00 mean
-    torque off. After a timeout it accepts any counter again."""
+    torque off. After a timeout it accepts any counter again. Every pair
+    that meets the ICD's rules is a pair, also when the halves of several
+    cycles are in flight at once (up to MAX_WAITING of one kind wait)."""
+
+    MAX_WAITING = 4
 
     def __init__(self, srvt_us, sct_us):
         self.srvt_us, self.sct_us = srvt_us, sct_us
-        self.pending = None  # (t_us, cob, data)
+        self.waiting = []  # (t_us, cob, data), oldest first, all of one COB-ID
         self.last_counter = None
         self.last_valid_us = None
         self.permitted = False
@@ -66,33 +77,42 @@ class Drive:
         self.permitted = permitted
 
     def _time_passes(self, t_us):
-        if self.pending is not None and t_us - self.pending[0] > self.srvt_us:
-            self._set(self.pending[0] + self.srvt_us, False, "srvt_timeout")
-            self.pending = None
+        for half in sorted(h for h in self.waiting if t_us - h[0] > self.srvt_us):
+            self._set(half[0] + self.srvt_us, False, "srvt_timeout")
+            self.waiting.remove(half)
         if self.last_valid_us is not None and t_us - self.last_valid_us > self.sct_us:
             self._set(self.last_valid_us + self.sct_us, False, "sct_timeout")
             self.last_valid_us = None
             self.last_counter = None  # resynchronise
 
-    def frame(self, t_us, cob, data):
+    def frame(self, t_us, cob, data, classic=True):
         self._time_passes(t_us)
         if cob not in (STO_A, STO_B):
             return
-        if len(data) != 4:
-            self.pending = None
-            self._set(t_us, False, "wrong_dlc")
+        if not classic or len(data) != 4:
+            self.waiting = []
+            self._set(t_us, False, "wrong_format" if not classic else "wrong_dlc")
             return
-        if self.pending is None:
-            self.pending = (t_us, cob, data)
+        if self.waiting and self.waiting[0][1] != cob:
+            partner = next((h for h in self.waiting
+                            if all((a ^ b) == 0xFF for a, b in zip(h[2], data))), None)
+            # No partner among them: the oldest is rejected with this half.
+            other = partner if partner is not None else self.waiting[0]
+            self.waiting.remove(other)
+            normal = other[2] if other[1] == STO_A else data
+            inverted = data if other[1] == STO_A else other[2]
+            self._pair(t_us, normal, inverted)
             return
-        p_t, p_cob, p_data = self.pending
-        if p_cob == cob:
+        copy = next((h for h in self.waiting if h[2] == data), None)
+        if copy is not None:
+            self.waiting.remove(copy)
             self._set(t_us, False, "duplicate_half")
-            self.pending = (t_us, cob, data)
-            return
-        self.pending = None
-        normal = p_data if p_cob == STO_A else data
-        inverted = data if p_cob == STO_A else p_data
+        elif len(self.waiting) == self.MAX_WAITING:
+            self.waiting.pop(0)
+            self._set(t_us, False, "waiting_overflow")
+        self.waiting.append((t_us, cob, data))
+
+    def _pair(self, t_us, normal, inverted):
         if any((a ^ b) != 0xFF for a, b in zip(normal, inverted)):
             self._set(t_us, False, "not_inverted")
             return
@@ -230,8 +250,8 @@ def analyse(d, case, period_us, sct_us):
     ev_b = read_events(os.path.join(d, "b.jsonl"))
     row = {"name": name, "category": category, "where": where, "bound_ms": bound_us / 1000.0}
     drive = Drive(srvt_us, sct_us)
-    for t, cob, data in drive_frames:
-        drive.frame(t, cob, data)
+    for t, cob, data, classic in read_candump(os.path.join(d, "drive_side.log"), every_format=True):
+        drive.frame(t, cob, data, classic)
     if drive_frames:
         drive.finish(drive_frames[-1][0] + 1)
     ever_on = any(p for _, p, _ in drive.events)

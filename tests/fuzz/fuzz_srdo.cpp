@@ -7,18 +7,17 @@
  * added, start time) and then operations, each with a time step: a raw frame,
  * a well-formed encoder / handle / STO pair (so that the fuzzer reaches the
  * accepting paths without having to find CRCs), a corrupted encoder pair, a
- * poll, a reset. Every outcome is checked against the ICD rules with the
- * harness's own bookkeeping of what each receiver was fed:
- *  - an accepted pair is made of the last normal and inverted frames fed to
- *    that receiver, both classic with the right DLC, no more than SRVT apart,
- *    bitwise inverted, with a right CRC (checked by an independent CRC), the
- *    counter in sequence; it re-encodes to exactly the same two frames (as
- *    they came);
- *  - every rejection names a cause that is true of the frames;
- *  - when the receiver is known to hold no half, a well-formed pair with the
- *    next counter inside SRVT is accepted (the receiver does not lose pairs);
- *  - the diagnostic counters equal the events returned, the router counts
- *    foreign COB-IDs and error frames;
+ * poll, a reset. Every outcome is checked against a model of the receiver
+ * written here from the ICD's rules and can_protocol/ICD.md's corner cases
+ * (the halves of several cycles in flight at once, duplicates, the waiting
+ * capacity), fed the same frames at the same times:
+ *  - each call's event is the model's: accepted, nothing, or rejected with
+ *    the model's cause; the halves waiting and the next SRVT expiry agree;
+ *  - an accepted pair is bitwise inverted with a right CRC (checked by an
+ *    independent CRC), the counter in sequence, and it re-encodes to exactly
+ *    the same two frames (as they came);
+ *  - the diagnostic counters equal the events returned, each expired half
+ *    counted once; the router counts foreign COB-IDs and error frames;
  *  - decode -> encode is the identity on every raw payload the ICD defines.
  */
 #include <algorithm>
@@ -48,43 +47,154 @@ std::uint64_t elapsed(std::uint64_t later, std::uint64_t earlier) {
   return later >= earlier ? later - earlier : 0U;
 }
 
-/// One half as last fed to a receiver: the frame, when, and in which "epoch"
-/// (the epoch moves on whenever the receiver must forget a waiting half).
-struct Fed {
-  bool present{false};
-  hal::CanFrame frame{};
-  std::uint64_t time_us{0U};
-  std::uint64_t epoch{0U};
-  std::uint64_t latest_now_us{0U};  ///< latest time the receiver saw since this half
+bool inverted_pair(const hal::CanFrame& normal, const hal::CanFrame& inverted, std::uint8_t dlc) {
+  for (std::uint8_t i = 0U; i < dlc; ++i) {
+    if (inverted.data[i] != static_cast<std::uint8_t>(~normal.data[i])) {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool identical(const hal::CanFrame& a, const hal::CanFrame& b) {
+  return a.id == b.id && a.len == b.len && a.flags == b.flags &&
+         std::equal(a.data.begin(), a.data.begin() + a.len, b.data.begin());
+}
+
+/// The ICD's content rules, written from the ICD's tables.
+bool content_ok(std::size_t index, const std::uint8_t* p) {
+  if (index == canp::kHandleSrdoIndex) {
+    return p[0] <= 0x02U && (p[1] & 0xFCU) == 0U;
+  }
+  if (index == kStoIndex) {
+    return p[1] <= 0x03U;
+  }
+  return true;
+}
+
+/// What the model says one frame does.
+struct Outcome {
+  Kind kind{Kind::kNone};
+  Rejection cause{Rejection::kWrongDlc};
+  hal::CanFrame normal{};  ///< the pair judged, when a pair was judged
+  hal::CanFrame inverted{};
 };
 
-/// What the harness knows about one receiver, from the ICD and the events alone.
+/// One receiver as the ICD and can_protocol/ICD.md describe it.
 struct Model {
-  std::array<Fed, 2> half{};  ///< [0] normal, [1] inverted
-  std::uint64_t epoch{0U};
-  bool maybe_pending{false};  ///< false: the receiver certainly holds no half
+  struct Half {
+    hal::CanFrame frame{};
+    std::uint64_t time_us{0U};
+  };
+  std::array<Half, canp::kMaxWaitingHalves> waiting{};  ///< oldest first, all of one kind
+  std::size_t waiting_count{0U};
   bool has_counter{false};
   std::uint8_t last_counter{0U};
   std::uint32_t accepted{0U};
   std::array<std::uint32_t, canp::kRejectionCount> rejected{};
-  std::uint32_t halves_waited{0U};  ///< bound for the SRVT count
-  std::uint32_t restarts{1U};       ///< configure + resets: bound for the SCT count
-  std::uint32_t last_srvt{0U};
+  std::uint32_t restarts{1U};  ///< configure + resets: bound for the SCT count
   std::uint32_t last_sct{0U};
 
-  void forget_pending() {
-    ++epoch;
-    maybe_pending = false;
+  void remove(std::size_t at) {
+    std::copy(waiting.begin() + static_cast<std::ptrdiff_t>(at) + 1,
+              waiting.begin() + static_cast<std::ptrdiff_t>(waiting_count),
+              waiting.begin() + static_cast<std::ptrdiff_t>(at));
+    --waiting_count;
+  }
+  void append(const hal::CanFrame& f, std::uint64_t t) {
+    waiting[waiting_count] = Half{f, t};
+    ++waiting_count;
   }
   void reset() {
-    forget_pending();
+    waiting_count = 0U;
     has_counter = false;
     ++restarts;
   }
-  void advance(std::uint64_t now_us) {
-    for (Fed& h : half) {
-      h.latest_now_us = std::max(h.latest_now_us, now_us);
+  /// Time passes to @p now_us: the halves older than SRVT go; how many.
+  std::uint32_t expire(std::uint64_t now_us, std::uint32_t srvt_us) {
+    std::uint32_t gone = 0U;
+    std::size_t i = 0U;
+    while (i < waiting_count) {
+      if (elapsed(now_us, waiting[i].time_us) > srvt_us) {
+        remove(i);
+        ++gone;
+      } else {
+        ++i;
+      }
     }
+    rejected[static_cast<std::size_t>(Rejection::kSrvtTimeout)] += gone;
+    return gone;
+  }
+  std::uint64_t next_expiry_us(std::uint32_t srvt_us) const {
+    std::uint64_t at = UINT64_MAX;
+    for (std::size_t i = 0U; i < waiting_count; ++i) {
+      at = std::min(at, waiting[i].time_us + srvt_us + 1U);
+    }
+    return at;
+  }
+  /// ICD rules 4 and 5 and the content, on a pair whose halves invert each other.
+  Outcome judge(std::size_t index, const canp::SrdoConfig& cfg, const hal::CanFrame& normal,
+                const hal::CanFrame& inverted) {
+    Outcome o{Kind::kRejected, Rejection::kCrc, normal, inverted};
+    const std::uint8_t n = cfg.dlc;
+    if (fuzz::reference_crc(static_cast<std::uint16_t>(cfg.normal_cob_id), normal.data.data(),
+                            n - 1U) != normal.data[n - 1U]) {
+      return o;
+    }
+    const std::uint8_t counter = normal.data[n - 2U];
+    if (has_counter && counter == last_counter) {
+      o.cause = Rejection::kCounterRepeated;
+      return o;
+    }
+    if (has_counter && counter != static_cast<std::uint8_t>(last_counter + 1U)) {
+      o.cause = Rejection::kCounterSkipped;
+      return o;
+    }
+    has_counter = true;
+    last_counter = counter;
+    if (!content_ok(index, normal.data.data())) {
+      o.cause = Rejection::kInvalidContent;
+      return o;
+    }
+    o.kind = Kind::kAccepted;
+    return o;
+  }
+  /// One frame of this object, after time passed to @p t.
+  Outcome take(std::size_t index, const canp::SrdoConfig& cfg, const hal::CanFrame& f,
+               std::uint64_t t) {
+    if ((f.flags & kNotClassic) != 0U || f.len != cfg.dlc) {
+      waiting_count = 0U;
+      return Outcome{Kind::kRejected,
+                     (f.flags & kNotClassic) != 0U ? Rejection::kWrongFormat : Rejection::kWrongDlc,
+                     {},
+                     {}};
+    }
+    const bool normal = f.id == cfg.normal_cob_id;
+    if (waiting_count > 0U && (waiting[0].frame.id == cfg.normal_cob_id) != normal) {
+      for (std::size_t i = 0U; i < waiting_count; ++i) {
+        const hal::CanFrame other = waiting[i].frame;
+        if (normal ? inverted_pair(f, other, cfg.dlc) : inverted_pair(other, f, cfg.dlc)) {
+          remove(i);
+          return normal ? judge(index, cfg, f, other) : judge(index, cfg, other, f);
+        }
+      }
+      remove(0U);
+      return Outcome{Kind::kRejected, Rejection::kNotInverted, {}, {}};
+    }
+    Outcome o{};
+    for (std::size_t i = 0U; i < waiting_count; ++i) {
+      if (identical(waiting[i].frame, f)) {
+        remove(i);
+        o = Outcome{Kind::kRejected, Rejection::kDuplicateHalf, {}, {}};
+        break;
+      }
+    }
+    if (o.kind == Kind::kNone && waiting_count == canp::kMaxWaitingHalves) {
+      remove(0U);
+      o = Outcome{Kind::kRejected, Rejection::kWaitingOverflow, {}, {}};
+    }
+    append(f, t);
+    return o;
   }
 };
 
@@ -111,15 +221,6 @@ std::size_t owner_of(const Harness& h, const hal::CanFrame& f) {
   return canp::kNoSrdo;
 }
 
-bool inverted_pair(const hal::CanFrame& normal, const hal::CanFrame& inverted, std::uint8_t dlc) {
-  for (std::uint8_t i = 0U; i < dlc; ++i) {
-    if (inverted.data[i] != static_cast<std::uint8_t>(~normal.data[i])) {
-      return false;
-    }
-  }
-  return true;
-}
-
 /// An accepted pair re-encodes, from its decoded fields, to exactly the frames fed.
 void check_reencodes(std::size_t index, const canp::PairEvent& e, const hal::CanFrame& normal,
                      const hal::CanFrame& inverted) {
@@ -143,25 +244,13 @@ void check_reencodes(std::size_t index, const canp::PairEvent& e, const hal::Can
   FUZZ_CHECK(hal::same_frame(again.inverted, inverted));
 }
 
-/// The ICD's content rules, written from the ICD's tables.
-bool content_ok(std::size_t index, const std::uint8_t* p) {
-  if (index == canp::kHandleSrdoIndex) {
-    return p[0] <= 0x02U && (p[1] & 0xFCU) == 0U;
-  }
-  if (index == kStoIndex) {
-    return p[1] <= 0x03U;
-  }
-  return true;
-}
-
 /// The receiver's counters agree with the events it returned.
 void check_diagnostics(const Harness& h, std::size_t i) {
   const canp::SrdoDiagnostics& d = h.router.receiver(i).diagnostics();
   const Model& m = h.model[i];
   FUZZ_CHECK(d.accepted == m.accepted);
   for (std::size_t c = 0U; c < canp::kRejectionCount; ++c) {
-    if (c == static_cast<std::size_t>(Rejection::kSrvtTimeout) ||
-        c == static_cast<std::size_t>(Rejection::kSctTimeout)) {
+    if (c == static_cast<std::size_t>(Rejection::kSctTimeout)) {
       continue;  // counted while time passes, never returned by on_frame
     }
     FUZZ_CHECK(d.rejected[c] == m.rejected[c]);
@@ -169,28 +258,26 @@ void check_diagnostics(const Harness& h, std::size_t i) {
   FUZZ_CHECK(d.count(Rejection::kUnknownCobId) == 0U);
 }
 
-/// SRVT and SCT counts only grow, and within what the history allows.
+/// The SCT count only grows, and within what the history allows; the
+/// waiting halves are the model's.
 void check_timeouts(Harness& h, std::size_t i) {
-  const canp::SrdoDiagnostics& d = h.router.receiver(i).diagnostics();
+  const canp::SrdoReceiver& rx = h.router.receiver(i);
   Model& m = h.model[i];
-  const std::uint32_t srvt = d.count(Rejection::kSrvtTimeout);
-  const std::uint32_t sct = d.count(Rejection::kSctTimeout);
-  FUZZ_CHECK(srvt >= m.last_srvt && sct >= m.last_sct);
-  FUZZ_CHECK(srvt <= m.halves_waited);         // each waiting half expires once at most
+  const std::uint32_t sct = rx.diagnostics().count(Rejection::kSctTimeout);
+  FUZZ_CHECK(sct >= m.last_sct);
   FUZZ_CHECK(sct <= m.accepted + m.restarts);  // an outage ends only by a pair or a reset
-  m.last_srvt = srvt;
   m.last_sct = sct;
+  FUZZ_CHECK(rx.waiting_halves() == m.waiting_count);
+  FUZZ_CHECK(rx.next_srvt_expiry_us() == m.next_expiry_us(rx.config().srvt_us));
 }
 
-/// Route one frame and check the outcome.
+/// Route one frame and check the outcome against the model.
 void feed(Harness& h, const hal::CanFrame& f) {
   const std::uint64_t t = h.now_us;
   const std::size_t owner = owner_of(h, f);
   const std::uint32_t srvt_before = h.router.rejections(Rejection::kSrvtTimeout);
   const canp::RoutedEvent r = h.router.on_frame(f, t);
-  // half_expired says exactly whether this call expired a pending half.
   const std::uint32_t srvt_after = h.router.rejections(Rejection::kSrvtTimeout);
-  FUZZ_CHECK(srvt_after - srvt_before <= 1U);
   FUZZ_CHECK(r.event.half_expired == (srvt_after != srvt_before));
 
   if ((f.flags & hal::kFlagError) != 0U) {
@@ -210,100 +297,23 @@ void feed(Harness& h, const hal::CanFrame& f) {
   Model& m = h.model[owner];
   const canp::SrdoReceiver& rx = h.router.receiver(owner);
   const canp::SrdoConfig& cfg = rx.config();
-  const std::size_t this_half = f.id == cfg.normal_cob_id ? 0U : 1U;
-  const Fed other = m.half[1U - this_half];
-  m.advance(t);
-  m.half[this_half] = Fed{true, f, t, m.epoch, t};
+  // ICD rule 2: a half waits no longer than SRVT; each that did is counted once.
+  FUZZ_CHECK(srvt_after - srvt_before == m.expire(t, cfg.srvt_us));
+  const Outcome want = m.take(owner, cfg, f, t);
   const canp::PairEvent& e = r.event;
-  const bool classic = (f.flags & kNotClassic) == 0U;
-
-  if (e.kind == Kind::kNone) {
-    FUZZ_CHECK(classic && f.len == cfg.dlc);
-    m.maybe_pending = true;
-    ++m.halves_waited;
-  } else if (e.kind == Kind::kRejected) {
-    FUZZ_CHECK(e.time_us == t);
+  FUZZ_CHECK(e.kind == want.kind);
+  if (e.kind == Kind::kRejected) {
+    FUZZ_CHECK(e.cause == want.cause && e.time_us == t);
     ++m.rejected[static_cast<std::size_t>(e.cause)];
-    switch (e.cause) {
-      case Rejection::kWrongFormat:
-        FUZZ_CHECK(!classic);
-        m.forget_pending();
-        break;
-      case Rejection::kWrongDlc:
-        FUZZ_CHECK(classic && f.len != cfg.dlc);
-        m.forget_pending();
-        break;
-      case Rejection::kDuplicateHalf:
-        FUZZ_CHECK(classic && f.len == cfg.dlc);
-        m.maybe_pending = true;
-        ++m.halves_waited;
-        break;
-      case Rejection::kNotInverted:
-      case Rejection::kCrc:
-      case Rejection::kCounterRepeated:
-      case Rejection::kCounterSkipped:
-      case Rejection::kInvalidContent: {
-        // A completed pair: its other half is the one fed last, in this epoch.
-        FUZZ_CHECK(classic && f.len == cfg.dlc);
-        FUZZ_CHECK(other.present && other.epoch == m.epoch);
-        const hal::CanFrame& normal = this_half == 0U ? f : other.frame;
-        const hal::CanFrame& inverted = this_half == 0U ? other.frame : f;
-        const std::uint8_t n = cfg.dlc;
-        const bool inv = inverted_pair(normal, inverted, n);
-        const bool crc = fuzz::reference_crc(static_cast<std::uint16_t>(cfg.normal_cob_id),
-                                             normal.data.data(), n - 1U) == normal.data[n - 1U];
-        const std::uint8_t counter = normal.data[n - 2U];
-        if (e.cause == Rejection::kNotInverted) {
-          FUZZ_CHECK(!inv);
-        } else if (e.cause == Rejection::kCrc) {
-          FUZZ_CHECK(inv && !crc);
-        } else if (e.cause == Rejection::kCounterRepeated) {
-          FUZZ_CHECK(inv && crc && m.has_counter && counter == m.last_counter);
-        } else if (e.cause == Rejection::kCounterSkipped) {
-          FUZZ_CHECK(inv && crc && m.has_counter && counter != m.last_counter &&
-                     counter != static_cast<std::uint8_t>(m.last_counter + 1U));
-        } else {
-          // A genuine frame with undefined content still moves the sequence on.
-          FUZZ_CHECK(inv && crc && !content_ok(owner, normal.data.data()));
-          FUZZ_CHECK(!m.has_counter || counter == static_cast<std::uint8_t>(m.last_counter + 1U));
-          m.has_counter = true;
-          m.last_counter = counter;
-        }
-        m.forget_pending();
-        break;
-      }
-      case Rejection::kSrvtTimeout:
-      case Rejection::kSctTimeout:
-      case Rejection::kUnknownCobId:
-      default:
-        FUZZ_CHECK(false);  // on_frame only counts these, it never returns them
-        break;
-    }
-  } else {
-    FUZZ_CHECK(e.kind == Kind::kAccepted);
-    FUZZ_CHECK(classic && f.len == cfg.dlc && e.time_us == t);
-    FUZZ_CHECK(other.present && other.epoch == m.epoch);
-    FUZZ_CHECK((other.frame.flags & kNotClassic) == 0U && other.frame.len == cfg.dlc);
-    // ICD rule 2: the halves no more than SRVT apart, at no time in between.
-    FUZZ_CHECK(elapsed(other.latest_now_us, other.time_us) <= cfg.srvt_us);
-    FUZZ_CHECK(elapsed(t, other.time_us) <= cfg.srvt_us);
-    const hal::CanFrame& normal = this_half == 0U ? f : other.frame;
-    const hal::CanFrame& inverted = this_half == 0U ? other.frame : f;
+  } else if (e.kind == Kind::kAccepted) {
+    const hal::CanFrame& normal = want.normal;
     const std::uint8_t n = cfg.dlc;
-    FUZZ_CHECK(inverted_pair(normal, inverted, n));
-    FUZZ_CHECK(fuzz::reference_crc(static_cast<std::uint16_t>(cfg.normal_cob_id),
-                                   normal.data.data(), n - 1U) == normal.data[n - 1U]);
-    FUZZ_CHECK(e.counter == normal.data[n - 2U]);
-    FUZZ_CHECK(!m.has_counter || e.counter == static_cast<std::uint8_t>(m.last_counter + 1U));
-    FUZZ_CHECK(content_ok(owner, normal.data.data()));
+    FUZZ_CHECK(e.time_us == t && e.counter == normal.data[n - 2U]);
     for (std::uint8_t i = 0U; i < n; ++i) {
       FUZZ_CHECK(e.payload[i] == normal.data[i]);
     }
-    check_reencodes(owner, e, normal, inverted);
-    m.has_counter = true;
-    m.last_counter = e.counter;
+    check_reencodes(owner, e, normal, want.inverted);
     ++m.accepted;
-    m.forget_pending();
     FUZZ_CHECK(rx.has_accepted() && rx.last_accept_us() == t && !rx.timed_out(t));
   }
   check_diagnostics(h, owner);
@@ -349,42 +359,14 @@ std::uint8_t pick_counter(fuzz::Input& in, const Model& m) {
   return c < 0x80U ? static_cast<std::uint8_t>(m.last_counter + 1U) : c;
 }
 
-/**
- * True when the harness can tell for certain that receiver @p index must
- * accept pair @p p fed with @p gap between its halves: it holds no half, the
- * pair is intact, inside SRVT, with valid content and the next counter.
- */
-bool expect_accept(const Harness& h, std::size_t index, const canp::FramePair& p,
-                   std::uint64_t gap) {
-  if (index >= h.router.size()) {
-    return false;
-  }
-  const Model& m = h.model[index];
-  const canp::SrdoConfig& cfg = h.router.receiver(index).config();
-  const std::uint8_t counter = p.normal.data[cfg.dlc - 2U];
-  const bool intact =
-      p.normal.id == cfg.normal_cob_id && p.normal.len == cfg.dlc && p.inverted.len == cfg.dlc &&
-      inverted_pair(p.normal, p.inverted, cfg.dlc) &&
-      fuzz::reference_crc(static_cast<std::uint16_t>(cfg.normal_cob_id), p.normal.data.data(),
-                          cfg.dlc - 1U) == p.normal.data[cfg.dlc - 1U];
-  return !m.maybe_pending && gap <= cfg.srvt_us && intact &&
-         content_ok(index, p.normal.data.data()) &&
-         (!m.has_counter || counter == static_cast<std::uint8_t>(m.last_counter + 1U));
-}
-
 /// Feed a pair in the order and with the gap the input chooses (the gap up to
 /// twice SRVT, so that both sides of the limit are tried).
-void feed_pair(Harness& h, fuzz::Input& in, std::size_t index, const canp::FramePair& p) {
+void feed_pair(Harness& h, fuzz::Input& in, const canp::FramePair& p) {
   const std::uint8_t order = in.u8();
   const std::uint64_t gap = in.u16() % (2U * static_cast<std::uint64_t>(h.srvt_us) + 2U);
-  const bool certain = expect_accept(h, index, p, gap);
-  const std::uint32_t before = index < h.router.size() ? h.model[index].accepted : 0U;
   feed(h, (order & 1U) != 0U ? p.inverted : p.normal);
   h.now_us += gap;
   feed(h, (order & 1U) != 0U ? p.normal : p.inverted);
-  if (certain) {
-    FUZZ_CHECK(h.model[index].accepted == before + 1U);
-  }
 }
 
 /// A pair sealed with the harness's CRC, whatever its content.
@@ -462,7 +444,7 @@ void run(fuzz::Input& in) {
           hal::CanFrame& target = (where & 8U) != 0U ? p.inverted : p.normal;
           target.data[where % 8U] ^= mask == 0U ? std::uint8_t{1U} : mask;
         }
-        feed_pair(h, in, axis - 1U, p);
+        feed_pair(h, in, p);
         break;
       }
       case 2U: {  // a handle pair, its content mostly valid
@@ -472,8 +454,7 @@ void run(fuzz::Input& in) {
         head[0] = enabling < 0xF0U ? static_cast<std::uint8_t>(enabling % 3U) : enabling;
         head[1] = buttons < 0xF0U ? static_cast<std::uint8_t>(buttons & 0x03U) : buttons;
         head[2] = pick_counter(in, h.model[canp::kHandleSrdoIndex]);
-        feed_pair(h, in, canp::kHandleSrdoIndex,
-                  sealed(canp::kHandleCobId, canp::kHandleDlc, head.data()));
+        feed_pair(h, in, sealed(canp::kHandleCobId, canp::kHandleDlc, head.data()));
         break;
       }
       case 3U: {  // an STO pair (a receiver only when the header asked for one)
@@ -482,7 +463,7 @@ void run(fuzz::Input& in) {
         const std::uint8_t state = in.u8();
         head[1] = state < 0xF0U ? static_cast<std::uint8_t>(state % 4U) : state;
         head[2] = pick_counter(in, h.model[kStoIndex]);
-        feed_pair(h, in, kStoIndex, sealed(canp::kStoCobId, canp::kStoDlc, head.data()));
+        feed_pair(h, in, sealed(canp::kStoCobId, canp::kStoDlc, head.data()));
         break;
       }
       case 5U:
@@ -490,13 +471,16 @@ void run(fuzz::Input& in) {
         const std::uint32_t before = h.router.rejections(Rejection::kSrvtTimeout);
         const std::uint32_t expired = h.router.poll(h.now_us);
         FUZZ_CHECK(expired == h.router.rejections(Rejection::kSrvtTimeout) - before);
+        std::uint32_t modelled = 0U;
         for (std::size_t i = 0U; i < h.router.size(); ++i) {
-          h.model[i].advance(h.now_us);
+          modelled += h.model[i].expire(h.now_us, h.router.receiver(i).config().srvt_us);
+          check_diagnostics(h, i);
           check_timeouts(h, i);
           const canp::SrdoReceiver& rx = h.router.receiver(i);
           FUZZ_CHECK(rx.timed_out(h.now_us) ==
                      (elapsed(h.now_us, rx.last_accept_us()) > rx.config().sct_us));
         }
+        FUZZ_CHECK(expired == modelled);
         break;
       }
       case 7U:

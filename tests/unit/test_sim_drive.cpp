@@ -98,6 +98,36 @@ void a_normal_frame_without_its_partner_is_rejected_after_srvt(void** /*state*/)
   assert_int_equal(d.receiver().diagnostics().count(canp::Rejection::kSrvtTimeout), 1U);
 }
 
+void the_channels_halves_of_two_cycles_back_to_back_keep_torque_on(void** /*state*/) {
+  // After a stall channel A sends its halves of two cycles before channel
+  // B's: two valid pairs, torque stays on, nothing is rejected.
+  sim::StoDrive d = fresh();
+  feed(d, sto(canp::kTorquePermitted, 5U), kT0);
+  const canp::FramePair p6 = sto(canp::kTorquePermitted, 6U);
+  const canp::FramePair p7 = sto(canp::kTorquePermitted, 7U);
+  d.on_frame(p6.normal, kT0 + 4000U);
+  d.on_frame(p7.normal, kT0 + 4200U);
+  d.on_frame(p6.inverted, kT0 + 4400U);
+  d.on_frame(p7.inverted, kT0 + 4500U);
+  d.advance_to(kT0 + 4500U + kSrvt_us + 1U);
+  assert_true(d.torque_permitted());
+  assert_int_equal(d.last_pair().sample.counter, 7U);
+  assert_int_equal(d.stats().torque_losses, 0U);
+}
+
+void each_half_left_waiting_takes_torque_off_at_its_own_srvt(void** /*state*/) {
+  sim::StoDrive d = fresh();
+  feed(d, sto(canp::kTorquePermitted, 5U), kT0);
+  d.on_frame(sto(canp::kTorquePermitted, 6U).normal, kT0 + 1000U);
+  d.on_frame(sto(canp::kTorquePermitted, 7U).normal, kT0 + 1500U);
+  d.advance_to(kT0 + 1000U + kSrvt_us);
+  assert_true(d.torque_permitted());
+  d.advance_to(kT0 + 1500U + kSrvt_us + 1U);
+  assert_false(d.torque_permitted());
+  assert_int_equal(d.stats().first_loss_us, kT0 + 1000U + kSrvt_us + 1U);
+  assert_int_equal(d.receiver().diagnostics().count(canp::Rejection::kSrvtTimeout), 2U);
+}
+
 void a_wrong_inversion_takes_torque_off(void** /*state*/) {
   sim::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
@@ -219,6 +249,8 @@ int main() {
       cmocka_unit_test(a_pair_with_00_takes_torque_off),
       cmocka_unit_test(any_command_but_a5_takes_torque_off),
       cmocka_unit_test(a_normal_frame_without_its_partner_is_rejected_after_srvt),
+      cmocka_unit_test(the_channels_halves_of_two_cycles_back_to_back_keep_torque_on),
+      cmocka_unit_test(each_half_left_waiting_takes_torque_off_at_its_own_srvt),
       cmocka_unit_test(a_wrong_inversion_takes_torque_off),
       cmocka_unit_test(a_wrong_crc_takes_torque_off),
       cmocka_unit_test(a_skipped_or_repeated_counter_takes_torque_off_until_the_right_one),

@@ -228,7 +228,7 @@ void a_frame_after_a_half_expired_says_so(void** /*state*/) {
   assert_true(e.half_expired);
 }
 
-void a_frame_within_srvt_of_the_pending_half_reports_no_expiry(void** /*state*/) {
+void a_frame_within_srvt_of_the_waiting_half_reports_no_expiry(void** /*state*/) {
   canp::SrdoReceiver rx = axis1();
   const canp::FramePair p = encoder_pair(1U, 7U);
   (void)rx.on_frame(p.normal, kT0);
@@ -237,7 +237,7 @@ void a_frame_within_srvt_of_the_pending_half_reports_no_expiry(void** /*state*/)
   assert_false(e.half_expired);
 }
 
-void a_pending_half_expires_on_poll_1_us_after_srvt(void** /*state*/) {
+void a_waiting_half_expires_on_poll_1_us_after_srvt(void** /*state*/) {
   canp::SrdoReceiver rx = axis1();
   (void)rx.on_frame(encoder_pair(1U, 7U).normal, kT0);
   assert_int_equal(static_cast<int>(rx.poll(kT0 + kSrvt).kind), static_cast<int>(Kind::kNone));
@@ -270,6 +270,117 @@ void the_same_half_twice_within_srvt_is_a_duplicate(void** /*state*/) {
   // The newer copy still pairs.
   const canp::PairEvent e = rx.on_frame(p.inverted, kT0 + 100U);
   assert_int_equal(static_cast<int>(e.kind), static_cast<int>(Kind::kAccepted));
+}
+
+void expect_accepted(const canp::PairEvent& e, std::uint8_t counter) {
+  if (e.kind != Kind::kAccepted) {
+    print_error("not accepted (%s), expected counter %u accepted\n",
+                e.kind == Kind::kRejected ? canp::rejection_name(e.cause) : "no event",
+                static_cast<unsigned>(counter));
+    fail();
+  }
+  assert_int_equal(e.counter, counter);
+}
+
+void expect_waits(const canp::PairEvent& e) {
+  assert_int_equal(static_cast<int>(e.kind), static_cast<int>(Kind::kNone));
+}
+
+void the_interleaved_halves_of_two_cycles_are_two_accepted_pairs(void** /*state*/) {
+  // One producer's halves of cycles 7 and 8 ahead of the other's, as the
+  // PLC's two channels send them after a stall: both pairs meet the ICD.
+  canp::SrdoReceiver rx = axis1();
+  const canp::FramePair p7 = encoder_pair(1U, 7U);
+  const canp::FramePair p8 = encoder_pair(1U, 8U, 1000, 5);
+  expect_waits(rx.on_frame(p7.normal, kT0));
+  expect_waits(rx.on_frame(p8.normal, kT0 + 200U));
+  expect_accepted(rx.on_frame(p7.inverted, kT0 + 400U), 7U);
+  expect_accepted(rx.on_frame(p8.inverted, kT0 + 450U), 8U);
+  assert_int_equal(rx.diagnostics().accepted, 2U);
+}
+
+void interleaved_halves_inverted_first_are_two_accepted_pairs(void** /*state*/) {
+  canp::SrdoReceiver rx = axis1();
+  const canp::FramePair p7 = encoder_pair(1U, 7U);
+  const canp::FramePair p8 = encoder_pair(1U, 8U, 1000, 5);
+  expect_waits(rx.on_frame(p7.inverted, kT0));
+  expect_waits(rx.on_frame(p8.inverted, kT0 + 200U));
+  expect_accepted(rx.on_frame(p7.normal, kT0 + 400U), 7U);
+  expect_accepted(rx.on_frame(p8.normal, kT0 + 450U), 8U);
+}
+
+void a_later_cycles_pair_completed_first_is_judged_by_its_counter(void** /*state*/) {
+  // Each pair is judged when it completes: 8 before 7 skips a counter.
+  canp::SrdoReceiver rx = axis1();
+  expect_accepted(feed(rx, encoder_pair(1U, 6U), kT0), 6U);
+  const canp::FramePair p7 = encoder_pair(1U, 7U);
+  const canp::FramePair p8 = encoder_pair(1U, 8U, 1000, 5);
+  expect_waits(rx.on_frame(p7.normal, kT0 + 4000U));
+  expect_waits(rx.on_frame(p8.normal, kT0 + 4100U));
+  expect_rejected(rx.on_frame(p8.inverted, kT0 + 4200U), Rejection::kCounterSkipped);
+  expect_accepted(rx.on_frame(p7.inverted, kT0 + 4300U), 7U);
+}
+
+void a_half_inverting_no_waiting_half_is_rejected_with_the_oldest(void** /*state*/) {
+  canp::SrdoReceiver rx = axis1();
+  const canp::FramePair p7 = encoder_pair(1U, 7U);
+  const canp::FramePair p8 = encoder_pair(1U, 8U, 1000, 5);
+  canp::FramePair corrupt = p7;
+  corrupt.inverted.data[0] = static_cast<std::uint8_t>(corrupt.inverted.data[0] ^ 0x01U);
+  expect_waits(rx.on_frame(p7.normal, kT0));
+  expect_waits(rx.on_frame(p8.normal, kT0 + 100U));
+  expect_rejected(rx.on_frame(corrupt.inverted, kT0 + 200U), Rejection::kNotInverted);
+  assert_int_equal(rx.waiting_halves(), 1U);
+  // The newer normal half still pairs with its own partner.
+  expect_accepted(rx.on_frame(p8.inverted, kT0 + 300U), 8U);
+}
+
+void each_waiting_half_expires_1_us_after_its_own_srvt(void** /*state*/) {
+  canp::SrdoReceiver rx = axis1();
+  expect_waits(rx.on_frame(encoder_pair(1U, 7U).normal, kT0));
+  expect_waits(rx.on_frame(encoder_pair(1U, 8U).normal, kT0 + 500U));
+  assert_int_equal(rx.next_srvt_expiry_us(), kT0 + kSrvt + 1U);
+  expect_rejected(rx.poll(kT0 + kSrvt + 1U), Rejection::kSrvtTimeout);
+  assert_int_equal(rx.waiting_halves(), 1U);
+  assert_int_equal(rx.next_srvt_expiry_us(), kT0 + 500U + kSrvt + 1U);
+  expect_waits(rx.poll(kT0 + 500U + kSrvt));
+  expect_rejected(rx.poll(kT0 + 500U + kSrvt + 1U), Rejection::kSrvtTimeout);
+  assert_int_equal(rx.diagnostics().count(Rejection::kSrvtTimeout), 2U);
+  assert_int_equal(rx.next_srvt_expiry_us(), UINT64_MAX);
+}
+
+void halves_expiring_in_one_poll_are_each_counted(void** /*state*/) {
+  canp::SrdoReceiver rx = axis1();
+  expect_waits(rx.on_frame(encoder_pair(1U, 7U).normal, kT0));
+  expect_waits(rx.on_frame(encoder_pair(1U, 8U).normal, kT0 + 10U));
+  expect_rejected(rx.poll(kT0 + 10U + kSrvt + 1U), Rejection::kSrvtTimeout);
+  assert_int_equal(rx.diagnostics().count(Rejection::kSrvtTimeout), 2U);
+  assert_int_equal(rx.waiting_halves(), 0U);
+}
+
+void a_half_beyond_the_waiting_capacity_discards_the_oldest(void** /*state*/) {
+  canp::SrdoReceiver rx = axis1();
+  for (std::size_t i = 0U; i < canp::kMaxWaitingHalves; ++i) {
+    expect_waits(
+        rx.on_frame(encoder_pair(1U, static_cast<std::uint8_t>(7U + i)).normal, kT0 + 10U * i));
+  }
+  const canp::FramePair last = encoder_pair(1U, 7U + canp::kMaxWaitingHalves);
+  expect_rejected(rx.on_frame(last.normal, kT0 + 100U), Rejection::kWaitingOverflow);
+  assert_int_equal(rx.waiting_halves(), canp::kMaxWaitingHalves);
+  assert_int_equal(rx.next_srvt_expiry_us(), kT0 + 10U + kSrvt + 1U);  // the oldest went
+  expect_accepted(rx.on_frame(last.inverted, kT0 + 200U), 7U + canp::kMaxWaitingHalves);
+}
+
+void a_malformed_frame_discards_every_waiting_half(void** /*state*/) {
+  canp::SrdoReceiver rx = axis1();
+  const canp::FramePair p7 = encoder_pair(1U, 7U);
+  expect_waits(rx.on_frame(p7.normal, kT0));
+  expect_waits(rx.on_frame(encoder_pair(1U, 8U).normal, kT0 + 10U));
+  canp::FramePair bad = encoder_pair(1U, 9U);
+  bad.normal.len = 7U;
+  expect_rejected(rx.on_frame(bad.normal, kT0 + 20U), Rejection::kWrongDlc);
+  assert_int_equal(rx.waiting_halves(), 0U);
+  expect_waits(rx.on_frame(p7.inverted, kT0 + 30U));  // its partner is gone: it waits alone
 }
 
 void an_invalid_handle_content_is_rejected_and_the_sequence_moves_on(void** /*state*/) {
@@ -385,9 +496,10 @@ void the_router_poll_counts_the_halves_it_expired(void** /*state*/) {
   canp::SrdoRouter r;
   assert_true(canp::add_plc_inputs(r, kSrvt, kSct, kT0));
   (void)r.on_frame(encoder_pair(1U, 3U).normal, kT0);
+  (void)r.on_frame(encoder_pair(1U, 4U).normal, kT0 + 5U);  // axis 1: two halves wait
   (void)r.on_frame(encoder_pair(4U, 3U).inverted, kT0 + 10U);
   assert_int_equal(r.poll(kT0 + kSrvt), 0U);
-  assert_int_equal(r.poll(kT0 + kSrvt + 11U), 2U);  // both 1 us or more past SRVT
+  assert_int_equal(r.poll(kT0 + kSrvt + 11U), 3U);  // all 1 us or more past SRVT
   assert_int_equal(r.poll(kT0 + kSrvt + 20U), 0U);  // each expires once
 }
 
@@ -435,11 +547,19 @@ int main() {
       cmocka_unit_test(halves_exactly_srvt_apart_are_accepted),
       cmocka_unit_test(halves_1_us_more_than_srvt_apart_are_rejected),
       cmocka_unit_test(a_frame_after_a_half_expired_says_so),
-      cmocka_unit_test(a_frame_within_srvt_of_the_pending_half_reports_no_expiry),
-      cmocka_unit_test(a_pending_half_expires_on_poll_1_us_after_srvt),
+      cmocka_unit_test(a_frame_within_srvt_of_the_waiting_half_reports_no_expiry),
+      cmocka_unit_test(a_waiting_half_expires_on_poll_1_us_after_srvt),
       cmocka_unit_test(a_half_waiting_exactly_srvt_is_not_due_and_1_us_more_is),
       cmocka_unit_test(an_sct_outage_is_due_once_until_poll_counts_it),
       cmocka_unit_test(the_same_half_twice_within_srvt_is_a_duplicate),
+      cmocka_unit_test(the_interleaved_halves_of_two_cycles_are_two_accepted_pairs),
+      cmocka_unit_test(interleaved_halves_inverted_first_are_two_accepted_pairs),
+      cmocka_unit_test(a_later_cycles_pair_completed_first_is_judged_by_its_counter),
+      cmocka_unit_test(a_half_inverting_no_waiting_half_is_rejected_with_the_oldest),
+      cmocka_unit_test(each_waiting_half_expires_1_us_after_its_own_srvt),
+      cmocka_unit_test(halves_expiring_in_one_poll_are_each_counted),
+      cmocka_unit_test(a_half_beyond_the_waiting_capacity_discards_the_oldest),
+      cmocka_unit_test(a_malformed_frame_discards_every_waiting_half),
       cmocka_unit_test(an_invalid_handle_content_is_rejected_and_the_sequence_moves_on),
       cmocka_unit_test(the_producer_is_not_timed_out_exactly_sct_after_the_last_pair),
       cmocka_unit_test(the_producer_is_timed_out_1_us_after_sct),
