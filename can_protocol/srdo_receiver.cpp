@@ -79,7 +79,10 @@ bool SrdoReceiver::half_expired(std::uint64_t now_us) const {
 std::uint64_t SrdoReceiver::next_srvt_expiry_us() const {
   std::uint64_t earliest = UINT64_MAX;
   for (std::size_t i = 0U; i < waiting_count_; ++i) {
-    const std::uint64_t at = waiting_[i].rx_us + config_.srvt_us + 1U;
+    // Saturating: a receive time near the end of the clock never wraps.
+    const std::uint64_t wait_us = static_cast<std::uint64_t>(config_.srvt_us) + 1U;
+    const std::uint64_t rx_us = waiting_[i].rx_us;
+    const std::uint64_t at = rx_us > UINT64_MAX - wait_us ? UINT64_MAX : rx_us + wait_us;
     earliest = at < earliest ? at : earliest;
   }
   return earliest;

@@ -14,8 +14,11 @@
  * Halves of several cycles may be in flight at once (a producer that sends
  * its halves of two cycles before the other producer's halves of them, as
  * the two PLC channels do after a stall): up to kMaxWaitingHalves halves of
- * one kind wait, each for the partner that is its bitwise NOT, so that every
- * pair meeting the ICD's rules is taken as a pair.
+ * one kind wait, each for the partner that is its bitwise NOT, so that the
+ * pairs of cycles in flight together are each taken. The one exception (see
+ * can_protocol/ICD.md): a half that inverts no waiting half is rejected
+ * together with the oldest, whose genuine partner, if it still comes, then
+ * waits alone; the stray half has tripped the PLC by then anyway.
  */
 #pragma once
 

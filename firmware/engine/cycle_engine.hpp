@@ -249,7 +249,7 @@ class CycleEngine {
   void link_doubt(std::uint64_t t_us, EventKind kind, const char* cause, const char* detail,
                   std::uint32_t id);
   /// The routing of one field-bus frame (on_field_frame adds the expiries).
-  /// @return whether a pending half of the frame's object expired first
+  /// @return whether a waiting half of the frame's object expired first
   bool on_field_frame_routed(const hal::RxFrame& rx);
   [[nodiscard]] bool handle_present(std::uint64_t now_us) const;
   /**

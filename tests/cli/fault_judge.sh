@@ -3,8 +3,8 @@
 # the repository root:  bash tests/cli/fault_judge.sh
 #
 # Its drive is written from the ICD alone; these candump logs of STO halves
-# show that it takes every pair the ICD's rules accept and rejects what they
-# refuse, as can_protocol's receiver does:
+# show that it decides as can_protocol's receiver does (can_protocol/ICD.md,
+# the corner cases):
 #  - the halves of two cycles interleaved (A's two before B's two, as the
 #    PLC sends them after a stall) are two pairs, torque stays on;
 #  - the later cycle's pair completed first skips a counter: torque off;
@@ -12,7 +12,10 @@
 #    one kind overflows;
 #  - a remote frame, an FD frame and a DLC code above 8 on an STO COB-ID are
 #    each a wrong format, not skipped;
-#  - each waiting half expires on its own SRVT.
+#  - each waiting half expires on its own SRVT;
+#  - an SCT timeout resynchronises: it drops the halves waiting (as the
+#    simulator's drive does when it resets its receiver), and the timers
+#    run in time order.
 # Ends with "fault_judge.sh: N passed, M failed"; exit status 0 only if M = 0.
 set -uo pipefail
 export PYTHONDONTWRITEBYTECODE=1
@@ -70,6 +73,9 @@ judge fd off:wrong_format,off:srvt_timeout \
   "(1.030000) vcan0 10F#00"
 judge dlc_code_above_8 off:wrong_format \
   "(1.000000) vcan0 101#$N7" "(1.000100) vcan0 102#${I7}00000000_9"
+judge sct_drops_waiting_halves on,off:sct_timeout,off:srvt_timeout \
+  "(1.000000) vcan0 101#$(n 5)" "(1.000100) vcan0 102#$(i 5)" \
+  "(1.049600) vcan0 101#$(n 6)" "(1.050600) vcan0 102#$(i 6)" "(1.080000) vcan0 10F#00"
 judge each_half_expires off:srvt_timeout,off:srvt_timeout \
   "(1.000000) vcan0 101#$N7" "(1.005000) vcan0 101#$N8" "(1.030000) vcan0 10F#00"
 

@@ -77,13 +77,22 @@ class Drive:
         self.permitted = permitted
 
     def _time_passes(self, t_us):
-        for half in sorted(h for h in self.waiting if t_us - h[0] > self.srvt_us):
-            self._set(half[0] + self.srvt_us, False, "srvt_timeout")
-            self.waiting.remove(half)
-        if self.last_valid_us is not None and t_us - self.last_valid_us > self.sct_us:
-            self._set(self.last_valid_us + self.sct_us, False, "sct_timeout")
-            self.last_valid_us = None
-            self.last_counter = None  # resynchronise
+        # The timers in time order: a half's SRVT, the held pair's SCT. An
+        # SCT timeout resynchronises the receiver: any counter is taken
+        # next, and the halves waiting are dropped.
+        for _ in range(len(self.waiting) + 2):
+            srvt_at = min((h[0] + self.srvt_us for h in self.waiting), default=None)
+            sct_at = None if self.last_valid_us is None else self.last_valid_us + self.sct_us
+            if srvt_at is not None and t_us > srvt_at and (sct_at is None or srvt_at <= sct_at):
+                self._set(srvt_at, False, "srvt_timeout")
+                self.waiting.remove(min(self.waiting))
+            elif sct_at is not None and t_us > sct_at:
+                self._set(sct_at, False, "sct_timeout")
+                self.last_valid_us = None
+                self.last_counter = None
+                self.waiting = []
+            else:
+                return
 
     def frame(self, t_us, cob, data, classic=True):
         self._time_passes(t_us)

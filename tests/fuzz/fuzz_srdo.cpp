@@ -72,12 +72,17 @@ bool content_ok(std::size_t index, const std::uint8_t* p) {
   return true;
 }
 
+/// Halves of one kind that wait, as can_protocol/ICD.md gives it (written
+/// here, not taken from the receiver, so that a receiver holding fewer fails).
+constexpr std::size_t kWaitingCapacity = 4U;
+
 /// What the model says one frame does.
 struct Outcome {
   Kind kind{Kind::kNone};
   Rejection cause{Rejection::kWrongDlc};
   hal::CanFrame normal{};  ///< the pair judged, when a pair was judged
   hal::CanFrame inverted{};
+  std::uint64_t partner_us{0U};  ///< when the half that waited was received
 };
 
 /// One receiver as the ICD and can_protocol/ICD.md describe it.
@@ -86,7 +91,7 @@ struct Model {
     hal::CanFrame frame{};
     std::uint64_t time_us{0U};
   };
-  std::array<Half, canp::kMaxWaitingHalves> waiting{};  ///< oldest first, all of one kind
+  std::array<Half, kWaitingCapacity> waiting{};  ///< oldest first, all of one kind
   std::size_t waiting_count{0U};
   bool has_counter{false};
   std::uint8_t last_counter{0U};
@@ -128,7 +133,8 @@ struct Model {
   std::uint64_t next_expiry_us(std::uint32_t srvt_us) const {
     std::uint64_t at = UINT64_MAX;
     for (std::size_t i = 0U; i < waiting_count; ++i) {
-      at = std::min(at, waiting[i].time_us + srvt_us + 1U);
+      const std::uint64_t t = waiting[i].time_us;
+      at = std::min(at, t > UINT64_MAX - srvt_us - 1U ? UINT64_MAX : t + srvt_us + 1U);
     }
     return at;
   }
@@ -174,8 +180,11 @@ struct Model {
       for (std::size_t i = 0U; i < waiting_count; ++i) {
         const hal::CanFrame other = waiting[i].frame;
         if (normal ? inverted_pair(f, other, cfg.dlc) : inverted_pair(other, f, cfg.dlc)) {
+          const std::uint64_t partner_us = waiting[i].time_us;
           remove(i);
-          return normal ? judge(index, cfg, f, other) : judge(index, cfg, other, f);
+          Outcome o = normal ? judge(index, cfg, f, other) : judge(index, cfg, other, f);
+          o.partner_us = partner_us;
+          return o;
         }
       }
       remove(0U);
@@ -189,7 +198,7 @@ struct Model {
         break;
       }
     }
-    if (o.kind == Kind::kNone && waiting_count == canp::kMaxWaitingHalves) {
+    if (o.kind == Kind::kNone && waiting_count == kWaitingCapacity) {
       remove(0U);
       o = Outcome{Kind::kRejected, Rejection::kWaitingOverflow, {}, {}};
     }
@@ -306,8 +315,16 @@ void feed(Harness& h, const hal::CanFrame& f) {
     FUZZ_CHECK(e.cause == want.cause && e.time_us == t);
     ++m.rejected[static_cast<std::size_t>(e.cause)];
   } else if (e.kind == Kind::kAccepted) {
+    // Whatever the model: an accepted pair meets the ICD's rules 1-4 (rule 5
+    // by the counter check below), its halves no more than SRVT apart.
     const hal::CanFrame& normal = want.normal;
     const std::uint8_t n = cfg.dlc;
+    FUZZ_CHECK(normal.len == n && want.inverted.len == n && normal.id == cfg.normal_cob_id);
+    FUZZ_CHECK((normal.flags | want.inverted.flags) == 0U);
+    FUZZ_CHECK(inverted_pair(normal, want.inverted, n));
+    FUZZ_CHECK(fuzz::reference_crc(static_cast<std::uint16_t>(cfg.normal_cob_id),
+                                   normal.data.data(), n - 1U) == normal.data[n - 1U]);
+    FUZZ_CHECK(elapsed(t, want.partner_us) <= cfg.srvt_us);
     FUZZ_CHECK(e.time_us == t && e.counter == normal.data[n - 2U]);
     for (std::uint8_t i = 0U; i < n; ++i) {
       FUZZ_CHECK(e.payload[i] == normal.data[i]);

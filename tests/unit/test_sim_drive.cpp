@@ -120,12 +120,19 @@ void each_half_left_waiting_takes_torque_off_at_its_own_srvt(void** /*state*/) {
   feed(d, sto(canp::kTorquePermitted, 5U), kT0);
   d.on_frame(sto(canp::kTorquePermitted, 6U).normal, kT0 + 1000U);
   d.on_frame(sto(canp::kTorquePermitted, 7U).normal, kT0 + 1500U);
+  const auto expired = [&d]() {
+    return d.receiver().diagnostics().count(canp::Rejection::kSrvtTimeout);
+  };
   d.advance_to(kT0 + 1000U + kSrvt_us);
   assert_true(d.torque_permitted());
-  d.advance_to(kT0 + 1500U + kSrvt_us + 1U);
+  d.advance_to(kT0 + 1000U + kSrvt_us + 1U);
   assert_false(d.torque_permitted());
   assert_int_equal(d.stats().first_loss_us, kT0 + 1000U + kSrvt_us + 1U);
-  assert_int_equal(d.receiver().diagnostics().count(canp::Rejection::kSrvtTimeout), 2U);
+  assert_int_equal(expired(), 1U);
+  d.advance_to(kT0 + 1500U + kSrvt_us);
+  assert_int_equal(expired(), 1U);
+  d.advance_to(kT0 + 1500U + kSrvt_us + 1U);
+  assert_int_equal(expired(), 2U);
 }
 
 void a_wrong_inversion_takes_torque_off(void** /*state*/) {

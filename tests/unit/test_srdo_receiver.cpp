@@ -364,11 +364,56 @@ void a_half_beyond_the_waiting_capacity_discards_the_oldest(void** /*state*/) {
     expect_waits(
         rx.on_frame(encoder_pair(1U, static_cast<std::uint8_t>(7U + i)).normal, kT0 + 10U * i));
   }
-  const canp::FramePair last = encoder_pair(1U, 7U + canp::kMaxWaitingHalves);
+  const canp::FramePair last =
+      encoder_pair(1U, static_cast<std::uint8_t>(7U + canp::kMaxWaitingHalves));
   expect_rejected(rx.on_frame(last.normal, kT0 + 100U), Rejection::kWaitingOverflow);
   assert_int_equal(rx.waiting_halves(), canp::kMaxWaitingHalves);
   assert_int_equal(rx.next_srvt_expiry_us(), kT0 + 10U + kSrvt + 1U);  // the oldest went
-  expect_accepted(rx.on_frame(last.inverted, kT0 + 200U), 7U + canp::kMaxWaitingHalves);
+  expect_accepted(rx.on_frame(last.inverted, kT0 + 200U),
+                  static_cast<std::uint8_t>(7U + canp::kMaxWaitingHalves));
+}
+
+void a_copy_of_one_of_several_waiting_halves_is_a_duplicate(void** /*state*/) {
+  canp::SrdoReceiver rx = axis1();
+  const canp::FramePair p7 = encoder_pair(1U, 7U);
+  const canp::FramePair p8 = encoder_pair(1U, 8U, 1000, 5);
+  expect_waits(rx.on_frame(p7.normal, kT0));
+  expect_waits(rx.on_frame(p8.normal, kT0 + 100U));
+  expect_rejected(rx.on_frame(p7.normal, kT0 + 200U), Rejection::kDuplicateHalf);
+  assert_int_equal(rx.waiting_halves(), 2U);
+  assert_int_equal(rx.next_srvt_expiry_us(), kT0 + 100U + kSrvt + 1U);  // the copy is newer
+  expect_accepted(rx.on_frame(p7.inverted, kT0 + 300U), 7U);
+  expect_accepted(rx.on_frame(p8.inverted, kT0 + 400U), 8U);
+}
+
+void a_copy_at_full_capacity_is_a_duplicate_not_an_overflow(void** /*state*/) {
+  canp::SrdoReceiver rx = axis1();
+  for (std::size_t i = 0U; i < canp::kMaxWaitingHalves; ++i) {
+    expect_waits(
+        rx.on_frame(encoder_pair(1U, static_cast<std::uint8_t>(7U + i)).normal, kT0 + 10U * i));
+  }
+  expect_rejected(rx.on_frame(encoder_pair(1U, 7U).normal, kT0 + 100U), Rejection::kDuplicateHalf);
+  assert_int_equal(rx.waiting_halves(), canp::kMaxWaitingHalves);
+  expect_accepted(rx.on_frame(encoder_pair(1U, 7U).inverted, kT0 + 200U), 7U);
+}
+
+void a_genuine_half_whose_waiting_partner_went_with_a_stray_half_waits_alone(void** /*state*/) {
+  // The one case where the receiver refuses a pair the five rules take: the
+  // stray half has been rejected already (a doubt that trips the PLC).
+  canp::SrdoReceiver rx = axis1();
+  const canp::FramePair p7 = encoder_pair(1U, 7U);
+  canp::FramePair stray = encoder_pair(1U, 9U, 77, 7);
+  expect_waits(rx.on_frame(p7.normal, kT0));
+  expect_rejected(rx.on_frame(stray.inverted, kT0 + 100U), Rejection::kNotInverted);
+  expect_waits(rx.on_frame(p7.inverted, kT0 + 200U));
+  expect_rejected(rx.poll(kT0 + 200U + kSrvt + 1U), Rejection::kSrvtTimeout);
+  assert_int_equal(rx.diagnostics().accepted, 0U);
+}
+
+void the_srvt_expiry_of_a_half_received_at_the_end_of_the_clock_saturates(void** /*state*/) {
+  canp::SrdoReceiver rx = axis1();
+  expect_waits(rx.on_frame(encoder_pair(1U, 7U).normal, UINT64_MAX - 5U));
+  assert_int_equal(rx.next_srvt_expiry_us(), UINT64_MAX);
 }
 
 void a_malformed_frame_discards_every_waiting_half(void** /*state*/) {
@@ -559,6 +604,10 @@ int main() {
       cmocka_unit_test(each_waiting_half_expires_1_us_after_its_own_srvt),
       cmocka_unit_test(halves_expiring_in_one_poll_are_each_counted),
       cmocka_unit_test(a_half_beyond_the_waiting_capacity_discards_the_oldest),
+      cmocka_unit_test(a_copy_of_one_of_several_waiting_halves_is_a_duplicate),
+      cmocka_unit_test(a_copy_at_full_capacity_is_a_duplicate_not_an_overflow),
+      cmocka_unit_test(a_genuine_half_whose_waiting_partner_went_with_a_stray_half_waits_alone),
+      cmocka_unit_test(the_srvt_expiry_of_a_half_received_at_the_end_of_the_clock_saturates),
       cmocka_unit_test(a_malformed_frame_discards_every_waiting_half),
       cmocka_unit_test(an_invalid_handle_content_is_rejected_and_the_sequence_moves_on),
       cmocka_unit_test(the_producer_is_not_timed_out_exactly_sct_after_the_last_pair),
