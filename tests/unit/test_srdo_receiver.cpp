@@ -286,27 +286,33 @@ void expect_waits(const canp::PairEvent& e) {
   assert_int_equal(static_cast<int>(e.kind), static_cast<int>(Kind::kNone));
 }
 
-void the_interleaved_halves_of_two_cycles_are_two_accepted_pairs(void** /*state*/) {
-  // One producer's halves of cycles 7 and 8 ahead of the other's, as the
-  // PLC's two channels send them after a stall: both pairs meet the ICD.
+/// Halves of cycles 7 and 8 of one kind, then those of the other kind:
+/// both pairs are accepted, in order.
+void expect_interleaved_cycles_accepted(bool normal_first) {
   canp::SrdoReceiver rx = axis1();
   const canp::FramePair p7 = encoder_pair(1U, 7U);
   const canp::FramePair p8 = encoder_pair(1U, 8U, 1000, 5);
-  expect_waits(rx.on_frame(p7.normal, kT0));
-  expect_waits(rx.on_frame(p8.normal, kT0 + 200U));
-  expect_accepted(rx.on_frame(p7.inverted, kT0 + 400U), 7U);
-  expect_accepted(rx.on_frame(p8.inverted, kT0 + 450U), 8U);
+  const auto first = [normal_first](const canp::FramePair& p) {
+    return normal_first ? p.normal : p.inverted;
+  };
+  const auto second = [normal_first](const canp::FramePair& p) {
+    return normal_first ? p.inverted : p.normal;
+  };
+  expect_waits(rx.on_frame(first(p7), kT0));
+  expect_waits(rx.on_frame(first(p8), kT0 + 200U));
+  expect_accepted(rx.on_frame(second(p7), kT0 + 400U), 7U);
+  expect_accepted(rx.on_frame(second(p8), kT0 + 450U), 8U);
   assert_int_equal(rx.diagnostics().accepted, 2U);
 }
 
+void the_interleaved_halves_of_two_cycles_are_two_accepted_pairs(void** /*state*/) {
+  // One producer's halves of cycles 7 and 8 ahead of the other's, as the
+  // PLC's two channels send them after a stall: both pairs meet the ICD.
+  expect_interleaved_cycles_accepted(true);
+}
+
 void interleaved_halves_inverted_first_are_two_accepted_pairs(void** /*state*/) {
-  canp::SrdoReceiver rx = axis1();
-  const canp::FramePair p7 = encoder_pair(1U, 7U);
-  const canp::FramePair p8 = encoder_pair(1U, 8U, 1000, 5);
-  expect_waits(rx.on_frame(p7.inverted, kT0));
-  expect_waits(rx.on_frame(p8.inverted, kT0 + 200U));
-  expect_accepted(rx.on_frame(p7.normal, kT0 + 400U), 7U);
-  expect_accepted(rx.on_frame(p8.normal, kT0 + 450U), 8U);
+  expect_interleaved_cycles_accepted(false);
 }
 
 void a_later_cycles_pair_completed_first_is_judged_by_its_counter(void** /*state*/) {
