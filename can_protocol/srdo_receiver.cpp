@@ -156,21 +156,24 @@ PairEvent SrdoReceiver::pair_with_waiting(const hal::CanFrame& frame, bool is_no
   for (std::size_t w = 0U; w < waiting_count_; ++w) {
     const hal::CanFrame& other = waiting_[w].frame;
     bool inverts = true;
-    for (std::uint8_t i = 0U; i < n; ++i) {
-      inverts = inverts && other.data[i] == static_cast<std::uint8_t>(~frame.data[i]);
+    for (std::uint8_t i = 0U; i < n && inverts; ++i) {
+      inverts = other.data[i] == static_cast<std::uint8_t>(~frame.data[i]);
     }
     if (inverts) {
-      const hal::CanFrame partner = other;
+      // Judged where it waits: it leaves the waiting halves only afterwards.
+      const PairEvent e =
+          is_normal ? complete(frame, other, rx_time_us) : complete(other, frame, rx_time_us);
       drop_waiting(w);
-      return is_normal ? complete(frame, partner, rx_time_us)
-                       : complete(partner, frame, rx_time_us);
+      return e;
     }
   }
   // No waiting half is its partner: it and the oldest waiting half, whose
   // partner it came in place of, are rejected together (not inverted).
-  const hal::CanFrame oldest = waiting_[0].frame;
+  const hal::CanFrame& oldest = waiting_[0].frame;
+  const PairEvent e =
+      is_normal ? complete(frame, oldest, rx_time_us) : complete(oldest, frame, rx_time_us);
   drop_waiting(0U);
-  return is_normal ? complete(frame, oldest, rx_time_us) : complete(oldest, frame, rx_time_us);
+  return e;
 }
 
 PairEvent SrdoReceiver::wait(const hal::CanFrame& frame, std::uint64_t rx_time_us) {
@@ -187,7 +190,8 @@ PairEvent SrdoReceiver::wait(const hal::CanFrame& frame, std::uint64_t rx_time_u
     drop_waiting(0U);
   }
   waiting_are_normal_ = frame.id == config_.normal_cob_id;
-  waiting_[waiting_count_] = Waiting{frame, rx_time_us};
+  waiting_[waiting_count_].frame = frame;
+  waiting_[waiting_count_].rx_us = rx_time_us;
   ++waiting_count_;
   if (duplicate) {
     return reject(Rejection::kDuplicateHalf, rx_time_us);
