@@ -63,8 +63,15 @@ bool SrdoReceiver::outage_uncounted(std::uint64_t now_us) const {
   return !outage_counted_ && timed_out(now_us);
 }
 
+std::uint64_t SrdoReceiver::expiry_us(const Waiting& half) const {
+  // The first microsecond more than SRVT after it came; saturating, so that
+  // a receive time near the end of the clock never wraps.
+  const std::uint64_t wait_us = static_cast<std::uint64_t>(config_.srvt_us) + 1U;
+  return half.rx_us > UINT64_MAX - wait_us ? UINT64_MAX : half.rx_us + wait_us;
+}
+
 bool SrdoReceiver::overdue(const Waiting& half, std::uint64_t now_us) const {
-  return elapsed(now_us, half.rx_us) > config_.srvt_us;
+  return now_us >= expiry_us(half);
 }
 
 bool SrdoReceiver::half_expired(std::uint64_t now_us) const {
@@ -79,10 +86,7 @@ bool SrdoReceiver::half_expired(std::uint64_t now_us) const {
 std::uint64_t SrdoReceiver::next_srvt_expiry_us() const {
   std::uint64_t earliest = UINT64_MAX;
   for (std::size_t i = 0U; i < waiting_count_; ++i) {
-    // Saturating: a receive time near the end of the clock never wraps.
-    const std::uint64_t wait_us = static_cast<std::uint64_t>(config_.srvt_us) + 1U;
-    const std::uint64_t rx_us = waiting_[i].rx_us;
-    const std::uint64_t at = rx_us > UINT64_MAX - wait_us ? UINT64_MAX : rx_us + wait_us;
+    const std::uint64_t at = expiry_us(waiting_[i]);
     earliest = at < earliest ? at : earliest;
   }
   return earliest;

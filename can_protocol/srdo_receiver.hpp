@@ -206,6 +206,8 @@ class SrdoReceiver {
   [[nodiscard]] bool outage_uncounted(std::uint64_t now_us) const;
   /// A half has waited for its partner longer than SRVT.
   [[nodiscard]] bool half_expired(std::uint64_t now_us) const;
+  /// When @p half, still waiting, is older than SRVT.
+  [[nodiscard]] std::uint64_t expiry_us(const Waiting& half) const;
   /// True when @p half, still waiting at @p now_us, is older than SRVT.
   [[nodiscard]] bool overdue(const Waiting& half, std::uint64_t now_us) const;
   [[nodiscard]] PairEvent take(const hal::CanFrame& frame, std::uint64_t rx_time_us);
