@@ -75,12 +75,7 @@ bool SrdoReceiver::overdue(const Waiting& half, std::uint64_t now_us) const {
 }
 
 bool SrdoReceiver::half_expired(std::uint64_t now_us) const {
-  for (std::size_t i = 0U; i < waiting_count_; ++i) {
-    if (overdue(waiting_[i], now_us)) {
-      return true;
-    }
-  }
-  return false;
+  return waiting_count_ > 0U && now_us >= next_srvt_expiry_us();
 }
 
 std::uint64_t SrdoReceiver::next_srvt_expiry_us() const {
@@ -156,27 +151,21 @@ PairEvent SrdoReceiver::take(const hal::CanFrame& frame, std::uint64_t rx_time_u
 
 PairEvent SrdoReceiver::pair_with_waiting(const hal::CanFrame& frame, bool is_normal,
                                           std::uint64_t rx_time_us) {
-  const std::uint8_t n = config_.dlc;
+  // The oldest waiting half this one inverts; if none does, the oldest
+  // waiting half, whose partner it came in place of: the two are then
+  // rejected together (not inverted).
+  std::size_t partner = 0U;
   for (std::size_t w = 0U; w < waiting_count_; ++w) {
-    const hal::CanFrame& other = waiting_[w].frame;
-    bool inverts = true;
-    for (std::uint8_t i = 0U; i < n && inverts; ++i) {
-      inverts = other.data[i] == static_cast<std::uint8_t>(~frame.data[i]);
-    }
-    if (inverts) {
-      // Judged where it waits: it leaves the waiting halves only afterwards.
-      const PairEvent e =
-          is_normal ? complete(frame, other, rx_time_us) : complete(other, frame, rx_time_us);
-      drop_waiting(w);
-      return e;
+    if (inverts(frame, waiting_[w].frame)) {
+      partner = w;
+      break;
     }
   }
-  // No waiting half is its partner: it and the oldest waiting half, whose
-  // partner it came in place of, are rejected together (not inverted).
-  const hal::CanFrame& oldest = waiting_[0].frame;
+  // Judged where it waits: it leaves the waiting halves only afterwards.
+  const hal::CanFrame& other = waiting_[partner].frame;
   const PairEvent e =
-      is_normal ? complete(frame, oldest, rx_time_us) : complete(oldest, frame, rx_time_us);
-  drop_waiting(0U);
+      is_normal ? complete(frame, other, rx_time_us) : complete(other, frame, rx_time_us);
+  drop_waiting(partner);
   return e;
 }
 
@@ -206,14 +195,22 @@ PairEvent SrdoReceiver::wait(const hal::CanFrame& frame, std::uint64_t rx_time_u
   return PairEvent{};
 }
 
-PairEvent SrdoReceiver::complete(const hal::CanFrame& normal, const hal::CanFrame& inverted,
-                                 std::uint64_t time_us) {
+bool SrdoReceiver::inverts(const hal::CanFrame& normal, const hal::CanFrame& inverted) const {
   const std::uint8_t n = config_.dlc;
   for (std::uint8_t i = 0U; i < n; ++i) {
     if (inverted.data[i] != static_cast<std::uint8_t>(~normal.data[i])) {
-      return reject(Rejection::kNotInverted, time_us);
+      return false;
     }
   }
+  return true;
+}
+
+PairEvent SrdoReceiver::complete(const hal::CanFrame& normal, const hal::CanFrame& inverted,
+                                 std::uint64_t time_us) {
+  if (!inverts(normal, inverted)) {
+    return reject(Rejection::kNotInverted, time_us);
+  }
+  const std::uint8_t n = config_.dlc;
   const std::uint8_t crc_index = static_cast<std::uint8_t>(n - 1U);
   if (icd_crc(config_.normal_cob_id, normal.data.data(), crc_index) != normal.data[crc_index]) {
     return reject(Rejection::kCrc, time_us);

@@ -199,6 +199,9 @@ class SrdoReceiver {
   void count(Rejection cause);
   /// Count @p cause and report the rejection at @p time_us.
   [[nodiscard]] PairEvent reject(Rejection cause, std::uint64_t time_us);
+  /// ICD rule 3: every byte of @p inverted is the NOT of @p normal's (the
+  /// relation is symmetric, so either frame may be given first).
+  [[nodiscard]] bool inverts(const hal::CanFrame& normal, const hal::CanFrame& inverted) const;
   [[nodiscard]] PairEvent complete(const hal::CanFrame& normal, const hal::CanFrame& inverted,
                                    std::uint64_t time_us);
   [[nodiscard]] PairEvent expire(std::uint64_t now_us);
