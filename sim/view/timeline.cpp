@@ -90,7 +90,8 @@ bool Timeline::init(const plc::CellConfig& cell, std::string& error) {
   }
   const canp::SrdoConfig h{canp::kHandleCobId, canp::kHandleDlc, cell_.cycle.srvt_us,
                            cell_.cycle.sct_us};
-  if (!handle_rx_.configure(h, 0U)) {
+  if (!handle_rx_.configure(h, 0U) ||
+      !drive_.configure(cell_.cycle.srvt_us, cell_.cycle.sct_us, 0U)) {
     error = "the cell's SRVT / SCT are not usable";
     return false;
   }
@@ -115,6 +116,9 @@ bool Timeline::on_frame(const hal::CanFrame& frame, std::uint64_t rx_us, Sample&
       rx.reset(rx_us);
     }
     handle_rx_.reset(rx_us);
+    if (!drive_.configure(cell_.cycle.srvt_us, cell_.cycle.sct_us, rx_us)) {
+      return false;  // not reached: init() configured it with the same timing
+    }
   }
   if (!is_plain_standard(frame)) {
     return false;  // another identifier (extended) or the controller's error report
@@ -170,22 +174,25 @@ void Timeline::on_handle(const hal::CanFrame& frame, std::uint64_t t_us) {
 }
 
 void Timeline::on_sto_half(bool from_a, const hal::CanFrame& frame, std::uint64_t t_us) {
-  if ((frame.flags & (hal::kFlagRemote | hal::kFlagFd)) != 0U || frame.len != canp::kStoDlc) {
-    return;
-  }
+  // The drive judges every frame of the object, a malformed one included
+  // (it rejects it, and torque goes off as on a real drive).
+  drive_.on_frame(frame, t_us);
   HalfSeen h;
-  for (std::size_t i = 0U; i < canp::kStoDlc; ++i) {
+  const bool well_formed =
+      (frame.flags & (hal::kFlagRemote | hal::kFlagFd)) == 0U && frame.len == canp::kStoDlc;
+  for (std::size_t i = 0U; well_formed && i < canp::kStoDlc; ++i) {
     // Channel B's half is the inverted image: back to the normal one.
     h.normal[i] = from_a ? frame.data[i] : static_cast<std::uint8_t>(~frame.data[i]);
   }
   const std::size_t crc_at = canp::kStoDlc - 1U;
-  if (canp::icd_crc(canp::kStoCobId, h.normal.data(), crc_at) != h.normal[crc_at]) {
-    return;  // not a half a drive would take
+  h.valid =
+      well_formed && canp::icd_crc(canp::kStoCobId, h.normal.data(), crc_at) == h.normal[crc_at];
+  if (h.valid) {
+    h.at_us = t_us;
+    (from_a ? sto_a_ : sto_b_) = h;
   }
-  h.valid = true;
-  h.at_us = t_us;
-  (from_a ? sto_a_ : sto_b_) = h;
-  update_torque(h.normal[2], t_us);
+  // A half that is no half names no cycle: the last accepted pair's stands in.
+  update_torque(h.valid ? h.normal[2] : drive_.last_pair().sample.counter, t_us);
 }
 
 void Timeline::on_verdict(bool from_a, const hal::CanFrame& frame, std::uint64_t t_us) {
@@ -210,11 +217,6 @@ StoHalf Timeline::half_view(const HalfSeen& h, std::uint64_t t_us) const {
   return h.normal[0] == canp::kTorquePermitted ? StoHalf::kPermitted : StoHalf::kOff;
 }
 
-bool Timeline::pair_permits(std::uint64_t t_us) const {
-  return half_view(sto_a_, t_us) == StoHalf::kPermitted &&
-         half_view(sto_b_, t_us) == StoHalf::kPermitted && sto_a_.normal == sto_b_.normal;
-}
-
 std::uint8_t Timeline::state_byte(std::uint64_t t_us) const {
   // The state byte of channel A's half, else of B's; 0xFF: none within SCT.
   if (sto_a_.valid && fresh(sto_a_.at_us, t_us)) {
@@ -227,7 +229,7 @@ std::uint8_t Timeline::state_byte(std::uint64_t t_us) const {
 }
 
 void Timeline::update_torque(std::uint8_t counter, std::uint64_t t_us) {
-  const bool permitted = pair_permits(t_us);
+  const bool permitted = drive_.torque_permitted();
   const std::uint8_t state = state_byte(t_us);
   if (permitted) {
     cause_ = nullptr;
@@ -296,14 +298,15 @@ void Timeline::fill(Sample& out, std::uint64_t t_us) {
   }
   out.sto_a = half_view(sto_a_, t_us);
   out.sto_b = half_view(sto_b_, t_us);
-  out.torque_permitted = pair_permits(t_us);
+  drive_.advance_to(t_us);  // a waiting half's SRVT, the held pair's SCT
+  out.torque_permitted = drive_.torque_permitted();
   out.state = canp::state_name(state_byte(t_us));
   if (out.torque_permitted) {
     out.cause = nullptr;
   } else {
     if (permitted_) {
-      // Torque was permitted and no half has come within SCT since: the PLC
-      // fell silent, which no verdict explains.
+      // Torque was permitted and the drive lost it without a half since (a
+      // half left unpaired past SRVT, no pair within SCT): no verdict explains it.
       permitted_ = false;
       cause_ = "unknown";
     }

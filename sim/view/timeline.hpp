@@ -6,8 +6,9 @@
  * A monitor, not a safety function: nothing here feeds back into the PLC.
  * Frames go in, in receive order, from either bus (a log or the sockets);
  * the encoder and handle pairs are validated as a receiver does
- * (canp::SrdoReceiver: inverted image, CRC, counter, SRVT), the STO halves
- * and the link verdicts by their own CRCs. Pose, capsules, distances and
+ * (canp::SrdoReceiver: inverted image, CRC, counter, SRVT), the link
+ * verdicts by their own CRCs; the STO pair as a drive holds it (sim::StoDrive,
+ * on the same receiver), each STO half shown by its own CRC. Pose, capsules, distances and
  * the TCP speed are the simulator's (sim/plant_kinematics, sim/plant_geometry:
  * KDL), never a channel's.
  */
@@ -23,6 +24,7 @@
 #include "can_protocol/srdo_receiver.hpp"
 #include "firmware/config/cell_config.hpp"
 #include "hal/can_frame.hpp"
+#include "sim/drive.hpp"
 #include "sim/plant_checks.hpp"
 #include "sim/plant_kinematics.hpp"
 #include "sim/vec3.hpp"
@@ -120,7 +122,6 @@ class Timeline {
   [[nodiscard]] const char* cause_of(std::uint8_t counter, std::uint64_t t_us) const;
   [[nodiscard]] bool fresh(std::uint64_t at_us, std::uint64_t t_us) const;
   [[nodiscard]] StoHalf half_view(const HalfSeen& h, std::uint64_t t_us) const;
-  [[nodiscard]] bool pair_permits(std::uint64_t t_us) const;
   [[nodiscard]] std::uint8_t state_byte(std::uint64_t t_us) const;
   void fill(Sample& out, std::uint64_t t_us);
   static void feed(canp::SrdoReceiver& rx, const hal::CanFrame& frame, std::uint64_t t_us,
@@ -146,6 +147,8 @@ class Timeline {
 
   HalfSeen sto_a_{};
   HalfSeen sto_b_{};
+  /// Torque as a drive built to the ICD holds it: the simulator's own drive.
+  sim::StoDrive drive_{};
   bool permitted_{false};
   std::uint8_t last_state_{canp::state_byte(canp::PlcState::kStartup)};
   bool state_seen_{false};

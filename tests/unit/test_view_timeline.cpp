@@ -8,6 +8,7 @@
  */
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -187,6 +188,135 @@ void a_trip_whose_verdict_of_one_channel_never_came_gives_peer_missing(void** /*
   std::filesystem::remove(link);
 }
 
+/// One line of a candump log: its receive time in microseconds and the line.
+struct LogLine {
+  std::uint64_t t_us{0U};
+  std::string text;
+};
+
+/// @p path's lines with their times ("(SSSSSSSSSS.UUUUUU) ...", the recorder's format).
+std::vector<LogLine> read_log(const std::string& path) {
+  std::vector<LogLine> lines;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    assert_true(line.size() > 20U && line[0] == '(' && line[11] == '.' && line[18] == ')');
+    const std::uint64_t s = std::stoull(line.substr(1U, 10U));
+    const std::uint64_t us = std::stoull(line.substr(12U, 6U));
+    lines.push_back(LogLine{s * 1000000U + us, line});
+  }
+  return lines;
+}
+
+/// @p lines written to a log in time order (stable), each at its own time.
+std::string write_log(const std::string& name, std::vector<LogLine> lines) {
+  std::stable_sort(lines.begin(), lines.end(),
+                   [](const LogLine& a, const LogLine& b) { return a.t_us < b.t_us; });
+  const std::string path = temp_path(name);
+  std::ofstream out(path);
+  for (const LogLine& l : lines) {
+    char stamp[24];
+    (void)std::snprintf(stamp, sizeof stamp, "(%010llu.%06llu)",
+                        static_cast<unsigned long long>(l.t_us / 1000000U),
+                        static_cast<unsigned long long>(l.t_us % 1000000U));
+    out << stamp << l.text.substr(19U) << '\n';
+  }
+  return path;
+}
+
+/// How a log line of channel A's (normal) or B's (inverted) STO half
+/// permitting torque in run for counter @p c begins after its time.
+std::string permitting_half(bool normal, std::uint8_t c) {
+  char text[24];
+  (void)std::snprintf(text, sizeof text, normal ? " 101#A500%02X" : " 102#5AFF%02X",
+                      normal ? c : static_cast<unsigned>(~c & 0xFFU));
+  return text;
+}
+
+/// The index of the first sample from @p from on with counter @p c.
+std::size_t sample_of(const std::vector<view::Sample>& samples, std::size_t from, std::uint8_t c) {
+  for (std::size_t i = from; i < samples.size(); ++i) {
+    if (samples[i].counter == c) {
+      return i;
+    }
+  }
+  fail();
+  return samples.size();
+}
+
+/// tcp_overspeed's field log with @p edit applied to every line (it returns
+/// true for a line it changed; an emptied line is dropped), and what the view
+/// makes of it. @p c: the counter of a cycle amid the permitted motion, at
+/// sample @p at.
+template <class Edit>
+std::vector<view::Sample> samples_after_edit(const Recorded& r, std::uint8_t& c, std::size_t& at,
+                                             Edit edit) {
+  at = r.run.observed.trip_cycle / 2U;
+  assert_true(r.samples[at].torque_permitted);
+  c = r.samples[at].counter;
+  std::vector<LogLine> lines = read_log(r.field_log);
+  std::size_t edited = 0U;
+  for (LogLine& l : lines) {
+    edited += edit(l, c) ? 1U : 0U;
+  }
+  assert_true(edited > 0U);
+  std::erase_if(lines, [](const LogLine& l) { return l.text.empty(); });
+  const std::string log = write_log("edited.log", std::move(lines));
+  bool link_seen = false;
+  std::vector<view::Sample> samples = load(r.cell, {log, r.link_log}, link_seen);
+  std::filesystem::remove(log);
+  return samples;
+}
+
+void a_pair_whose_counter_skips_one_shows_torque_off_until_the_drive_resynchronises(
+    void** /*state*/) {
+  // Both halves of cycle c taken out: the pair of c + 1 skips a counter, which
+  // a drive rejects, and it rejects the next pairs too until its SCT runs out.
+  const Recorded& r = recorded("tcp_overspeed");
+  std::uint8_t c = 0U;
+  std::size_t at = 0U;
+  const std::vector<view::Sample> samples =
+      samples_after_edit(r, c, at, [](LogLine& l, std::uint8_t k) {
+        const bool of_c = l.text.find(permitting_half(true, k)) != std::string::npos ||
+                          l.text.find(permitting_half(false, k)) != std::string::npos;
+        if (of_c) {
+          l.text.clear();
+        }
+        return of_c;
+      });
+  // Sample c + 2 comes after the pair of c + 1.
+  const std::size_t skipped = sample_of(samples, at, static_cast<std::uint8_t>(c + 2U));
+  assert_false(samples[skipped].torque_permitted);
+  assert_non_null(samples[skipped].cause);
+  // Both halves seen are well-formed and permit torque: only the pair is refused.
+  assert_int_equal(samples[skipped].sto_a, view::StoHalf::kPermitted);
+  assert_int_equal(samples[skipped].sto_b, view::StoHalf::kPermitted);
+  // SCT (10 ms) after the last accepted pair the drive takes the sequence anew.
+  const std::size_t again = sample_of(samples, at, static_cast<std::uint8_t>(c + 6U));
+  assert_true(samples[again].torque_permitted);
+}
+
+void halves_further_apart_than_srvt_show_torque_off(void** /*state*/) {
+  // Channel B's half of cycle c moved SRVT + 1 ms later: a drive rejects the
+  // pair, though each half permits torque and is within SCT.
+  const Recorded& r = recorded("tcp_overspeed");
+  const std::uint64_t late_us = r.cell.cycle.srvt_us + 1000U;
+  std::uint8_t c = 0U;
+  std::size_t at = 0U;
+  const std::vector<view::Sample> samples =
+      samples_after_edit(r, c, at, [late_us](LogLine& l, std::uint8_t k) {
+        const bool of_c = l.text.find(permitting_half(false, k)) != std::string::npos;
+        if (of_c) {
+          l.t_us += late_us;
+        }
+        return of_c;
+      });
+  const std::size_t next = sample_of(samples, at, static_cast<std::uint8_t>(c + 1U));
+  assert_false(samples[next].torque_permitted);
+  assert_int_equal(samples[next].sto_a, view::StoHalf::kPermitted);
+  assert_int_equal(samples[next].sto_b, view::StoHalf::kPermitted);
+}
+
 void the_figures_of_a_sample_are_the_simulators_within_1_mm_and_1_mm_s(void** /*state*/) {
   const Recorded& r = recorded("tcp_overspeed");
   expect_one_sample_per_cycle(r);
@@ -328,6 +458,9 @@ int main() {
       cmocka_unit_test(
           a_released_enabling_device_shows_off_for_enabling_in_run_then_permitted_again),
       cmocka_unit_test(a_trip_whose_verdict_of_one_channel_never_came_gives_peer_missing),
+      cmocka_unit_test(
+          a_pair_whose_counter_skips_one_shows_torque_off_until_the_drive_resynchronises),
+      cmocka_unit_test(halves_further_apart_than_srvt_show_torque_off),
       cmocka_unit_test(the_figures_of_a_sample_are_the_simulators_within_1_mm_and_1_mm_s),
       cmocka_unit_test(the_closest_points_lie_on_their_axes_at_the_distance_plus_the_radii),
       cmocka_unit_test(a_log_without_link_frames_gives_the_cause_unknown),
