@@ -358,6 +358,7 @@ void CycleEngine::vote(std::uint64_t now_us) {
   in.reset_pressed = h.reset_pressed;
   const PlcState before = voter_.state();
   const VoteOutput out = voter_.step(in);
+  peer_.voted(p.counter);
   canp::StoSample sto;
   sto.command = out.torque_permitted ? canp::kTorquePermitted : canp::kSafeTorqueOff;
   sto.state = canp::state_byte(out.state);

@@ -5,7 +5,11 @@
  *
  * The peer's verdict for a cycle is accepted once; a second verdict with the
  * same counter is a doubt (a repetition or a masquerade), never a correction.
- * No allocation, fixed storage.
+ * A verdict counts for one vote of its counter at most, and only for a vote
+ * of a cycle near it in the counter sequence: the 8-bit counter comes round
+ * every 256 cycles, and a verdict held from an earlier round (the peer's
+ * verdicts stopped coming) must never stand for the present one. No
+ * allocation, fixed storage.
  */
 #pragma once
 
@@ -55,8 +59,21 @@ class PeerLink {
   /// The link's port, for a last look at its queue before a vote without the peer.
   [[nodiscard]] hal::CanPort& port() const { return *link_; }
 
-  /// The peer's verdict for @p counter, or nullptr.
+  /// The peer's verdict for @p counter not yet voted on, or nullptr.
   [[nodiscard]] const canp::LinkVerdict* find(std::uint8_t counter) const;
+
+  /**
+   * @brief The cycle @p counter has been voted (with the peer's verdict or
+   * without): its verdict no longer counts, though it is still recognised as
+   * held (a repetition of it is a doubt), and every verdict further than
+   * kHeldWindow counters from it either way is forgotten (late, or of an
+   * earlier round of the counter).
+   */
+  void voted(std::uint8_t counter);
+
+  /// How far a held verdict may lie from the cycle voted, either way: the peer
+  /// runs ahead by fewer than the verdicts the link holds.
+  static constexpr int kHeldWindow = 4;
 
   /// A vote had the peer's verdict (@p present) or not.
   /// @return true when the peer has just gone missing (logged once per episode)
@@ -75,12 +92,13 @@ class PeerLink {
  private:
   struct Held {
     bool valid{false};
+    bool voted{false};  ///< its cycle was voted: held only to recognise a repetition
     canp::LinkVerdict v{};
   };
 
   ChannelId id_{ChannelId::kA};
   hal::CanPort* link_{nullptr};
-  std::array<Held, 4> held_{};  ///< the last four counters: the peer may run ahead by one
+  std::array<Held, kHeldWindow> held_{};  ///< the last four verdicts: the peer may run ahead
   std::size_t next_{0U};
   bool seen_{true};  ///< the last vote had the peer's verdict
 };

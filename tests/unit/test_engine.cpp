@@ -817,6 +817,35 @@ void a_repeated_link_verdict_trips_as_a_missing_peer(void** /*state*/) {
   assert_true(r.ev_a.has("trip:peer_missing"));
 }
 
+void a_peer_verdict_held_from_an_earlier_round_of_the_counter_never_counts(void** /*state*/) {
+  Rig r;
+  r.start_running();
+  const std::uint8_t last_ok = r.producer.last_counter();
+  // Channel B's verdicts stop reaching channel A (a one-way link fault), while
+  // B goes on sending its STO halves: A trips on the missing peer.
+  assert_true(
+      r.plc->link_bus().add_fault(hal::FaultRule{0x182U, hal::FaultKind::kDrop, 0U, 0U, 0U}));
+  (void)r.run(3, Handle{}, kSafe_rad_s);
+  assert_false(r.plc->drive().torque_permitted);
+  assert_true(r.ev_a.has("trip:peer_missing"));
+  // Round the counter until the next cycle has the counter of one of B's
+  // last verdicts that reached A, 256 cycles ago, and press reset there.
+  const auto first = static_cast<std::uint8_t>(last_ok - 2U);
+  for (int i = 0; i < 300 && static_cast<std::uint8_t>(r.producer.last_counter() + 1U) != first;
+       ++i) {
+    (void)r.run(1, Handle{}, kSafe_rad_s);
+  }
+  assert_int_equal(static_cast<std::uint8_t>(r.producer.last_counter() + 1U), first);
+  (void)r.run(1, Handle{canp::Enabling::kEnabled, true, true}, kSafe_rad_s);
+  for (int i = 0; i < 4; ++i) {
+    const plc::CycleRecord& a = r.plc->engine(plc::ChannelId::kA).last_cycle();
+    assert_false(a.peer_present);
+    assert_int_equal(a.command, canp::kSafeTorqueOff);
+    assert_false(r.plc->drive().torque_permitted);
+    (void)r.run(1, Handle{}, kSafe_rad_s);
+  }
+}
+
 void a_refused_link_frame_beside_the_genuine_verdicts_trips_as_a_missing_peer(void** /*state*/) {
   Rig r;
   r.start_running();
@@ -1063,6 +1092,7 @@ int main() {
       cmocka_unit_test(an_error_frame_on_the_field_bus_trips),
       cmocka_unit_test(a_bus_off_report_takes_torque_off_at_the_drive_within_sct),
       cmocka_unit_test(a_repeated_link_verdict_trips_as_a_missing_peer),
+      cmocka_unit_test(a_peer_verdict_held_from_an_earlier_round_of_the_counter_never_counts),
       cmocka_unit_test(a_refused_link_frame_beside_the_genuine_verdicts_trips_as_a_missing_peer),
       cmocka_unit_test(a_cycle_completed_with_an_axis_pair_older_than_sct_is_untrusted),
       cmocka_unit_test(a_disagreement_longer_than_the_cells_discrepancy_time_latches_a_fault),

@@ -23,8 +23,8 @@
 #      state 3 (start-up), and a valid pair comes for at least 80 % of the
 #      cycles of the second half of the hold before the reset;
 #   b. from 3 cycles after the reset until the first over-speed cycle: a valid
-#      0xA5 / state 0 pair for at least 95 % of the cycles, and no valid
-#      torque-off pair;
+#      0xA5 / state 0 pair for at least 95 % of the cycles, no valid
+#      torque-off pair, and no pair a drive rejects for its counter;
 #   c. the first 0x00 / state 1 pair decides on the first cycle whose joint-1
 #      speed exceeds the limit (an earlier trip, e.g. by the acceleration
 #      check, is reported and passes only if it is at or before that cycle);
@@ -36,7 +36,8 @@
 #   e. channel A exits 0 on SIGTERM and its last STO frame says 0x00; the
 #      candump log is kept at $E2E_LOG when that is set (for plc-replay).
 # A valid pair: 0x101 and 0x102 within SRVT (cycle.srvt_ms, 2 ms), DLC 4, bytes inverted,
-# CRC-8/AUTOSAR right, state <= 3. Numbers (cycles, latencies) are printed.
+# CRC-8/AUTOSAR right, the counter the last accepted one + 1 (any after SCT
+# without one), state <= 3; during safe motion no pair may have a wrong counter. Numbers (cycles, latencies) are printed.
 #
 # Scheduling: the guest has one CPU and the PLC runs at SCHED_FIFO. The
 # producer stands for the drives and the handle, which have CPUs of their
@@ -280,7 +281,9 @@ def sto_frames(path):
     return out
 
 def pairs_of(frames):
-    """Valid pairs (rules 1-4, state <= 3) as (t of the later half, normal bytes, cycle)."""
+    """Valid pairs (rules 1-5, state <= 3) as (t of the later half, normal
+    bytes, cycle), the number of normal halves whose partner came later than
+    SRVT, and the pairs a drive rejects for their counter (as the first)."""
     normals = [f for f in frames if f[1] == 0x101]
     inverted = [f for f in frames if f[1] == 0x102]
     used, pairs, late = set(), [], 0
@@ -301,9 +304,24 @@ def pairs_of(frames):
             continue
         used.add(best)
         ti = inverted[best][0]
-        if crc8(bytes([0x01, 0x01]) + dn[:3]) == dn[3] and dn[1] <= 3:
+        if crc8(bytes([0x01, 0x01]) + dn[:3]) == dn[3]:
             pairs.append((max(tn, ti), dn, cn))
-    return pairs, late
+    # Rule 5 as a drive keeps it: the counter is the last accepted one + 1
+    # (any counter first, and again once SCT has passed without an accepted
+    # pair); a pair with a wrong counter does not move the sequence, one
+    # with an undefined state byte does but is not taken.
+    pairs.sort(key=lambda p: p[0])
+    taken, last, last_t, wrong_counter = [], None, None, []
+    for t, d, c in pairs:
+        if last_t is not None and t - last_t > SCT:
+            last = None
+        if last is not None and d[2] != (last + 1) % 256:
+            wrong_counter.append((t, d, c))
+            continue
+        last, last_t = d[2], t
+        if d[1] <= 3:
+            taken.append((t, d, c))
+    return taken, late, wrong_counter
 
 def lag_info(sent_path, frames):
     """Median and 90th percentile of (STO half received) - (its decision cycle sent)."""
@@ -323,7 +341,7 @@ def desc(d):
 # ------------------------------------------------------------ run 1
 ph1, over1, end1 = producer_out(f"{tmp}/run1.out")
 fr1 = sto_frames(f"{tmp}/sto1.log")
-p1, late1 = pairs_of(fr1)
+p1, late1, counter1 = pairs_of(fr1)
 cycles1 = int(end1["cycles"])
 start = {}
 for name, cyc, t in ph1:
@@ -332,7 +350,8 @@ reset1 = start["reset"][0]
 n101 = sum(1 for f in fr1 if f[1] == 0x101)
 n102 = sum(1 for f in fr1 if f[1] == 0x102)
 print(f"run 1: {cycles1} cycles sent, {n101} x 0x101 and {n102} x 0x102 received, "
-      f"{len(p1)} valid pairs ({late1} normal halves whose partner came later than SRVT)")
+      f"{len(p1)} valid pairs ({late1} normal halves whose partner came later than SRVT, "
+      f"{len(counter1)} pairs with a wrong counter)")
 print("  " + lag_info(f"{tmp}/sent1.log", fr1))
 
 # a. before the reset
@@ -357,6 +376,9 @@ print(f"  first A5/state 0 pair decides on cycle {first_run} (reset pulse from c
 check(len(run_ok) >= 0.95 * win, f"b. safe motion (cycles {lo}..{hi - 1}): A5/state 0 pairs for {len(run_ok)} of {win} cycles (>= 95 %)")
 check(not stops, f"b. no torque-off pair during safe motion"
       + (f"; first: {desc(stops[0][1])} on cycle {stops[0][2]}" if stops else ""))
+skips = [(t, d, c) for t, d, c in counter1 if lo <= c < hi]
+check(not skips, "b. no pair with a wrong counter during safe motion"
+      + (f"; first: counter {skips[0][1][2]} on cycle {skips[0][2]}" if skips else ""))
 
 # c. over-speed
 check(over1 is not None, "c. the producer reported its first over-speed cycle")
@@ -385,13 +407,14 @@ elif over1:
 # ------------------------------------------------------------ run 2
 ph2, _, end2 = producer_out(f"{tmp}/run2.out")
 fr2 = sto_frames(f"{tmp}/sto2.log")
-p2, late2 = pairs_of(fr2)
+p2, late2, counter2 = pairs_of(fr2)
 cycles2 = int(end2["cycles"])
 reset2 = [c for n, c, _ in ph2 if n == "reset"][0]
 n101 = sum(1 for f in fr2 if f[1] == 0x101)
 n102 = sum(1 for f in fr2 if f[1] == 0x102)
 print(f"run 2: {cycles2} cycles sent, {n101} x 0x101 and {n102} x 0x102 received, "
-      f"{len(p2)} valid pairs ({late2} normal halves whose partner came later than SRVT)")
+      f"{len(p2)} valid pairs ({late2} normal halves whose partner came later than SRVT, "
+      f"{len(counter2)} pairs with a wrong counter)")
 print("  " + lag_info(f"{tmp}/sent2.log", fr2))
 first2 = [(t, d, c) for t, d, c in p2 if c >= 0][:1]
 if first2:
