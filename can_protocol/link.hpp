@@ -54,6 +54,23 @@ struct LinkVerdict {
 /// Why a link frame was refused.
 enum class LinkFault : std::uint8_t { kWrongId, kWrongDlc, kWrongFormat, kCrc, kBadContent };
 
+/// The name of a refusal, as the event log writes it.
+[[nodiscard]] constexpr const char* link_fault_name(LinkFault f) {
+  switch (f) {
+    case LinkFault::kWrongId:
+      return "wrong_id";
+    case LinkFault::kWrongDlc:
+      return "wrong_dlc";
+    case LinkFault::kWrongFormat:
+      return "wrong_format";
+    case LinkFault::kCrc:
+      return "crc";
+    case LinkFault::kBadContent:
+      return "reserved_bit";
+  }
+  return "unknown_fault";
+}
+
 /// Decode a link frame sent by channel A (@p from_a) or B: the verdict, or
 /// why the frame was refused.
 [[nodiscard]] hal::Expected<LinkVerdict, LinkFault> decode_link_verdict(bool from_a,

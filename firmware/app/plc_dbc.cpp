@@ -207,26 +207,10 @@ void decode_sto(const Rows& rows, const std::uint8_t* p) {
   rows.plain("Sto_CRC", crc_of(canp::kStoCobId, p, canp::kStoDlc), 8U);
 }
 
-const char* link_fault_text(canp::LinkFault f) {
-  switch (f) {
-    case canp::LinkFault::kWrongId:
-      return "wrong COB-ID";
-    case canp::LinkFault::kWrongDlc:
-      return "wrong DLC";
-    case canp::LinkFault::kWrongFormat:
-      return "wrong format";
-    case canp::LinkFault::kCrc:
-      return "CRC";
-    case canp::LinkFault::kBadContent:
-      return "reserved bit set";
-  }
-  return "unknown fault";
-}
-
 void decode_link(const hal::CanFrame& f, const Rows& rows, bool from_a) {
   const hal::Expected<canp::LinkVerdict, canp::LinkFault> v = canp::decode_link_verdict(from_a, f);
   if (!v) {
-    rows.refused(link_fault_text(v.error()));
+    rows.refused(canp::link_fault_name(v.error()));
     return;
   }
   const std::string p = from_a ? "LinkA" : "LinkB";

@@ -269,11 +269,13 @@ void CycleEngine::decide(std::uint8_t counter, const EncoderCycle& data, std::ui
 void CycleEngine::on_link_frame(const hal::RxFrame& rx) {
   note_port_health(rx.rx_time_us);
   canp::LinkVerdict v;
+  canp::LinkFault why = canp::LinkFault::kWrongId;
   // A rejected or repeated link frame is a doubt about the peer's verdicts:
   // the pending vote counts the peer as missing (a latched trip).
-  switch (peer_.on_frame(rx.frame, v)) {
+  switch (peer_.on_frame(rx.frame, v, why)) {
     case PeerLink::Received::kRefused:
-      link_doubt(rx.rx_time_us, EventKind::kRejected, "link_frame", "", rx.frame.id);
+      link_doubt(rx.rx_time_us, EventKind::kRejected, "link_frame", canp::link_fault_name(why),
+                 rx.frame.id);
       return;
     case PeerLink::Received::kRepeated:
       link_doubt(rx.rx_time_us, EventKind::kRejected, "link_counter_repeated", "", rx.frame.id);

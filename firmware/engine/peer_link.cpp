@@ -8,10 +8,12 @@
 
 namespace plc {
 
-PeerLink::Received PeerLink::on_frame(const hal::CanFrame& frame, canp::LinkVerdict& v) {
+PeerLink::Received PeerLink::on_frame(const hal::CanFrame& frame, canp::LinkVerdict& v,
+                                      canp::LinkFault& why) {
   const hal::Expected<canp::LinkVerdict, canp::LinkFault> decoded =
       canp::decode_link_verdict(id_ == ChannelId::kB, frame);
   if (!decoded) {
+    why = decoded.error();
     return Received::kRefused;
   }
   v = decoded.value();

@@ -50,8 +50,10 @@ class PeerLink {
     return link_->send(canp::encode_link_verdict(id_ == ChannelId::kA, v));
   }
 
-  /// Take one frame from the link; @p v holds it when kStored.
-  [[nodiscard]] Received on_frame(const hal::CanFrame& frame, canp::LinkVerdict& v);
+  /// Take one frame from the link; @p v holds it when kStored, @p why the
+  /// reason when kRefused.
+  [[nodiscard]] Received on_frame(const hal::CanFrame& frame, canp::LinkVerdict& v,
+                                  canp::LinkFault& why);
 
   /// What the link's port learnt of its bus (lost frames among it).
   [[nodiscard]] hal::BusHealth health() const { return link_->health(); }

@@ -34,11 +34,22 @@ constexpr double kFast_rad_s = 1.0;  // TCP at 1.37 m/s, above 1.30
 
 struct Events final : plc::EventSink {
   std::vector<std::string> lines;
+  std::vector<std::string> details;
   std::vector<std::uint64_t> times_us;
   bool emit(const plc::EngineEvent& e) override {
     lines.push_back(std::string{plc::event_kind_name(e.kind)} + ":" + e.check);
+    details.emplace_back(e.detail);
     times_us.push_back(e.time_us);
     return true;
+  }
+  /// The detail of the first event @p s; empty when there is none.
+  [[nodiscard]] std::string first_detail(const std::string& s) const {
+    for (std::size_t i = 0U; i < lines.size(); ++i) {
+      if (lines[i] == s) {
+        return details[i];
+      }
+    }
+    return {};
   }
   /// Time of the first event @p s; UINT64_MAX when there is none.
   [[nodiscard]] std::uint64_t first_time_us(const std::string& s) const {
@@ -864,6 +875,19 @@ void a_refused_link_frame_beside_the_genuine_verdicts_trips_as_a_missing_peer(vo
   assert_true(r.ev_a.has("trip:peer_missing"));
 }
 
+void a_refused_link_frame_is_logged_with_the_rule_it_broke(void** /*state*/) {
+  Rig r;
+  r.start_running();
+  canp::LinkVerdict v;
+  v.counter = static_cast<std::uint8_t>(r.producer.last_counter() + 1U);
+  v.bits = canp::kVerdictAllSafe;
+  hal::CanFrame bad = canp::encode_link_verdict(false, v);
+  bad.data[7] = static_cast<std::uint8_t>(~bad.data[7]);
+  assert_true(r.plc->link_bus().inject(bad, r.t));
+  (void)r.run(1, Handle{}, kSafe_rad_s);
+  assert_string_equal(r.ev_a.first_detail("rejected:link_frame").c_str(), "crc");
+}
+
 /// One cycle's frames from @p t_us with every joint at rest at 0 rad and
 /// joint 1's drive reporting @p v1_mrad_s; the handle enabled, its pair first
 /// (unless @p with_handle is false); 10 us apart, or all at t_us (@p burst:
@@ -1094,6 +1118,7 @@ int main() {
       cmocka_unit_test(a_repeated_link_verdict_trips_as_a_missing_peer),
       cmocka_unit_test(a_peer_verdict_held_from_an_earlier_round_of_the_counter_never_counts),
       cmocka_unit_test(a_refused_link_frame_beside_the_genuine_verdicts_trips_as_a_missing_peer),
+      cmocka_unit_test(a_refused_link_frame_is_logged_with_the_rule_it_broke),
       cmocka_unit_test(a_cycle_completed_with_an_axis_pair_older_than_sct_is_untrusted),
       cmocka_unit_test(a_disagreement_longer_than_the_cells_discrepancy_time_latches_a_fault),
       cmocka_unit_test(a_handle_silent_past_sct_is_missing_in_a_cycle_decided_before_any_poll),

@@ -28,7 +28,8 @@ struct Link {
     v.counter = counter;
     v.bits = canp::kVerdictAllSafe;
     canp::LinkVerdict got;
-    return a.on_frame(canp::encode_link_verdict(false, v), got);
+    canp::LinkFault why = canp::LinkFault::kWrongId;
+    return a.on_frame(canp::encode_link_verdict(false, v), got, why);
   }
 };
 
