@@ -219,15 +219,17 @@ CanStatus SocketCanPort::receive(RxFrame& out, std::uint32_t timeout_us) {
   return receive_batch(&out, 1U).status;
 }
 
-void SocketCanPort::refresh_offset(std::uint32_t frames) {
-  // Kernel receive times are wall-clock; the offset between the two clocks
-  // moves only with NTP, so it is re-read every kOffsetRefresh frames, not
-  // per frame (clock reads are system calls on some kernels).
+void SocketCanPort::refresh_offset(std::uint32_t frames, std::uint64_t read_us) {
+  // Kernel receive times are wall-clock. The offset of the two clocks moves
+  // with NTP's slewing, slowly, so it is re-read every kOffsetRefresh frames,
+  // not per read (clock reads are system calls on some kernels); and at once
+  // after a stamp that lay after its read (take_message): the wall clock
+  // stepped forward. A step back makes stamps seem older until the next
+  // reading, which can only time frames out early.
   if (frames_since_offset_ == 0U) {
-    calls_ += 2U;
-    const std::uint64_t mono = MonotonicClock{}.now_us();
+    ++calls_;
     const std::uint64_t real = epoch_now_us();
-    real_minus_mono_us_ = static_cast<std::int64_t>(real) - static_cast<std::int64_t>(mono);
+    real_minus_mono_us_ = static_cast<std::int64_t>(real) - static_cast<std::int64_t>(read_us);
   }
   frames_since_offset_ += frames;
   if (frames_since_offset_ >= kOffsetRefresh) {
@@ -235,16 +237,19 @@ void SocketCanPort::refresh_offset(std::uint32_t frames) {
   }
 }
 
-bool SocketCanPort::take_message(msghdr& msg, std::size_t bytes, RxFrame& out) {
-  const RxDecode d = decode_rx_message(msg, bytes, real_minus_mono_us_, out, health_);
+bool SocketCanPort::take_message(msghdr& msg, std::size_t bytes, std::uint64_t read_us,
+                                 RxFrame& out) {
+  const RxDecode d = decode_rx_message(msg, bytes, real_minus_mono_us_, read_us, out, health_);
   if (d == RxDecode::kBadSize) {
     return false;
   }
+  if (d == RxDecode::kStampAhead) {
+    frames_since_offset_ = 0U;  // the wall clock stepped forward: the offset anew next read
+  }
   if (d == RxDecode::kUnstamped) {
-    ++calls_;
-    out.rx_epoch_us = epoch_now_us();
-    const std::int64_t mono = static_cast<std::int64_t>(out.rx_epoch_us) - real_minus_mono_us_;
-    out.rx_time_us = mono > 0 ? static_cast<std::uint64_t>(mono) : 0U;
+    out.rx_time_us = read_us;
+    out.rx_epoch_us =
+        static_cast<std::uint64_t>(static_cast<std::int64_t>(read_us) + real_minus_mono_us_);
   }
   return true;
 }
@@ -270,9 +275,13 @@ BatchResult SocketCanPort::receive_chunk(RxFrame* out, std::size_t want) {
                        err == EAGAIN || err == EWOULDBLOCK ? CanStatus::kTimeout : from_errno(err)};
   }
   BatchResult r{0U, CanStatus::kOk};
-  refresh_offset(static_cast<std::uint32_t>(got));
+  // Read after the frames: no frame of this chunk came later than read_us,
+  // which bounds every stamp (mono_of_stamp).
+  ++calls_;
+  const std::uint64_t read_us = MonotonicClock{}.now_us();
+  refresh_offset(static_cast<std::uint32_t>(got), read_us);
   while (r.count < static_cast<std::size_t>(got)) {
-    if (!take_message(msgs[r.count].msg_hdr, msgs[r.count].msg_len, out[r.count])) {
+    if (!take_message(msgs[r.count].msg_hdr, msgs[r.count].msg_len, read_us, out[r.count])) {
       r.status = CanStatus::kIoError;  // the frames after it are lost with it: a doubt
       return r;
     }

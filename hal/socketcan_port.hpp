@@ -72,15 +72,19 @@ class SocketCanPort final : public CanPort {
 
  private:
   /// Frames between two readings of the offset of the wall clock (the
-  /// kernel's stamps) from the monotonic one (the front end's time base).
+  /// kernel's stamps) from the monotonic one (the front end's time base),
+  /// unless a stamp showed the wall clock stepped forward.
   static constexpr std::uint32_t kOffsetRefresh = 256U;
-  /// Re-read the offset when it is due; @p frames are about to be stamped.
-  void refresh_offset(std::uint32_t frames);
+  /// Re-read the offset when it is due; @p frames, read at monotonic time
+  /// @p read_us, are about to be stamped.
+  void refresh_offset(std::uint32_t frames, std::uint64_t read_us);
   /// One recvmmsg of up to @p want (<= kMaxBatch) frames.
   [[nodiscard]] BatchResult receive_chunk(RxFrame* out, std::size_t want);
-  /// Decode one received message, stamping it now when the kernel did not.
+  /// Decode one message read at monotonic time @p read_us, stamping it with
+  /// that time when the kernel did not.
   /// @return false when it held no frame
-  [[nodiscard]] bool take_message(msghdr& msg, std::size_t bytes, RxFrame& out);
+  [[nodiscard]] bool take_message(msghdr& msg, std::size_t bytes, std::uint64_t read_us,
+                                  RxFrame& out);
   int fd_{-1};
   bool fd_frames_{false};
   BusHealth health_{};

@@ -62,8 +62,18 @@ void from_socketcan(const canfd_frame& in, bool is_fd, CanFrame& out) {
 
 }  // namespace
 
+MonoStamp mono_of_stamp(std::uint64_t stamp_us, std::int64_t real_minus_mono_us,
+                        std::uint64_t read_mono_us) {
+  const std::int64_t mono = static_cast<std::int64_t>(stamp_us) - real_minus_mono_us;
+  const std::uint64_t t_us = mono > 0 ? static_cast<std::uint64_t>(mono) : 0U;
+  if (t_us > read_mono_us) {
+    return MonoStamp{read_mono_us, true};
+  }
+  return MonoStamp{t_us, false};
+}
+
 RxDecode decode_rx_message(msghdr& msg, std::size_t bytes, std::int64_t real_minus_mono_us,
-                           RxFrame& out, BusHealth& health) {
+                           std::uint64_t read_mono_us, RxFrame& out, BusHealth& health) {
   if ((bytes != CAN_MTU && bytes != CANFD_MTU) || msg.msg_iovlen < 1U ||
       msg.msg_iov[0].iov_len < bytes) {
     return RxDecode::kBadSize;
@@ -73,6 +83,7 @@ RxDecode decode_rx_message(msghdr& msg, std::size_t bytes, std::int64_t real_min
   from_socketcan(in, bytes == CANFD_MTU, out.frame);
 
   bool stamped = false;
+  bool ahead = false;
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wold-style-cast"
 #pragma GCC diagnostic ignored "-Wsign-conversion"
@@ -85,8 +96,9 @@ RxDecode decode_rx_message(msghdr& msg, std::size_t bytes, std::int64_t real_min
       const std::uint64_t stamp_us = static_cast<std::uint64_t>(ts.tv_sec) * kUsPerS +
                                      static_cast<std::uint64_t>(ts.tv_nsec) / kNsPerUs;
       out.rx_epoch_us = stamp_us;
-      const std::int64_t mono = static_cast<std::int64_t>(stamp_us) - real_minus_mono_us;
-      out.rx_time_us = mono > 0 ? static_cast<std::uint64_t>(mono) : 0U;
+      const MonoStamp t = mono_of_stamp(stamp_us, real_minus_mono_us, read_mono_us);
+      out.rx_time_us = t.time_us;
+      ahead = t.ahead;
       stamped = true;
     } else if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
       std::uint32_t dropped = 0U;
@@ -101,7 +113,10 @@ RxDecode decode_rx_message(msghdr& msg, std::size_t bytes, std::int64_t real_min
   if ((out.frame.flags & kFlagError) != 0U) {
     note_error_frame(out.frame, health);
   }
-  return stamped ? RxDecode::kStamped : RxDecode::kUnstamped;
+  if (!stamped) {
+    return RxDecode::kUnstamped;
+  }
+  return ahead ? RxDecode::kStampAhead : RxDecode::kStamped;
 }
 
 }  // namespace hal

@@ -16,6 +16,8 @@
 
 // As in firmware/config/config_loader.cpp: errors come back by value.
 #include <toml++/toml.h>
+
+#include "firmware/config/toml_bound.hpp"
 #if TOML_EXCEPTIONS
 #error "the scenario reader is built with -fno-exceptions: toml++ then reports errors by value"
 #endif
@@ -358,6 +360,12 @@ bool known_check_name(const std::string& name) {
 
 bool load_scenario_text(const std::string& text, const std::string& source_name, Scenario& out,
                         std::string& error) {
+  const std::uint32_t deep_line = plc::line_of_dot_past_bound(text);
+  if (deep_line != 0U) {
+    error = source_name + ":" + std::to_string(deep_line) + ": more than " +
+            std::to_string(plc::kMaxTomlDots) + " '.' in the file: a scenario holds far fewer";
+    return false;
+  }
   toml::parse_result parsed = toml::parse(std::string_view{text}, std::string_view{source_name});
   if (!parsed) {
     error = source_name + ":" + std::to_string(parsed.error().source().begin.line) +

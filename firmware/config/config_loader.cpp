@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "firmware/config/cell_reader.hpp"
+#include "firmware/config/toml_bound.hpp"
 
 namespace plc {
 namespace {
@@ -260,6 +261,14 @@ hal::Expected<CellConfig, LoadError> load_cell_text(const char* text, std::size_
       (void)chk.fail_file(LoadFault::kNotAscii, line, reason.data());
       return hal::make_error(chk.error());
     }
+  }
+  const std::uint32_t deep_line = line_of_dot_past_bound(std::string_view{text, length});
+  if (deep_line != 0U) {
+    Reason reason{};
+    (void)std::snprintf(reason.data(), reason.size(),
+                        "more than %zu '.' in the file: a cell file holds far fewer", kMaxTomlDots);
+    (void)chk.fail_file(LoadFault::kTooManyDots, deep_line, reason.data());
+    return hal::make_error(chk.error());
   }
   toml::parse_result parsed =
       toml::parse(std::string_view{text, length}, std::string_view{source_name});

@@ -28,6 +28,7 @@ enum class LoadFault : std::uint8_t {
   kReadError,     ///< reading it failed
   kTooLarge,      ///< larger than 1 MiB
   kNotAscii,      ///< a byte above 0x7F
+  kTooManyDots,   ///< more than kMaxTomlDots '.' (they bound the parser's recursion)
   kNotToml,       ///< the TOML parser refused it
   kUnknownKey,    ///< a key or table the schema does not list
   kMissingKey,    ///< a required key left out

@@ -6,8 +6,10 @@
  */
 #include <cstdio>
 #include <cstring>
+#include <string>
 
 #include "firmware/config/config_loader.hpp"
+#include "firmware/config/toml_bound.hpp"
 #include "tests/support/cells.hpp"
 #include "tests/support/cmocka.hpp"
 
@@ -128,6 +130,41 @@ void a_byte_that_is_not_ascii_is_refused_with_its_line(void** /*state*/) {
   assert_non_null(std::strstr(r.error().message.data(), "cell.toml:1: not ASCII (byte 0xC3)"));
 }
 
+/// A cell text whose line 2 is a key of @p parts dotted parts.
+std::string dotted_key_text(std::size_t parts) {
+  std::string text = "# a cell\na";
+  for (std::size_t i = 1U; i < parts; ++i) {
+    text += ".a";
+  }
+  return text + " = 1\n";
+}
+
+void a_dotted_key_deep_enough_to_exhaust_the_parsers_stack_is_refused(void** /*state*/) {
+  // 200,000 parts: toml++ 3.3's recursion per part would overflow the stack.
+  const std::string text = dotted_key_text(200000U);
+  const auto r = plc::load_cell_text(text.data(), text.size(), "cell.toml");
+  assert_false(r.has_value());
+  assert_int_equal(static_cast<int>(r.error().fault), static_cast<int>(LoadFault::kTooManyDots));
+  assert_int_equal(r.error().line, 2U);
+  assert_non_null(
+      std::strstr(r.error().message.data(),
+                  "cell.toml:2: more than 1024 '.' in the file: a cell file holds far fewer"));
+}
+
+void a_file_with_exactly_the_bound_of_dots_reaches_the_parser(void** /*state*/) {
+  const std::string text = dotted_key_text(plc::kMaxTomlDots + 1U);
+  const auto r = plc::load_cell_text(text.data(), text.size(), "cell.toml");
+  assert_false(r.has_value());
+  assert_int_equal(static_cast<int>(r.error().fault), static_cast<int>(LoadFault::kUnknownKey));
+}
+
+void a_file_with_one_dot_more_than_the_bound_is_refused(void** /*state*/) {
+  const std::string text = dotted_key_text(plc::kMaxTomlDots + 2U);
+  const auto r = plc::load_cell_text(text.data(), text.size(), "cell.toml");
+  assert_false(r.has_value());
+  assert_int_equal(static_cast<int>(r.error().fault), static_cast<int>(LoadFault::kTooManyDots));
+}
+
 void a_truncated_table_header_is_refused_not_aborted_on(void** /*state*/) {
   // "[," made toml++ 3.3 assert (found by tests/fuzz): it must be a refusal.
   const auto r = plc::load_cell_text("[,", 2U, "cell.toml");
@@ -237,6 +274,9 @@ int main() {
       cmocka_unit_test(a_missing_file_is_refused_naming_the_path),
       cmocka_unit_test(a_file_that_is_not_toml_is_refused_with_the_parser_line),
       cmocka_unit_test(a_byte_that_is_not_ascii_is_refused_with_its_line),
+      cmocka_unit_test(a_dotted_key_deep_enough_to_exhaust_the_parsers_stack_is_refused),
+      cmocka_unit_test(a_file_with_exactly_the_bound_of_dots_reaches_the_parser),
+      cmocka_unit_test(a_file_with_one_dot_more_than_the_bound_is_refused),
       cmocka_unit_test(a_truncated_table_header_is_refused_not_aborted_on),
       cmocka_unit_test(the_message_gives_the_line_of_the_offending_value),
       cmocka_unit_test(a_missing_key_has_no_line_to_give),

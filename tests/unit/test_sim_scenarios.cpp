@@ -231,6 +231,20 @@ void the_reader_refuses_what_it_does_not_understand(void** /*state*/) {
   }
 }
 
+void a_dotted_key_deep_enough_to_exhaust_the_parsers_stack_is_refused(void** /*state*/) {
+  // 200,000 parts: toml++ 3.3's recursion per part would overflow the stack.
+  std::string text = "# a scenario\na";
+  for (int i = 0; i < 200000; ++i) {
+    text += ".a";
+  }
+  text += " = 1\n";
+  sim::Scenario s;
+  std::string error;
+  assert_false(sim::load_scenario_text(text, "deep.toml", s, error));
+  assert_string_equal(error.c_str(),
+                      "deep.toml:2: more than 1024 '.' in the file: a scenario holds far fewer");
+}
+
 void a_scenario_with_a_missing_program_file_is_bad_input(void** /*state*/) {
   const std::string text =
       "name = \"x\"\nexpect = \"no_trip\"\nstart_q_deg = [0, 0, 0, 0, 0, 0]\n"
@@ -279,6 +293,7 @@ int main() {
       cmocka_unit_test(after_a_trip_a_reset_lets_the_teaching_go_on),
       cmocka_unit_test(a_run_is_deterministic),
       cmocka_unit_test(the_reader_refuses_what_it_does_not_understand),
+      cmocka_unit_test(a_dotted_key_deep_enough_to_exhaust_the_parsers_stack_is_refused),
       cmocka_unit_test(a_scenario_with_a_missing_program_file_is_bad_input),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cstdint>
 #include <cstring>
 #include <ctime>
 
@@ -114,15 +115,18 @@ struct KernelMessage {
   void dropped(std::uint32_t n) { add(SO_RXQ_OVFL, &n, sizeof n); }
 };
 
+/// A read time later than every stamp of these tests: none is clamped.
+constexpr std::uint64_t kReadLate_us = UINT64_MAX;
+
 void a_frames_time_is_the_kernels_receive_stamp_in_the_monotonic_time_base(void** /*state*/) {
   KernelMessage m{0x103U, 8U};
   m.stamp(1700000000, 123456789);
   hal::RxFrame rx;
   hal::BusHealth h;
   const std::int64_t real_minus_mono_us = 1699999000000000;  // booted 1000 s after that
-  assert_int_equal(
-      static_cast<int>(hal::decode_rx_message(m.msg, CAN_MTU, real_minus_mono_us, rx, h)),
-      static_cast<int>(hal::RxDecode::kStamped));
+  assert_int_equal(static_cast<int>(hal::decode_rx_message(m.msg, CAN_MTU, real_minus_mono_us,
+                                                           kReadLate_us, rx, h)),
+                   static_cast<int>(hal::RxDecode::kStamped));
   assert_int_equal(rx.rx_epoch_us, 1700000000123456U);
   assert_int_equal(rx.rx_time_us, 1000123456U);  // not when it was read: no clock is asked
   assert_int_equal(rx.frame.id, 0x103U);
@@ -130,12 +134,50 @@ void a_frames_time_is_the_kernels_receive_stamp_in_the_monotonic_time_base(void*
   assert_int_equal(rx.frame.data[7], 0xA7U);
 }
 
+void a_stamp_after_the_read_time_is_the_read_time(void** /*state*/) {
+  // The wall clock stepped forward 10 s after the offset was taken: the
+  // stamp converts to 10 s after the read, which no frame can be.
+  KernelMessage m{0x103U, 8U};
+  m.stamp(1700000010, 123456789);
+  hal::RxFrame rx;
+  hal::BusHealth h;
+  const std::int64_t real_minus_mono_us = 1699999000000000;
+  const std::uint64_t read_us = 1000200000U;
+  assert_int_equal(
+      static_cast<int>(hal::decode_rx_message(m.msg, CAN_MTU, real_minus_mono_us, read_us, rx, h)),
+      static_cast<int>(hal::RxDecode::kStampAhead));
+  assert_int_equal(rx.rx_time_us, read_us);
+  assert_int_equal(rx.rx_epoch_us, 1700000010123456U);  // the log keeps what the kernel said
+}
+
+void a_stamp_exactly_at_the_read_time_is_kept(void** /*state*/) {
+  KernelMessage m{0x103U, 8U};
+  m.stamp(1700000000, 123456789);
+  hal::RxFrame rx;
+  hal::BusHealth h;
+  const std::int64_t real_minus_mono_us = 1699999000000000;
+  assert_int_equal(static_cast<int>(hal::decode_rx_message(m.msg, CAN_MTU, real_minus_mono_us,
+                                                           1000123456U, rx, h)),
+                   static_cast<int>(hal::RxDecode::kStamped));
+  assert_int_equal(rx.rx_time_us, 1000123456U);
+  assert_int_equal(static_cast<int>(hal::decode_rx_message(m.msg, CAN_MTU, real_minus_mono_us,
+                                                           1000123455U, rx, h)),
+                   static_cast<int>(hal::RxDecode::kStampAhead));
+  assert_int_equal(rx.rx_time_us, 1000123455U);
+}
+
+void a_stamp_before_the_offsets_epoch_is_time_zero(void** /*state*/) {
+  const hal::MonoStamp t = hal::mono_of_stamp(5U, 10, 100U);
+  assert_int_equal(t.time_us, 0U);
+  assert_false(t.ahead);
+}
+
 void a_frame_the_kernel_did_not_stamp_is_left_to_the_caller(void** /*state*/) {
   KernelMessage m{0x103U, 8U};
   hal::RxFrame rx;
   rx.rx_time_us = 42U;
   hal::BusHealth h;
-  assert_int_equal(static_cast<int>(hal::decode_rx_message(m.msg, CAN_MTU, 0, rx, h)),
+  assert_int_equal(static_cast<int>(hal::decode_rx_message(m.msg, CAN_MTU, 0, kReadLate_us, rx, h)),
                    static_cast<int>(hal::RxDecode::kUnstamped));
   assert_int_equal(rx.rx_time_us, 42U);
 }
@@ -147,7 +189,7 @@ void the_kernels_drop_count_becomes_the_ports_overflow_count(void** /*state*/) {
   hal::RxFrame rx;
   hal::BusHealth h;
   h.rx_overflows = 3U;
-  (void)hal::decode_rx_message(m.msg, CAN_MTU, 0, rx, h);
+  (void)hal::decode_rx_message(m.msg, CAN_MTU, 0, kReadLate_us, rx, h);
   assert_int_equal(h.rx_overflows, 7U);  // cumulative per socket, as the kernel counts
 }
 
@@ -157,7 +199,7 @@ void control_data_the_kernel_cut_off_counts_as_a_lost_frame(void** /*state*/) {
   m.msg.msg_flags = MSG_CTRUNC;
   hal::RxFrame rx;
   hal::BusHealth h;
-  (void)hal::decode_rx_message(m.msg, CAN_MTU, 0, rx, h);
+  (void)hal::decode_rx_message(m.msg, CAN_MTU, 0, kReadLate_us, rx, h);
   assert_int_equal(h.rx_overflows, 3U);
 }
 
@@ -165,9 +207,10 @@ void a_message_that_is_neither_a_classic_nor_an_fd_frame_is_refused(void** /*sta
   KernelMessage m{0x103U, 8U};
   hal::RxFrame rx;
   hal::BusHealth h;
-  assert_int_equal(static_cast<int>(hal::decode_rx_message(m.msg, CAN_MTU - 1U, 0, rx, h)),
-                   static_cast<int>(hal::RxDecode::kBadSize));
-  assert_int_equal(static_cast<int>(hal::decode_rx_message(m.msg, 0U, 0, rx, h)),
+  assert_int_equal(
+      static_cast<int>(hal::decode_rx_message(m.msg, CAN_MTU - 1U, 0, kReadLate_us, rx, h)),
+      static_cast<int>(hal::RxDecode::kBadSize));
+  assert_int_equal(static_cast<int>(hal::decode_rx_message(m.msg, 0U, 0, kReadLate_us, rx, h)),
                    static_cast<int>(hal::RxDecode::kBadSize));
 }
 
@@ -176,7 +219,7 @@ void an_fd_frame_keeps_its_payload_and_flags(void** /*state*/) {
   m.frame.flags = CANFD_BRS;
   hal::RxFrame rx;
   hal::BusHealth h;
-  (void)hal::decode_rx_message(m.msg, CANFD_MTU, 0, rx, h);
+  (void)hal::decode_rx_message(m.msg, CANFD_MTU, 0, kReadLate_us, rx, h);
   assert_int_equal(rx.frame.len, 64U);
   assert_int_equal(rx.frame.flags, hal::kFlagFd | hal::kFlagFdBrs);
   assert_int_equal(rx.frame.data[63], static_cast<std::uint8_t>(0xA0U + 63U));
@@ -190,7 +233,7 @@ void a_classic_frame_whose_dlc_code_is_above_8_is_marked(void** /*state*/) {
   std::memcpy(&m.frame, &classic, sizeof classic);
   hal::RxFrame rx;
   hal::BusHealth h;
-  (void)hal::decode_rx_message(m.msg, CAN_MTU, 0, rx, h);
+  (void)hal::decode_rx_message(m.msg, CAN_MTU, 0, kReadLate_us, rx, h);
   assert_int_equal(rx.frame.len, 8U);
   assert_int_equal(rx.frame.flags, hal::kFlagDlcAbove8);
 }
@@ -203,7 +246,7 @@ void a_classic_frame_with_dlc_8_carries_no_flag(void** /*state*/) {
   std::memcpy(&m.frame, &classic, sizeof classic);
   hal::RxFrame rx;
   hal::BusHealth h;
-  (void)hal::decode_rx_message(m.msg, CAN_MTU, 0, rx, h);
+  (void)hal::decode_rx_message(m.msg, CAN_MTU, 0, kReadLate_us, rx, h);
   assert_int_equal(rx.frame.flags, 0U);
 }
 
@@ -211,7 +254,7 @@ void a_bus_off_error_frame_is_noted_in_the_ports_health(void** /*state*/) {
   KernelMessage m{CAN_ERR_FLAG | CAN_ERR_BUSOFF, CAN_ERR_DLC};
   hal::RxFrame rx;
   hal::BusHealth h;
-  (void)hal::decode_rx_message(m.msg, CAN_MTU, 0, rx, h);
+  (void)hal::decode_rx_message(m.msg, CAN_MTU, 0, kReadLate_us, rx, h);
   assert_int_equal(rx.frame.flags, hal::kFlagError);
   assert_true(h.bus_off);
   assert_int_equal(h.error_frames, 1U);
@@ -226,6 +269,9 @@ int main() {
       cmocka_unit_test(a_port_that_is_not_open_says_so),
       cmocka_unit_test(every_status_has_a_message),
       cmocka_unit_test(a_frames_time_is_the_kernels_receive_stamp_in_the_monotonic_time_base),
+      cmocka_unit_test(a_stamp_after_the_read_time_is_the_read_time),
+      cmocka_unit_test(a_stamp_exactly_at_the_read_time_is_kept),
+      cmocka_unit_test(a_stamp_before_the_offsets_epoch_is_time_zero),
       cmocka_unit_test(a_frame_the_kernel_did_not_stamp_is_left_to_the_caller),
       cmocka_unit_test(the_kernels_drop_count_becomes_the_ports_overflow_count),
       cmocka_unit_test(control_data_the_kernel_cut_off_counts_as_a_lost_frame),

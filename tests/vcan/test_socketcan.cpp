@@ -7,9 +7,11 @@
 #include <unistd.h>
 
 #include <array>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <string>
 
 #include "can_protocol/icd.hpp"
@@ -334,9 +336,10 @@ void a_batch_receive_takes_every_queued_frame_in_order_across_its_chunks(void** 
   for (std::size_t i = 0U; i < got.count; ++i) {
     assert_int_equal(out[i].frame.data[0], i);
   }
-  // Three receives (the third came back short: the queue is empty), and the
-  // two clock reads of the first stamp conversion.
-  assert_int_equal(rxp.system_calls() - calls, 3U + 2U);
+  // Three receives (the third came back short: the queue is empty), each
+  // followed by a monotonic clock read (the bound of its stamps), and one
+  // wall-clock read for the offset.
+  assert_int_equal(rxp.system_calls() - calls, 3U + 3U + 1U);
 }
 
 void a_batch_receive_on_an_empty_queue_says_timeout(void** /*state*/) {
@@ -373,6 +376,67 @@ void filters_keep_foreign_frames_out_of_a_batch(void** /*state*/) {
   const hal::BatchResult got = rxp.receive_batch(out.data(), out.size());
   assert_int_equal(got.count, 1U);
   assert_int_equal(out[0].frame.id, 0x305U);
+}
+
+/// Step the wall clock by @p delta_us (only in a guest: its own kernel's clock).
+void step_wall_clock(std::int64_t delta_us) {
+  timespec ts{};
+  assert_int_equal(::clock_gettime(CLOCK_REALTIME, &ts), 0);
+  const std::int64_t ns =
+      static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec + delta_us * 1000;
+  ts.tv_sec = static_cast<time_t>(ns / 1000000000);
+  ts.tv_nsec = static_cast<long>(ns % 1000000000);
+  assert_int_equal(::clock_settime(CLOCK_REALTIME, &ts), 0);
+}
+
+/// A frame sent now on @p tx and read from @p rxp, and the monotonic times
+/// just before the send and just after the read.
+struct Timed {
+  hal::RxFrame rx;
+  std::uint64_t before_us{0U};
+  std::uint64_t after_us{0U};
+};
+Timed send_and_read(hal::SocketCanPort& tx, hal::SocketCanPort& rxp) {
+  const hal::MonotonicClock clock;
+  Timed t;
+  t.before_us = clock.now_us();
+  assert_int_equal(static_cast<int>(tx.send(frame(0x200U, "03"))), 0);
+  t.rx = must_receive(rxp);
+  t.after_us = clock.now_us();
+  return t;
+}
+
+void steps_of_the_wall_clock_give_no_frame_a_time_after_its_read(void** /*state*/) {
+  // The kernel stamps frames with the wall clock. A step of it (settimeofday,
+  // NTP, a resumed VM) must never make a frame seem to come later than it
+  // was read, which would make every age judged from it too small. After a
+  // step forward the next frame has its own time again; after a step back
+  // frames may seem older (until the offset is next read), never younger.
+  const char* guest = std::getenv("WITH_VCAN_GUEST");
+  if (guest == nullptr || std::strcmp(guest, "1") != 0 || ::geteuid() != 0) {
+    print_message("not in a with-vcan guest as root: the host's clock is left alone\n");
+    skip();
+  }
+  hal::SocketCanPort tx;
+  hal::SocketCanPort rxp;
+  open_port(tx, "vcan0");
+  open_port(rxp, "vcan0");
+  const hal::MonotonicClock clock;
+  (void)send_and_read(tx, rxp);
+  for (const std::int64_t step_us : {std::int64_t{10000000}, std::int64_t{-10000000}}) {
+    // Stamped before the step, read after it.
+    assert_int_equal(static_cast<int>(tx.send(frame(0x200U, "02"))), 0);
+    ::usleep(20000U);
+    step_wall_clock(step_us);
+    const hal::RxFrame straddling = must_receive(rxp);
+    assert_true(straddling.rx_time_us <= clock.now_us());
+    // Stamped after the step.
+    const Timed next = send_and_read(tx, rxp);
+    assert_true(next.rx.rx_time_us <= next.after_us);
+    if (step_us > 0) {
+      assert_true(next.rx.rx_time_us + 1000U >= next.before_us);
+    }
+  }
 }
 
 void a_frames_time_is_when_it_arrived_not_when_it_was_read(void** /*state*/) {
@@ -460,6 +524,7 @@ int main() {
       cmocka_unit_test(a_log_written_by_the_project_replays_with_canplayer),
       cmocka_unit_test(a_log_recorded_with_candump_l_is_read_back_frame_for_frame),
       cmocka_unit_test(receive_timestamps_fall_between_send_and_receive),
+      cmocka_unit_test(steps_of_the_wall_clock_give_no_frame_a_time_after_its_read),
       cmocka_unit_test(an_id_filter_keeps_other_frames_out),
       cmocka_unit_test(frames_a_full_receive_queue_lost_are_counted_in_the_ports_health),
       cmocka_unit_test(
