@@ -286,6 +286,9 @@ void run_cycles(plc::CycleEngine& engine, hal::SocketCanPort& field, hal::Socket
     if (ready > 0) {
       engine.receive_queued<hal::kRxBatchFrames>(link, fds[1].revents != 0, field,
                                                  fds[0].revents != 0, kMaxFramesPerWake);
+    } else if (ready < 0 && errno != EINTR) {
+      // The wait failed, so it says nothing of the queues: take both.
+      engine.receive_queued<hal::kRxBatchFrames>(link, true, field, true, kMaxFramesPerWake);
     }
     ++calls.clock;
     now = clock.now_us();

@@ -385,7 +385,10 @@ void CycleEngine::vote(std::uint64_t now_us) {
              p.counter);
   }
   if (sent != hal::CanStatus::kOk) {
-    // No STO half leaves: the drive times out into safe torque off.
+    // No STO half leaves: the drive takes torque off (SRVT or SCT). The next
+    // decision is a doubt and trips, so that a transmit path that comes back
+    // does not give torque again without an operator reset.
+    field_doubt_.note("sto_send_failed");
     emit_for(p.counter, now_us, EventKind::kSto, "send_failed", kNoValue, kNoValue,
              hal::can_status_name(sent), sto.counter);
   }

@@ -126,6 +126,9 @@ class JournalPort final : public hal::CanPort {
     char text[32];
     (void)std::snprintf(text, sizeof text, "send:%03X", static_cast<unsigned>(frame.id));
     g_journal.emplace_back(text);
+    if (send_status != hal::CanStatus::kOk) {
+      return send_status;
+    }
     last_sent = frame;
     return hal::CanStatus::kOk;
   }
@@ -140,6 +143,7 @@ class JournalPort final : public hal::CanPort {
   hal::CanFrame last_sent{};
   hal::BusHealth health_now{};
   hal::CanStatus receive_status{hal::CanStatus::kTimeout};  ///< what a read finds
+  hal::CanStatus send_status{hal::CanStatus::kOk};          ///< what a send gives
 };
 
 /// A sink that writes what it takes into the journal.
@@ -320,6 +324,24 @@ void a_link_port_whose_read_fails_counts_the_peer_as_missing(void** /*state*/) {
   assert_int_equal(static_cast<int>(a.engine->state()), static_cast<int>(plc::PlcState::kTripped));
   assert_true(first_index("event:bus:port_error") != SIZE_MAX);
   assert_true(first_index("event:trip:peer_missing") != SIZE_MAX);
+}
+
+void an_sto_half_that_cannot_be_sent_trips_so_that_torque_needs_a_reset(void** /*state*/) {
+  // A transmit path that failed and came back must not give torque again by
+  // itself: the drive took torque off, and only an operator reset releases it.
+  SoloA a;
+  a.start_running();
+  a.field.send_status = hal::CanStatus::kTxFull;
+  a.cycle(0.5, testrig::Handle{});
+  a.field.send_status = hal::CanStatus::kOk;
+  g_journal.clear();
+  a.cycle(0.5, testrig::Handle{});
+  assert_int_equal(static_cast<int>(a.engine->state()), static_cast<int>(plc::PlcState::kTripped));
+  assert_true(first_index("event:trip:inputs") != SIZE_MAX);
+  const canp::StoSample sto = canp::decode_sto(a.field.last_sent.data.data());
+  assert_int_equal(sto.command, canp::kSafeTorqueOff);
+  a.cycle(0.5, testrig::Handle{});
+  assert_int_equal(static_cast<int>(a.engine->state()), static_cast<int>(plc::PlcState::kTripped));
 }
 
 void an_empty_receive_queue_is_no_doubt(void** /*state*/) {
@@ -533,6 +555,7 @@ int main() {
       cmocka_unit_test(a_field_port_whose_read_fails_is_a_doubt_that_trips),
       cmocka_unit_test(a_link_port_whose_read_fails_counts_the_peer_as_missing),
       cmocka_unit_test(an_empty_receive_queue_is_no_doubt),
+      cmocka_unit_test(an_sto_half_that_cannot_be_sent_trips_so_that_torque_needs_a_reset),
       cmocka_unit_test(a_sink_that_takes_nothing_delays_no_sto_half),
       cmocka_unit_test(events_a_stalled_sink_missed_are_counted_and_reported_when_it_resumes),
       cmocka_unit_test(the_json_log_writes_one_line_per_event_with_null_for_no_value),
