@@ -857,18 +857,23 @@ void a_peer_verdict_held_from_an_earlier_round_of_the_counter_never_counts(void*
   }
 }
 
-void a_refused_link_frame_beside_the_genuine_verdicts_trips_as_a_missing_peer(void** /*state*/) {
-  Rig r;
-  r.start_running();
-  // A frame on channel B's verdict COB-ID with a wrong CRC, ahead of the
-  // cycle's genuine verdict: a faulty or hostile node on the link, so the
-  // vote of that cycle counts the peer as missing.
+/// A frame on channel B's verdict COB-ID for the next cycle with a wrong CRC,
+/// put on the link now (ahead of the cycle's genuine verdict).
+void inject_verdict_with_a_wrong_crc(Rig& r) {
   canp::LinkVerdict v;
   v.counter = static_cast<std::uint8_t>(r.producer.last_counter() + 1U);
   v.bits = canp::kVerdictAllSafe;
   hal::CanFrame bad = canp::encode_link_verdict(false, v);
   bad.data[7] = static_cast<std::uint8_t>(~bad.data[7]);
   assert_true(r.plc->link_bus().inject(bad, r.t));
+}
+
+void a_refused_link_frame_beside_the_genuine_verdicts_trips_as_a_missing_peer(void** /*state*/) {
+  Rig r;
+  r.start_running();
+  // A faulty or hostile node on the link: the vote of that cycle counts the
+  // peer as missing.
+  inject_verdict_with_a_wrong_crc(r);
   const plc::DriveView d = r.run(1, Handle{}, kSafe_rad_s);
   assert_false(d.torque_permitted);
   assert_true(r.ev_a.has("doubt:link_frame"));
@@ -878,12 +883,7 @@ void a_refused_link_frame_beside_the_genuine_verdicts_trips_as_a_missing_peer(vo
 void a_refused_link_frame_is_logged_with_the_rule_it_broke(void** /*state*/) {
   Rig r;
   r.start_running();
-  canp::LinkVerdict v;
-  v.counter = static_cast<std::uint8_t>(r.producer.last_counter() + 1U);
-  v.bits = canp::kVerdictAllSafe;
-  hal::CanFrame bad = canp::encode_link_verdict(false, v);
-  bad.data[7] = static_cast<std::uint8_t>(~bad.data[7]);
-  assert_true(r.plc->link_bus().inject(bad, r.t));
+  inject_verdict_with_a_wrong_crc(r);
   (void)r.run(1, Handle{}, kSafe_rad_s);
   assert_string_equal(r.ev_a.first_detail("rejected:link_frame").c_str(), "crc");
 }
