@@ -154,6 +154,7 @@ CanStatus SocketCanPort::open(const char* ifname, bool fd_frames) {
   fd_ = s;
   fd_frames_ = fd_frames;
   frames_since_offset_ = 0U;
+  read_since_taken_ = false;
   calls_ = 0U;
   return CanStatus::kOk;
 }
@@ -220,12 +221,13 @@ CanStatus SocketCanPort::receive(RxFrame& out, std::uint32_t timeout_us) {
 }
 
 void SocketCanPort::refresh_offset(std::uint32_t frames, std::uint64_t read_us) {
-  // Kernel receive times are wall-clock. The offset of the two clocks moves
-  // with NTP's slewing, slowly, so it is re-read every kOffsetRefresh frames,
-  // not per read (clock reads are system calls on some kernels); and at once
-  // after a stamp that lay after its read (take_message): the wall clock
-  // stepped forward. A step back makes stamps seem older until the next
-  // reading, which can only time frames out early.
+  // Kernel receive times are wall-clock. NTP's slewing changes the rate of
+  // the wall clock and the monotonic clock alike, so their offset moves only
+  // when the wall clock steps; it is re-read every kOffsetRefresh frames, not
+  // per read (clock reads are system calls on some kernels), and at once
+  // after a stamp that lay after its read (receive_chunk): a step forward. A
+  // step back makes stamps seem older until the next reading, up to
+  // kOffsetRefresh frames: they time out early, and the PLC trips.
   if (frames_since_offset_ == 0U) {
     ++calls_;
     const std::uint64_t real = epoch_now_us();
@@ -238,14 +240,12 @@ void SocketCanPort::refresh_offset(std::uint32_t frames, std::uint64_t read_us) 
 }
 
 bool SocketCanPort::take_message(msghdr& msg, std::size_t bytes, std::uint64_t read_us,
-                                 RxFrame& out) {
+                                 RxFrame& out, bool& ahead) {
   const RxDecode d = decode_rx_message(msg, bytes, real_minus_mono_us_, read_us, out, health_);
   if (d == RxDecode::kBadSize) {
     return false;
   }
-  if (d == RxDecode::kStampAhead) {
-    frames_since_offset_ = 0U;  // the wall clock stepped forward: the offset anew next read
-  }
+  ahead = ahead || d == RxDecode::kStampAhead;
   if (d == RxDecode::kUnstamped) {
     out.rx_time_us = read_us;
     out.rx_epoch_us =
@@ -280,14 +280,37 @@ BatchResult SocketCanPort::receive_chunk(RxFrame* out, std::size_t want) {
   ++calls_;
   const std::uint64_t read_us = MonotonicClock{}.now_us();
   refresh_offset(static_cast<std::uint32_t>(got), read_us);
+  bool ahead = false;
   while (r.count < static_cast<std::size_t>(got)) {
-    if (!take_message(msgs[r.count].msg_hdr, msgs[r.count].msg_len, read_us, out[r.count])) {
+    if (!take_message(msgs[r.count].msg_hdr, msgs[r.count].msg_len, read_us, out[r.count], ahead)) {
       r.status = CanStatus::kIoError;  // the frames after it are lost with it: a doubt
-      return r;
+      break;
     }
     ++r.count;
   }
+  if (ahead) {
+    // The wall clock stepped forward: the offset anew, and this chunk's
+    // stamps converted with it, so that the frames stamped after the step
+    // keep their spacing (SRVT) and their age (SCT) instead of all taking
+    // the read time; those stamped before it now seem older.
+    frames_since_offset_ = 0U;
+    refresh_offset(0U, read_us);
+    for (std::size_t i = 0U; i < r.count; ++i) {
+      out[i].rx_time_us = mono_of_stamp(out[i].rx_epoch_us, real_minus_mono_us_, read_us).time_us;
+    }
+  }
+  last_read_us_ = read_us;
+  read_since_taken_ = true;
   return r;
+}
+
+bool SocketCanPort::take_read_time(std::uint64_t& latest_us) {
+  if (!read_since_taken_) {
+    return false;
+  }
+  read_since_taken_ = false;
+  latest_us = last_read_us_ > latest_us ? last_read_us_ : latest_us;
+  return true;
 }
 
 BatchResult SocketCanPort::receive_batch(RxFrame* out, std::size_t capacity) {

@@ -59,6 +59,16 @@ class SocketCanPort final : public CanPort {
   [[nodiscard]] CanStatus set_filters(const CanFilter* filters, std::size_t count) override;
   [[nodiscard]] BusHealth health() const override { return health_; }
 
+  /**
+   * @brief The monotonic time of the last read that brought frames, when
+   * there was one since the last call: @p latest_us becomes the later of the
+   * two. No frame read so far came after it (the port reads the clock after
+   * each such read), so a front end can take it for its clock read after
+   * the queues instead of reading the clock again.
+   * @return false (and @p latest_us untouched) when no frames came since
+   */
+  [[nodiscard]] bool take_read_time(std::uint64_t& latest_us);
+
   /// The socket's file descriptor (to wait on several ports with poll), or -1.
   [[nodiscard]] int native_handle() const { return fd_; }
 
@@ -81,15 +91,17 @@ class SocketCanPort final : public CanPort {
   /// One recvmmsg of up to @p want (<= kMaxBatch) frames.
   [[nodiscard]] BatchResult receive_chunk(RxFrame* out, std::size_t want);
   /// Decode one message read at monotonic time @p read_us, stamping it with
-  /// that time when the kernel did not.
+  /// that time when the kernel did not; @p ahead set when its stamp lay after it.
   /// @return false when it held no frame
   [[nodiscard]] bool take_message(msghdr& msg, std::size_t bytes, std::uint64_t read_us,
-                                  RxFrame& out);
+                                  RxFrame& out, bool& ahead);
   int fd_{-1};
   bool fd_frames_{false};
   BusHealth health_{};
   std::int64_t real_minus_mono_us_{0};
   std::uint32_t frames_since_offset_{0U};
+  std::uint64_t last_read_us_{0U};
+  bool read_since_taken_{false};
   std::uint64_t calls_{0U};
 };
 

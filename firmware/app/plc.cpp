@@ -254,9 +254,10 @@ bool start_engine(const Options& opt, const plc::CellConfig& cell, plc::CycleEng
  * The cyclic part, until SIGINT or SIGTERM: wait for a frame or the
  * engine's next deadline, take what the ready ports queued (the link's
  * first; a batch per system call; the engine sends its link verdict and STO
- * half from there), read the clock once, let time pass, and only then the
- * log, once no STO half of a decided cycle is waiting for the peer's
- * verdict. When the engine will judge something by that clock read (a
+ * half from there), take the time (the ports' clock read after their last
+ * read that brought frames, else one read of the clock), let time pass, and
+ * only then the log, once no STO half of a decided cycle is waiting for the
+ * peer's verdict. When the engine will judge something by that clock read (a
  * peer deadline, the watchdog, SRVT, SCT), both queues are taken once more
  * first: a channel held up after its receive (preempted after sending its
  * verdict, say) would otherwise vote on a clock past the peer deadline
@@ -264,8 +265,9 @@ bool start_engine(const Options& opt, const plc::CellConfig& cell, plc::CycleEng
  * state nothing is due at the clock read, and this costs no system call.
  * The frames carry the kernel's receive times, so SRVT and SCT are judged
  * on when they arrived. A deadline's wake-up may come late by the previous
- * wake-up's own work (the wait is computed from its clock read); the
- * engine judges it on the fresh time. SIGINT and SIGTERM are blocked except
+ * wake-up's own work (the wait is computed from its time, which is before
+ * the work on the frames of its last read); the engine judges it on the
+ * fresh time. SIGINT and SIGTERM are blocked except
  * inside the wait, so none is lost and none needs a periodic wake-up.
  * Nothing is allocated here.
  */
@@ -290,10 +292,25 @@ void run_cycles(plc::CycleEngine& engine, hal::SocketCanPort& field, hal::Socket
       // The wait failed, so it says nothing of the queues: take both.
       engine.receive_queued<hal::kRxBatchFrames>(link, true, field, true, kMaxFramesPerWake);
     }
-    ++calls.clock;
-    now = clock.now_us();
+    // The ports read the clock after each read that brought frames: the
+    // later of those reads stands for the clock read after the queues (no
+    // frame of this wake came after it), so a wake with frames costs none.
+    std::uint64_t read_us = now;
+    const bool field_read = field.take_read_time(read_us);
+    const bool link_read = link.take_read_time(read_us);
+    if (field_read || link_read) {
+      now = read_us;
+    } else {
+      ++calls.clock;
+      now = clock.now_us();
+    }
     if (engine.due_at(now)) {
       engine.receive_queued<hal::kRxBatchFrames>(link, true, field, true, kMaxFramesPerWake);
+      // These reads' times are not the clock's of this wake: taken here, so
+      // that the next wake does not take them for its own.
+      std::uint64_t unused_us = 0U;
+      (void)field.take_read_time(unused_us);
+      (void)link.take_read_time(unused_us);
     }
     engine.poll(now);
     per_cycle.note(engine.cycles_voted(), sources.total());

@@ -88,8 +88,9 @@ void the_window_spans_the_counters_wrap(void** /*state*/) {
 
 void a_verdict_held_from_the_previous_round_of_the_counter_is_not_found(void** /*state*/) {
   // The peer's verdicts stopped after 20; the channel votes on without them.
-  // Once it votes 21 the verdict for 16 is forgotten, so that a vote of 16
-  // one round (256 cycles) later cannot take it.
+  // By its vote of 25 the verdicts for 17..20 are forgotten, not merely
+  // voted: one round (256 cycles) later the genuine verdicts for those
+  // counters are taken, not refused as repetitions.
   Link l;
   for (std::uint8_t c = 17U; c <= 20U; ++c) {
     assert_int_equal(l.from_b(c), PeerLink::Received::kStored);

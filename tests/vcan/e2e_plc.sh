@@ -36,8 +36,8 @@
 #   e. channel A exits 0 on SIGTERM and its last STO frame says 0x00; the
 #      candump log is kept at $E2E_LOG when that is set (for plc-replay).
 # A valid pair: 0x101 and 0x102 within SRVT (cycle.srvt_ms, 2 ms), DLC 4, bytes inverted,
-# CRC-8/AUTOSAR right, the counter the last accepted one + 1 (any after SCT
-# without one), state <= 3; during safe motion no pair may have a wrong counter. Numbers (cycles, latencies) are printed.
+# CRC-8/AUTOSAR right, the counter the last pair's + 1 (any after SCT
+# without an accepted one), state <= 3; during safe motion no pair may have a wrong counter. Numbers (cycles, latencies) are printed.
 #
 # Scheduling: the guest has one CPU and the PLC runs at SCHED_FIFO. The
 # producer stands for the drives and the handle, which have CPUs of their
@@ -306,10 +306,11 @@ def pairs_of(frames):
         ti = inverted[best][0]
         if crc8(bytes([0x01, 0x01]) + dn[:3]) == dn[3]:
             pairs.append((max(tn, ti), dn, cn))
-    # Rule 5 as a drive keeps it: the counter is the last accepted one + 1
-    # (any counter first, and again once SCT has passed without an accepted
-    # pair); a pair with a wrong counter does not move the sequence, one
-    # with an undefined state byte does but is not taken.
+    # Rule 5 as a drive keeps it: the counter is the last pair's + 1 (any
+    # counter first, and again once SCT has passed without an accepted pair);
+    # a pair with a wrong counter does not move the sequence, one with an
+    # undefined state byte moves it but is not accepted (nor restarts SCT),
+    # as the project's receiver does.
     pairs.sort(key=lambda p: p[0])
     taken, last, last_t, wrong_counter = [], None, None, []
     for t, d, c in pairs:
@@ -318,8 +319,9 @@ def pairs_of(frames):
         if last is not None and d[2] != (last + 1) % 256:
             wrong_counter.append((t, d, c))
             continue
-        last, last_t = d[2], t
+        last = d[2]
         if d[1] <= 3:
+            last_t = t
             taken.append((t, d, c))
     return taken, late, wrong_counter
 

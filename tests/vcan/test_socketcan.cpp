@@ -378,6 +378,9 @@ void filters_keep_foreign_frames_out_of_a_batch(void** /*state*/) {
   assert_int_equal(out[0].frame.id, 0x305U);
 }
 
+/// How far this suite has stepped the guest's wall clock, net.
+std::int64_t g_clock_stepped_us = 0;
+
 /// Step the wall clock by @p delta_us (only in a guest: its own kernel's clock).
 void step_wall_clock(std::int64_t delta_us) {
   timespec ts{};
@@ -387,20 +390,44 @@ void step_wall_clock(std::int64_t delta_us) {
   ts.tv_sec = static_cast<time_t>(ns / 1000000000);
   ts.tv_nsec = static_cast<long>(ns % 1000000000);
   assert_int_equal(::clock_settime(CLOCK_REALTIME, &ts), 0);
+  g_clock_stepped_us += delta_us;
 }
 
-/// A frame sent now on @p tx and read from @p rxp, and the monotonic times
-/// just before the send and just after the read.
+/// Teardown: the guest's wall clock put back, whatever the test did.
+int put_the_wall_clock_back(void** /*state*/) {
+  if (g_clock_stepped_us != 0) {
+    step_wall_clock(-g_clock_stepped_us);
+  }
+  return 0;
+}
+
+/// A frame sent on @p tx, left queued @p queued_us, then read from @p rxp;
+/// the monotonic times just before the send and just after the read.
 struct Timed {
   hal::RxFrame rx;
   std::uint64_t before_us{0U};
   std::uint64_t after_us{0U};
 };
-Timed send_and_read(hal::SocketCanPort& tx, hal::SocketCanPort& rxp) {
+Timed send_and_read(hal::SocketCanPort& tx, hal::SocketCanPort& rxp, std::uint32_t queued_us) {
   const hal::MonotonicClock clock;
   Timed t;
   t.before_us = clock.now_us();
   assert_int_equal(static_cast<int>(tx.send(frame(0x200U, "03"))), 0);
+  ::usleep(queued_us);
+  t.rx = must_receive(rxp);
+  t.after_us = clock.now_us();
+  return t;
+}
+
+/// A frame sent, left queued 20 ms, the wall clock stepped by @p step_us,
+/// then the frame read.
+Timed straddling_a_step(hal::SocketCanPort& tx, hal::SocketCanPort& rxp, std::int64_t step_us) {
+  const hal::MonotonicClock clock;
+  Timed t;
+  t.before_us = clock.now_us();
+  assert_int_equal(static_cast<int>(tx.send(frame(0x200U, "02"))), 0);
+  ::usleep(20000U);
+  step_wall_clock(step_us);
   t.rx = must_receive(rxp);
   t.after_us = clock.now_us();
   return t;
@@ -410,7 +437,8 @@ void steps_of_the_wall_clock_give_no_frame_a_time_after_its_read(void** /*state*
   // The kernel stamps frames with the wall clock. A step of it (settimeofday,
   // NTP, a resumed VM) must never make a frame seem to come later than it
   // was read, which would make every age judged from it too small. After a
-  // step forward the next frame has its own time again; after a step back
+  // step forward, a frame stamped after it keeps its own time (not the read
+  // time: its age and its spacing from the next count); after a step back,
   // frames may seem older (until the offset is next read), never younger.
   const char* guest = std::getenv("WITH_VCAN_GUEST");
   if (guest == nullptr || std::strcmp(guest, "1") != 0 || ::geteuid() != 0) {
@@ -421,22 +449,39 @@ void steps_of_the_wall_clock_give_no_frame_a_time_after_its_read(void** /*state*
   hal::SocketCanPort rxp;
   open_port(tx, "vcan0");
   open_port(rxp, "vcan0");
+  (void)send_and_read(tx, rxp, 0U);  // the port takes its offset
+  const Timed forward = straddling_a_step(tx, rxp, 10000000);
+  const Timed after_forward = send_and_read(tx, rxp, 20000U);
+  const Timed back = straddling_a_step(tx, rxp, -10000000);
+  const Timed after_back = send_and_read(tx, rxp, 20000U);
+  assert_true(forward.rx.rx_time_us <= forward.after_us);
+  assert_true(after_forward.rx.rx_time_us + 1000U >= after_forward.before_us);
+  assert_true(after_forward.rx.rx_time_us + 15000U <= after_forward.after_us);
+  assert_true(back.rx.rx_time_us <= back.after_us);
+  assert_true(after_back.rx.rx_time_us <= after_back.after_us);
+}
+
+void a_read_that_brought_frames_gives_its_clock_time_once(void** /*state*/) {
+  hal::SocketCanPort tx;
+  hal::SocketCanPort rxp;
+  open_port(tx, "vcan0");
+  open_port(rxp, "vcan0");
   const hal::MonotonicClock clock;
-  (void)send_and_read(tx, rxp);
-  for (const std::int64_t step_us : {std::int64_t{10000000}, std::int64_t{-10000000}}) {
-    // Stamped before the step, read after it.
-    assert_int_equal(static_cast<int>(tx.send(frame(0x200U, "02"))), 0);
-    ::usleep(20000U);
-    step_wall_clock(step_us);
-    const hal::RxFrame straddling = must_receive(rxp);
-    assert_true(straddling.rx_time_us <= clock.now_us());
-    // Stamped after the step.
-    const Timed next = send_and_read(tx, rxp);
-    assert_true(next.rx.rx_time_us <= next.after_us);
-    if (step_us > 0) {
-      assert_true(next.rx.rx_time_us + 1000U >= next.before_us);
-    }
-  }
+  std::uint64_t t_us = 0U;
+  std::array<hal::RxFrame, 4> out{};
+  assert_int_equal(rxp.receive_batch(out.data(), out.size()).count, 0U);
+  assert_false(rxp.take_read_time(t_us));  // an empty read reads no clock
+  send_numbered(tx, 2U);
+  ::usleep(20000U);
+  const std::uint64_t before = clock.now_us();
+  assert_int_equal(rxp.receive_batch(out.data(), out.size()).count, 2U);
+  const std::uint64_t after = clock.now_us();
+  assert_true(rxp.take_read_time(t_us));
+  assert_true(t_us >= before && t_us <= after);
+  assert_true(out[1].rx_time_us <= t_us);
+  std::uint64_t later_us = after + 1000U;
+  assert_false(rxp.take_read_time(later_us));
+  assert_int_equal(later_us, after + 1000U);  // untouched
 }
 
 void a_frames_time_is_when_it_arrived_not_when_it_was_read(void** /*state*/) {
@@ -524,7 +569,8 @@ int main() {
       cmocka_unit_test(a_log_written_by_the_project_replays_with_canplayer),
       cmocka_unit_test(a_log_recorded_with_candump_l_is_read_back_frame_for_frame),
       cmocka_unit_test(receive_timestamps_fall_between_send_and_receive),
-      cmocka_unit_test(steps_of_the_wall_clock_give_no_frame_a_time_after_its_read),
+      cmocka_unit_test_teardown(steps_of_the_wall_clock_give_no_frame_a_time_after_its_read,
+                                put_the_wall_clock_back),
       cmocka_unit_test(an_id_filter_keeps_other_frames_out),
       cmocka_unit_test(frames_a_full_receive_queue_lost_are_counted_in_the_ports_health),
       cmocka_unit_test(
@@ -533,6 +579,7 @@ int main() {
       cmocka_unit_test(a_batch_receive_on_an_empty_queue_says_timeout),
       cmocka_unit_test(a_batch_receive_stops_at_its_capacity_and_leaves_the_rest_queued),
       cmocka_unit_test(filters_keep_foreign_frames_out_of_a_batch),
+      cmocka_unit_test(a_read_that_brought_frames_gives_its_clock_time_once),
       cmocka_unit_test(a_frames_time_is_when_it_arrived_not_when_it_was_read),
       cmocka_unit_test(frames_a_full_queue_lost_are_counted_when_read_in_batches),
       cmocka_unit_test(a_can_fd_frame_round_trips_on_an_fd_capable_vcan),
