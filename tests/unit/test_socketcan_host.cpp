@@ -134,34 +134,32 @@ void a_frames_time_is_the_kernels_receive_stamp_in_the_monotonic_time_base(void*
   assert_int_equal(rx.frame.data[7], 0xA7U);
 }
 
+/// Decode a frame the kernel stamped at @p sec / @p nsec (wall clock), the
+/// offset 1699999000000000 us (booted 1000 s after that), read at @p read_us.
+hal::RxDecode decode_stamped(std::int64_t sec, long nsec, std::uint64_t read_us, hal::RxFrame& rx) {
+  KernelMessage m{0x103U, 8U};
+  m.stamp(sec, nsec);
+  hal::BusHealth h;
+  return hal::decode_rx_message(m.msg, CAN_MTU, 1699999000000000, read_us, rx, h);
+}
+
 void a_stamp_after_the_read_time_is_the_read_time(void** /*state*/) {
   // The wall clock stepped forward 10 s after the offset was taken: the
   // stamp converts to 10 s after the read, which no frame can be.
-  KernelMessage m{0x103U, 8U};
-  m.stamp(1700000010, 123456789);
   hal::RxFrame rx;
-  hal::BusHealth h;
-  const std::int64_t real_minus_mono_us = 1699999000000000;
   const std::uint64_t read_us = 1000200000U;
-  assert_int_equal(
-      static_cast<int>(hal::decode_rx_message(m.msg, CAN_MTU, real_minus_mono_us, read_us, rx, h)),
-      static_cast<int>(hal::RxDecode::kStampAhead));
+  assert_int_equal(static_cast<int>(decode_stamped(1700000010, 123456789, read_us, rx)),
+                   static_cast<int>(hal::RxDecode::kStampAhead));
   assert_int_equal(rx.rx_time_us, read_us);
   assert_int_equal(rx.rx_epoch_us, 1700000010123456U);  // the log keeps what the kernel said
 }
 
 void a_stamp_exactly_at_the_read_time_is_kept(void** /*state*/) {
-  KernelMessage m{0x103U, 8U};
-  m.stamp(1700000000, 123456789);
   hal::RxFrame rx;
-  hal::BusHealth h;
-  const std::int64_t real_minus_mono_us = 1699999000000000;
-  assert_int_equal(static_cast<int>(hal::decode_rx_message(m.msg, CAN_MTU, real_minus_mono_us,
-                                                           1000123456U, rx, h)),
+  assert_int_equal(static_cast<int>(decode_stamped(1700000000, 123456789, 1000123456U, rx)),
                    static_cast<int>(hal::RxDecode::kStamped));
   assert_int_equal(rx.rx_time_us, 1000123456U);
-  assert_int_equal(static_cast<int>(hal::decode_rx_message(m.msg, CAN_MTU, real_minus_mono_us,
-                                                           1000123455U, rx, h)),
+  assert_int_equal(static_cast<int>(decode_stamped(1700000000, 123456789, 1000123455U, rx)),
                    static_cast<int>(hal::RxDecode::kStampAhead));
   assert_int_equal(rx.rx_time_us, 1000123455U);
 }
