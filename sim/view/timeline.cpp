@@ -255,6 +255,11 @@ const char* Timeline::cause_of(std::uint8_t counter, std::uint64_t t_us) const {
     return "peer_missing";
   }
   const std::uint8_t bits = a.bits & b.bits;
+  // The voter's order: the inputs first (a check on inputs not trusted names
+  // nothing), then the checks and the handle by bit.
+  if ((bits & canp::kVerdictInputs) == 0U) {
+    return "inputs";
+  }
   for (unsigned bit = 0U; bit < kVerdictBits; ++bit) {
     if ((bits & (1U << bit)) != 0U) {
       continue;

@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "can_protocol/link.hpp"
 #include "sim/plant_geometry.hpp"
 #include "sim/runner.hpp"
 #include "sim/view/recording.hpp"
@@ -317,6 +318,71 @@ void halves_further_apart_than_srvt_show_torque_off(void** /*state*/) {
   assert_int_equal(samples[next].sto_b, view::StoHalf::kPermitted);
 }
 
+/// @p line, when it holds a link verdict of counter @p c (`181#`/`182#`),
+/// with the inputs bit cleared as well; false for any other line.
+bool clear_inputs_bit(LogLine& line, std::uint8_t c) {
+  for (const bool from_a : {true, false}) {
+    char head[12];
+    (void)std::snprintf(head, sizeof head, " %03X#%02X", from_a ? 0x181U : 0x182U,
+                        static_cast<unsigned>(c));
+    const std::size_t at = line.text.find(head);
+    if (at == std::string::npos) {
+      continue;
+    }
+    const std::size_t hex_at = at + 5U;
+    hal::CanFrame f;
+    f.id = from_a ? 0x181U : 0x182U;
+    f.len = 8U;
+    for (std::size_t i = 0U; i < 8U; ++i) {
+      f.data[i] =
+          static_cast<std::uint8_t>(std::stoul(line.text.substr(hex_at + 2U * i, 2U), nullptr, 16));
+    }
+    const auto v = canp::decode_link_verdict(from_a, f);
+    assert_true(v.has_value());
+    canp::LinkVerdict w = v.value();
+    w.bits = static_cast<std::uint8_t>(w.bits & ~canp::kVerdictInputs);
+    const hal::CanFrame g = canp::encode_link_verdict(from_a, w);
+    char hex[17];
+    for (std::size_t i = 0U; i < 8U; ++i) {
+      (void)std::snprintf(hex + 2U * i, 3U, "%02X", g.data[i]);
+    }
+    line.text.replace(hex_at, 16U, hex);
+    return true;
+  }
+  return false;
+}
+
+void a_trip_whose_verdicts_also_clear_the_inputs_bit_gives_inputs_as_the_voter_does(
+    void** /*state*/) {
+  // The voter names the inputs before any check (the checks of inputs it does
+  // not trust name nothing): so does the view.
+  const Recorded& r = recorded("tcp_overspeed");
+  const std::uint8_t c = r.run.observed.trip_counter;
+  // Cycle n has counter n mod 256: the trip cycle's verdicts are the
+  // (trip_cycle / 256)-th of counter c in the log, one of each channel.
+  const std::size_t round = r.run.observed.trip_cycle / 256U;
+  std::vector<LogLine> lines = read_log(r.link_log);
+  std::size_t seen = 0U;
+  for (LogLine& l : lines) {
+    LogLine copy = l;
+    if (clear_inputs_bit(copy, c)) {
+      if (seen / 2U == round) {
+        l = copy;
+      }
+      ++seen;
+    }
+  }
+  assert_true(seen >= 2U * (round + 1U));
+  const std::string link = write_log("inputs.link.log", std::move(lines));
+  bool link_seen = false;
+  const std::vector<view::Sample> samples = load(r.cell, {r.field_log, link}, link_seen);
+  std::filesystem::remove(link);
+  const std::size_t after = r.run.observed.trip_cycle + 1U;
+  assert_true(after < samples.size());
+  assert_non_null(samples[after].cause);
+  assert_string_equal(samples[after].cause, "inputs");
+}
+
 void the_figures_of_a_sample_are_the_simulators_within_1_mm_and_1_mm_s(void** /*state*/) {
   const Recorded& r = recorded("tcp_overspeed");
   expect_one_sample_per_cycle(r);
@@ -461,6 +527,8 @@ int main() {
       cmocka_unit_test(
           a_pair_whose_counter_skips_one_shows_torque_off_until_the_drive_resynchronises),
       cmocka_unit_test(halves_further_apart_than_srvt_show_torque_off),
+      cmocka_unit_test(
+          a_trip_whose_verdicts_also_clear_the_inputs_bit_gives_inputs_as_the_voter_does),
       cmocka_unit_test(the_figures_of_a_sample_are_the_simulators_within_1_mm_and_1_mm_s),
       cmocka_unit_test(the_closest_points_lie_on_their_axes_at_the_distance_plus_the_radii),
       cmocka_unit_test(a_log_without_link_frames_gives_the_cause_unknown),
