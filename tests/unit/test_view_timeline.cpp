@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "can_protocol/link.hpp"
+#include "firmware/tools/bus_log_file.hpp"
 #include "sim/plant_geometry.hpp"
 #include "sim/runner.hpp"
 #include "sim/view/recording.hpp"
@@ -189,49 +190,57 @@ void a_trip_whose_verdict_of_one_channel_never_came_gives_peer_missing(void** /*
   std::filesystem::remove(link);
 }
 
-/// One line of a candump log: its receive time in microseconds and the line.
-struct LogLine {
-  std::uint64_t t_us{0U};
-  std::string text;
+/// One record of a candump log, as the project's reader takes it; dropped
+/// when an edit clears `keep`.
+struct Edited {
+  canp::LogRecord rec{};
+  bool keep{true};
 };
 
-/// @p path's lines with their times ("(SSSSSSSSSS.UUUUUU) ...", the recorder's format).
-std::vector<LogLine> read_log(const std::string& path) {
-  std::vector<LogLine> lines;
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    assert_true(line.size() > 20U && line[0] == '(' && line[11] == '.' && line[18] == ')');
-    const std::uint64_t s = std::stoull(line.substr(1U, 10U));
-    const std::uint64_t us = std::stoull(line.substr(12U, 6U));
-    lines.push_back(LogLine{s * 1000000U + us, line});
-  }
-  return lines;
+/// The record's receive time in nanoseconds.
+std::uint64_t time_ns(const canp::LogRecord& rec) {
+  return rec.seconds * 1000000000U + rec.nanoseconds;
 }
 
-/// @p lines written to a log in time order (stable), each at its own time.
-std::string write_log(const std::string& name, std::vector<LogLine> lines) {
-  std::stable_sort(lines.begin(), lines.end(),
-                   [](const LogLine& a, const LogLine& b) { return a.t_us < b.t_us; });
-  const std::string path = temp_path(name);
-  std::ofstream out(path);
-  for (const LogLine& l : lines) {
-    char stamp[24];
-    (void)std::snprintf(stamp, sizeof stamp, "(%010llu.%06llu)",
-                        static_cast<unsigned long long>(l.t_us / 1000000U),
-                        static_cast<unsigned long long>(l.t_us % 1000000U));
-    out << stamp << l.text.substr(19U) << '\n';
+/// @p path's records (canp::LogReader).
+std::vector<Edited> read_log(const std::string& path) {
+  std::vector<Edited> out;
+  canp::LogReader reader;
+  assert_true(reader.open(path.c_str()));
+  Edited e;
+  canp::LogReader::Next n = reader.next(e.rec);
+  while (n == canp::LogReader::Next::record) {
+    out.push_back(e);
+    n = reader.next(e.rec);
   }
+  assert_int_equal(static_cast<int>(n), static_cast<int>(canp::LogReader::Next::end));
+  assert_true(reader.close());
+  return out;
+}
+
+/// The records kept, written in time order (stable) to a new log (canp::LogWriter).
+std::string write_log(const std::string& name, std::vector<Edited> records) {
+  std::erase_if(records, [](const Edited& e) { return !e.keep; });
+  std::stable_sort(records.begin(), records.end(), [](const Edited& a, const Edited& b) {
+    return time_ns(a.rec) < time_ns(b.rec);
+  });
+  const std::string path = temp_path(name);
+  canp::LogWriter writer;
+  assert_true(writer.open(path.c_str()));
+  for (const Edited& e : records) {
+    assert_true(writer.write(e.rec));
+  }
+  assert_true(writer.close());
   return path;
 }
 
-/// How a log line of channel A's (normal) or B's (inverted) STO half
-/// permitting torque in run for counter @p c begins after its time.
-std::string permitting_half(bool normal, std::uint8_t c) {
-  char text[24];
-  (void)std::snprintf(text, sizeof text, normal ? " 101#A500%02X" : " 102#5AFF%02X",
-                      normal ? c : static_cast<unsigned>(~c & 0xFFU));
-  return text;
+/// Channel A's (normal) or B's (inverted) STO half permitting torque in run
+/// for counter @p c.
+bool permitting_half(const hal::CanFrame& f, bool normal, std::uint8_t c) {
+  const std::uint8_t x = normal ? 0x00U : 0xFFU;  // B's bytes are the inverted image
+  return f.id == (normal ? canp::kStoCobId : canp::inverted_cob_id(canp::kStoCobId)) &&
+         f.len == canp::kStoDlc && (f.data[0] ^ x) == canp::kTorquePermitted &&
+         (f.data[1] ^ x) == canp::state_byte(canp::PlcState::kRun) && (f.data[2] ^ x) == c;
 }
 
 /// The index of the first sample from @p from on with counter @p c.
@@ -245,24 +254,23 @@ std::size_t sample_of(const std::vector<view::Sample>& samples, std::size_t from
   return samples.size();
 }
 
-/// tcp_overspeed's field log with @p edit applied to every line (it returns
-/// true for a line it changed; an emptied line is dropped), and what the view
-/// makes of it. @p c: the counter of a cycle amid the permitted motion, at
-/// sample @p at.
+/// tcp_overspeed's field log with @p edit applied to every record (it
+/// returns true for a record it changed or dropped), and what the view makes
+/// of it. @p c: the counter of a cycle amid the permitted motion, at sample
+/// @p at.
 template <class Edit>
 std::vector<view::Sample> samples_after_edit(const Recorded& r, std::uint8_t& c, std::size_t& at,
                                              Edit edit) {
   at = r.run.observed.trip_cycle / 2U;
   assert_true(r.samples[at].torque_permitted);
   c = r.samples[at].counter;
-  std::vector<LogLine> lines = read_log(r.field_log);
+  std::vector<Edited> records = read_log(r.field_log);
   std::size_t edited = 0U;
-  for (LogLine& l : lines) {
-    edited += edit(l, c) ? 1U : 0U;
+  for (Edited& e : records) {
+    edited += edit(e, c) ? 1U : 0U;
   }
   assert_true(edited > 0U);
-  std::erase_if(lines, [](const LogLine& l) { return l.text.empty(); });
-  const std::string log = write_log("edited.log", std::move(lines));
+  const std::string log = write_log("edited.log", std::move(records));
   bool link_seen = false;
   std::vector<view::Sample> samples = load(r.cell, {log, r.link_log}, link_seen);
   std::filesystem::remove(log);
@@ -277,12 +285,10 @@ void a_pair_whose_counter_skips_one_shows_torque_off_until_the_drive_resynchroni
   std::uint8_t c = 0U;
   std::size_t at = 0U;
   const std::vector<view::Sample> samples =
-      samples_after_edit(r, c, at, [](LogLine& l, std::uint8_t k) {
-        const bool of_c = l.text.find(permitting_half(true, k)) != std::string::npos ||
-                          l.text.find(permitting_half(false, k)) != std::string::npos;
-        if (of_c) {
-          l.text.clear();
-        }
+      samples_after_edit(r, c, at, [](Edited& e, std::uint8_t k) {
+        const bool of_c =
+            permitting_half(e.rec.frame, true, k) || permitting_half(e.rec.frame, false, k);
+        e.keep = !of_c;
         return of_c;
       });
   // Sample c + 2 comes after the pair of c + 1.
@@ -305,10 +311,12 @@ void halves_further_apart_than_srvt_show_torque_off(void** /*state*/) {
   std::uint8_t c = 0U;
   std::size_t at = 0U;
   const std::vector<view::Sample> samples =
-      samples_after_edit(r, c, at, [late_us](LogLine& l, std::uint8_t k) {
-        const bool of_c = l.text.find(permitting_half(false, k)) != std::string::npos;
+      samples_after_edit(r, c, at, [late_us](Edited& e, std::uint8_t k) {
+        const bool of_c = permitting_half(e.rec.frame, false, k);
         if (of_c) {
-          l.t_us += late_us;
+          const std::uint64_t ns = time_ns(e.rec) + late_us * 1000U;
+          e.rec.seconds = ns / 1000000000U;
+          e.rec.nanoseconds = static_cast<std::uint32_t>(ns % 1000000000U);
         }
         return of_c;
       });
@@ -318,36 +326,17 @@ void halves_further_apart_than_srvt_show_torque_off(void** /*state*/) {
   assert_int_equal(samples[next].sto_b, view::StoHalf::kPermitted);
 }
 
-/// @p line, when it holds a link verdict of counter @p c (`181#`/`182#`),
-/// with the inputs bit cleared as well; false for any other line.
-bool clear_inputs_bit(LogLine& line, std::uint8_t c) {
+/// @p f, when it is a link verdict of counter @p c (either channel's), with
+/// the inputs bit cleared as well; false for any other frame.
+bool clear_inputs_bit(hal::CanFrame& f, std::uint8_t c) {
   for (const bool from_a : {true, false}) {
-    char head[12];
-    (void)std::snprintf(head, sizeof head, " %03X#%02X", from_a ? 0x181U : 0x182U,
-                        static_cast<unsigned>(c));
-    const std::size_t at = line.text.find(head);
-    if (at == std::string::npos) {
-      continue;
-    }
-    const std::size_t hex_at = at + 5U;
-    hal::CanFrame f;
-    f.id = from_a ? 0x181U : 0x182U;
-    f.len = 8U;
-    for (std::size_t i = 0U; i < 8U; ++i) {
-      f.data[i] =
-          static_cast<std::uint8_t>(std::stoul(line.text.substr(hex_at + 2U * i, 2U), nullptr, 16));
-    }
     const auto v = canp::decode_link_verdict(from_a, f);
-    assert_true(v.has_value());
-    canp::LinkVerdict w = v.value();
-    w.bits = static_cast<std::uint8_t>(w.bits & ~canp::kVerdictInputs);
-    const hal::CanFrame g = canp::encode_link_verdict(from_a, w);
-    char hex[17];
-    for (std::size_t i = 0U; i < 8U; ++i) {
-      (void)std::snprintf(hex + 2U * i, 3U, "%02X", g.data[i]);
+    if (v && v.value().counter == c) {
+      canp::LinkVerdict w = v.value();
+      w.bits = static_cast<std::uint8_t>(w.bits & ~canp::kVerdictInputs);
+      f = canp::encode_link_verdict(from_a, w);
+      return true;
     }
-    line.text.replace(hex_at, 16U, hex);
-    return true;
   }
   return false;
 }
@@ -361,19 +350,19 @@ void a_trip_whose_verdicts_also_clear_the_inputs_bit_gives_inputs_as_the_voter_d
   // Cycle n has counter n mod 256: the trip cycle's verdicts are the
   // (trip_cycle / 256)-th of counter c in the log, one of each channel.
   const std::size_t round = r.run.observed.trip_cycle / 256U;
-  std::vector<LogLine> lines = read_log(r.link_log);
+  std::vector<Edited> records = read_log(r.link_log);
   std::size_t seen = 0U;
-  for (LogLine& l : lines) {
-    LogLine copy = l;
-    if (clear_inputs_bit(copy, c)) {
+  for (Edited& e : records) {
+    hal::CanFrame f = e.rec.frame;
+    if (clear_inputs_bit(f, c)) {
       if (seen / 2U == round) {
-        l = copy;
+        e.rec.frame = f;
       }
       ++seen;
     }
   }
   assert_true(seen >= 2U * (round + 1U));
-  const std::string link = write_log("inputs.link.log", std::move(lines));
+  const std::string link = write_log("inputs.link.log", std::move(records));
   bool link_seen = false;
   const std::vector<view::Sample> samples = load(r.cell, {r.field_log, link}, link_seen);
   std::filesystem::remove(link);
