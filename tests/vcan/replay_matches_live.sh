@@ -5,6 +5,22 @@
 # same counter at the same moment (within half a cycle), for every live decision
 # made on encoder data while both live channels were sending. Runs inside scripts/with-vcan after
 # e2e_plc.sh; the log path comes in E2E_LOG.
+#
+# Two kinds of live decision cannot be replayed, and are left out (counted):
+#   - a live watchdog decision (the producer stalled): no data to compare on;
+#   - a live decision held up past the watchdog. The replay is never held up:
+#     where a cycle's data came after the watchdog's deadline, the replay decides
+#     that cycle at the deadline as incomplete and trips, while a live PLC that
+#     the guest stalled past the same deadline takes the data that came by the
+#     time it runs and decides from it. Both are right for what each saw. The
+#     judge knows such a cycle by three facts, all required: the replay decided
+#     it with the inputs bit cleared, its data frame came after that decision,
+#     and the live half left after it too. From there the replay is tripped and
+#     the live PLC is not, so the judge compares again from the replay's next
+#     running state (the next reset), where both must agree again.
+# At least 150 halves must be compared. A clean run compares about 445; one
+# held-up stretch, wherever it falls, still leaves run 1 up to its reset and
+# run 2 from its reset, about 170 (at the shipped 20 ms test cell).
 set -uo pipefail
 build=${1:-build}
 log=${E2E_LOG:-}
@@ -47,12 +63,12 @@ for line in open(log):
         live["a"].append((t, b[2], b[0]))
     elif cob == 0x102 and len(b) == 4:
         live["b"].append((t, (~b[2]) & 0xFF, (~b[0]) & 0xFF))
-rows = []
+rows = []                          # (time_s, counter, a_sto, b_sto, a_bits, b_bits, state)
 for n, line in enumerate(open(csv)):
     if n == 0:
         continue
     f = line.strip().split(",")
-    rows.append((float(f[1]), int(f[0]), f[4], f[5]))
+    rows.append((float(f[1]), int(f[0]), f[4], f[5], f[2], f[3], f[6]))
 end = min(live["a"][-1][0] if live["a"] else 0, live["b"][-1][0] if live["b"] else 0) - 2 * period
 start = (first_encoder or 0) + 3 * period
 # Only the live decisions made on data count: an STO half for counter k that
@@ -66,13 +82,47 @@ def data_decision(t, counter):
     return any(0 <= t - te <= slack for te in enc_by_counter.get(counter, []))
 rows.sort()
 row_times = [r[0] for r in rows]
-compared = mismatched = skipped = 0
+INPUTS = 5                         # the inputs bit's column in the replay's bits
+# Stretches where the replay, never held up, decided a cycle by its watchdog
+# that the live PLC, held up past the same deadline, decided from the data
+# that had come by then (see the file comment): (from_s, until_s, counter).
+held = []
+def held_up(side, t, counter):
+    bits = 4 if side == "a" else 5
+    for r in rows[bisect.bisect_left(row_times, t - slack):]:
+        if r[0] > t:
+            break
+        if r[1] == counter and r[bits][INPUTS] == "0":
+            data_after = [te for te in enc_by_counter.get(counter, []) if 0 < te - r[0] <= slack]
+            return r[0] if data_after else None
+    return None
+def replay_runs_again(after_s):
+    for r in rows[bisect.bisect_right(row_times, after_s):]:
+        if r[6] == "0":
+            return r[0]
+    return float("inf")
+def in_held(t):
+    return any(lo <= t < hi for lo, hi, _ in held)
+def in_window(t):
+    return start <= t <= end
+# First every held-up stretch, from either channel's halves: the replay's
+# voter trips both of its channels there.
+for side in ("a", "b"):
+    for t, counter, cmd in live[side]:
+        if in_window(t) and data_decision(t, counter) and not in_held(t):
+            t_watchdog = held_up(side, t, counter)
+            if t_watchdog is not None:
+                held.append((t_watchdog, replay_runs_again(t_watchdog), counter))
+compared = mismatched = skipped = left_held = 0
 for side, col in (("a", 2), ("b", 3)):
     for t, counter, cmd in live[side]:
-        if t < start or t > end:
+        if not in_window(t):
             continue
         if not data_decision(t, counter):
             skipped += 1
+            continue
+        if in_held(t):
+            left_held += 1
             continue
         i = bisect.bisect_left(row_times, t - slack)
         match = [r for r in rows[i:i + 6] if r[1] == counter and abs(r[0] - t) <= slack]
@@ -84,8 +134,12 @@ for side, col in (("a", 2), ("b", 3)):
             if mismatched <= 10:
                 print(f"  channel {side} counter {counter} at {t:.6f}: live {want}, replay {got}")
 print(f"live watchdog decisions left out: {skipped}")
+for lo, hi, counter in sorted(set(held)):
+    print(f"live PLC held up past the watchdog at counter {counter} ({lo:.6f}): "
+          f"compared again from {hi:.6f}, the replay's next running state")
+print(f"live decisions held up past the watchdog, and those after them, left out: {left_held}")
 print(f"replay against live: {compared} STO halves compared, {mismatched} differ")
-ok = compared >= 200 and mismatched == 0
+ok = compared >= 150 and mismatched == 0
 print(f"replay_matches_live.sh: {1 if ok else 0} passed, {0 if ok else 1} failed")
 sys.exit(0 if ok else 1)
 PY
