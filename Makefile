@@ -32,7 +32,10 @@ WARNINGS := -Wall -Wextra -Werror -Wpedantic -Wshadow -Wconversion -Wsign-conver
             -Wformat=2 -Wcast-qual -Wold-style-cast -Wnon-virtual-dtor -Wundef \
             -Wdouble-promotion -Wimplicit-fallthrough -Wmissing-declarations
 CPPFLAGS := -I. -isystem /usr/include/eigen3 -MMD -MP
-CXXFLAGS := -std=c++20 -O2 -g $(WARNINGS)
+# -ffp-contract=off: no fused multiply-add, wherever the build runs (an
+# AArch64 host, a -march with FMA): the flashed images are built the same way
+# (firmware/target/toolchain.mk), so a check rounds alike on host and board.
+CXXFLAGS := -std=c++20 -O2 -g -ffp-contract=off $(WARNINGS)
 # channel_a, channel_b, firmware and can_protocol: no exceptions, no RTTI.
 EMBEDDED := -fno-exceptions -fno-rtti
 LDFLAGS :=

@@ -7,6 +7,7 @@
  */
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include "can_protocol/icd.hpp"
@@ -38,6 +39,13 @@ inline constexpr std::uint8_t kVerdictAllSafe = kVerdictTcp | kVerdictJointVel |
                                                 kVerdictRelDist | kVerdictRelVel | kVerdictInputs |
                                                 kVerdictHandle;
 static_assert(kVerdictAllSafe == 0x7FU, "ICD: bits 0..6 of the verdict byte, bit 7 reserved");
+/// The verdict bits whose clearing names a trip's cause, in the order they
+/// name it: the inputs first (the checks of inputs not trusted name
+/// nothing), then the five checks by bit. The voter names its cause in this
+/// order, and so does every tool that explains a trip from the link.
+inline constexpr std::array<std::uint8_t, 6> kCauseOrder = {kVerdictInputs,   kVerdictTcp,
+                                                            kVerdictJointVel, kVerdictJointAcc,
+                                                            kVerdictRelDist,  kVerdictRelVel};
 
 /// One channel's verdict for one cycle.
 struct LinkVerdict {

@@ -6,10 +6,10 @@
  * Reads the field bus and the internal link, runs the channel's cycle engine
  * (firmware/engine/cycle_engine.hpp), sends this channel's STO half every
  * cycle. SCHED_FIFO and mlockall when permitted (a warning when not).
- * SIGINT/SIGTERM: sends safe torque off, logs the system calls it made per
- * cycle (kHealth records "syscalls_per_cycle" and "syscalls_by_source") and
- * exits 0. Refuses to start (exit 2)
- * on a bad configuration, a missing interface or a kernel without CAN.
+ * SIGINT, SIGTERM, SIGHUP or SIGQUIT: sends safe torque off, logs the system
+ * calls it made per cycle (kHealth records "syscalls_per_cycle" and
+ * "syscalls_by_source") and exits 0. Refuses to start (exit 2) on a bad
+ * configuration, a missing interface or a kernel without CAN.
  */
 #include <fcntl.h>
 #include <poll.h>
@@ -40,6 +40,12 @@ namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
 
+/// The signals that stop the channel the orderly way, its torque-off half
+/// sent first: an operator's ^C and ^\, a service manager's stop, a closed
+/// terminal. Any other fatal signal kills the process, and the peer's
+/// deadline and the drive's SCT then take torque off without it.
+constexpr std::array<int, 4> kStopSignals = {SIGINT, SIGTERM, SIGHUP, SIGQUIT};
+
 void on_signal(int /*signal*/) {
   g_stop = 1;
 }
@@ -65,8 +71,9 @@ constexpr const char* kUsage =
     "One channel of the safety PLC as a Linux process on SocketCAN: reads the\n"
     "field bus and the internal link, runs the channel's cycle engine and sends\n"
     "this channel's STO half every cycle (SCHED_FIFO 80 and mlockall when\n"
-    "permitted). SIGINT or SIGTERM: sends safe torque off and exits; the event\n"
-    "log then ends with the system calls made per cycle (\"syscalls_per_cycle\").\n"
+    "permitted). SIGINT, SIGTERM, SIGHUP or SIGQUIT: sends safe torque off and\n"
+    "exits; the event log then ends with the system calls made per cycle\n"
+    "(\"syscalls_per_cycle\").\n"
     "\n"
     "Options:\n"
     "  --channel a|b    the channel to run: a or b (two diverse implementations)\n"
@@ -76,7 +83,7 @@ constexpr const char* kUsage =
     "  --events FILE    write the event log to FILE (JSON lines; default: none)\n" PLC_FI_OPTION
     "  -h, --help       print this text and exit\n"
     "\n"
-    "Exit status: 0 after SIGINT or SIGTERM; 1 when the event log could not be\n"
+    "Exit status: 0 after a stop signal; 1 when the event log could not be\n"
     "written completely (a write error, or its reader stalled at shutdown); 2 for\n"
     "a bad command line, a refused cell, an interface that cannot be opened or a\n"
     "kernel without CAN.\n";
@@ -251,7 +258,7 @@ bool start_engine(const Options& opt, const plc::CellConfig& cell, plc::CycleEng
 }
 
 /**
- * The cyclic part, until SIGINT or SIGTERM: wait for a frame or the
+ * The cyclic part, until a stop signal (kStopSignals): wait for a frame or the
  * engine's next deadline, take what the ready ports queued (the link's
  * first; a batch per system call; the engine sends its link verdict and STO
  * half from there), take the time (the ports' clock read after their last
@@ -267,7 +274,7 @@ bool start_engine(const Options& opt, const plc::CellConfig& cell, plc::CycleEng
  * on when they arrived. A deadline's wake-up may come late by the previous
  * wake-up's own work (the wait is computed from its time, which is before
  * the work on the frames of its last read); the engine judges it on the
- * fresh time. SIGINT and SIGTERM are blocked except
+ * fresh time. The stop signals are blocked except
  * inside the wait, so none is lost and none needs a periodic wake-up.
  * Nothing is allocated here.
  */
@@ -420,15 +427,18 @@ int main(int argc, char** argv) {
   struct sigaction ignore {};
   ignore.sa_handler = SIG_IGN;
   (void)sigemptyset(&ignore.sa_mask);
-  // SIGINT and SIGTERM arrive only inside the cyclic part's wait.
+  // The stop signals arrive only inside the cyclic part's wait.
   sigset_t stop_signals;
   sigset_t wait_mask;
-  if (sigemptyset(&stop_signals) != 0 || sigaddset(&stop_signals, SIGINT) != 0 ||
-      sigaddset(&stop_signals, SIGTERM) != 0 ||
-      sigprocmask(SIG_BLOCK, &stop_signals, &wait_mask) != 0 ||
-      sigdelset(&wait_mask, SIGINT) != 0 || sigdelset(&wait_mask, SIGTERM) != 0 ||
-      sigaction(SIGINT, &sa, nullptr) != 0 || sigaction(SIGTERM, &sa, nullptr) != 0 ||
-      sigaction(SIGPIPE, &ignore, nullptr) != 0) {
+  bool installed = sigemptyset(&stop_signals) == 0;
+  for (const int sig : kStopSignals) {
+    installed = installed && sigaddset(&stop_signals, sig) == 0;
+  }
+  installed = installed && sigprocmask(SIG_BLOCK, &stop_signals, &wait_mask) == 0;
+  for (const int sig : kStopSignals) {
+    installed = installed && sigdelset(&wait_mask, sig) == 0 && sigaction(sig, &sa, nullptr) == 0;
+  }
+  if (!installed || sigaction(SIGPIPE, &ignore, nullptr) != 0) {
     (void)std::fprintf(stderr, "plc: cannot install the signal handlers: %s\n",
                        std::strerror(errno));
     return 2;

@@ -12,7 +12,9 @@
 # `make target-libs` builds the three. Every object leaves a .su (stack usage)
 # next to it, channel A's a .ci (gcc's call graph) too: scripts/stack-usage
 # reads them. scripts/target-symbols-check refuses any heap or exception
-# symbol in the libraries (each library is checked as it is made).
+# symbol in the libraries, scripts/target-fma-check any fused multiply-add
+# (each library is checked as it is made). Every object is remade when the
+# target's flags (toolchain.mk) change.
 #
 # Tools beyond the compilers: apt-get and dpkg-source (dpkg-dev), GNU ld for
 # the relocatable link (binutils-aarch64-linux-gnu), llvm-ar, llvm-nm and
@@ -86,7 +88,7 @@ $(TARGET_INCLUDE)/ccd/.stamp: $(LIBCCD_DIR)/.stamp
 
 # Third-party C, compiled as upstream writes it: the project's warning set is
 # not applied (libccd has unused parameters), but nothing may warn by default.
-$(LIBCCD_OBJ): $(LIBCCD_OBJ_DIR)/%.o: $(TARGET_INCLUDE)/ccd/.stamp
+$(LIBCCD_OBJ): $(LIBCCD_OBJ_DIR)/%.o: $(TARGET_INCLUDE)/ccd/.stamp firmware/target/toolchain.mk
 	@mkdir -p $(@D)
 	@echo "  CC_B  $@"
 	$(Q)$(TARGET_CLANG) $(TARGET_CLANGFLAGS) -Werror -DCCD_STATIC_DEFINE -I$(TARGET_INCLUDE) \
@@ -108,11 +110,12 @@ $(LIBCCD_OBJ_DIR)/ccd-mpr.o: $(LIBCCD_OBJ) scripts/target-symbols-check
 	  $@.gc $@ && rm -f $@.gc
 	$(Q)cat $(patsubst %,$(LIBCCD_OBJ_DIR)/%.su,ccd mpr support vec3) > $(@:.o=.su)
 
-$(TARGET_LIBCCD): $(LIBCCD_OBJ_DIR)/ccd-mpr.o
+$(TARGET_LIBCCD): $(LIBCCD_OBJ_DIR)/ccd-mpr.o scripts/target-fma-check
 	@echo "  AR    $@"
 	$(Q)rm -f $@ && llvm-ar rcs $@ $<
 	$(Q)scripts/target-symbols-check $@ >/dev/null || \
 	  { scripts/target-symbols-check $@; rm -f $@; exit 1; }
+	$(Q)scripts/target-fma-check $@ || { rm -f $@; exit 1; }
 
 # ---------------------------------------------------------------- the images' code
 # What a flashed front end runs (hal/can_port.cpp is the board library's):
@@ -133,27 +136,29 @@ TARGET_A_OBJ := $(patsubst %.cpp,$(TARGET_OUT)/obj-a/%.o,$(TARGET_A_SRC))
 TARGET_B_OBJ := $(patsubst %.cpp,$(TARGET_OUT)/obj-b/%.o,$(TARGET_B_SRC))
 
 # gcc's call graph with the frames (.ci next to the .o) for scripts/stack-usage.
-$(TARGET_OUT)/obj-a/%.o: %.cpp
+$(TARGET_OUT)/obj-a/%.o: %.cpp firmware/target/toolchain.mk
 	@mkdir -p $(@D)
 	@echo "  TGT_A $@"
 	$(Q)$(TARGET_GXX) $(TARGET_GXXFLAGS) -fcallgraph-info=su -MMD -MP -c $< -o $@
 
 # Channel B's proximity includes <ccd/ccd.h>: the target's copy, not the host's.
-$(TARGET_OUT)/obj-b/%.o: %.cpp | $(TARGET_INCLUDE)/ccd/.stamp
+$(TARGET_OUT)/obj-b/%.o: %.cpp firmware/target/toolchain.mk | $(TARGET_INCLUDE)/ccd/.stamp
 	@mkdir -p $(@D)
 	@echo "  TGT_B $@"
 	$(Q)$(TARGET_CLANGXX) $(TARGET_CLANGXXFLAGS) -isystem $(TARGET_INCLUDE) -MMD -MP -c $< -o $@
 
-$(TARGET_LIBPLC_A): $(TARGET_A_OBJ) scripts/target-symbols-check
+$(TARGET_LIBPLC_A): $(TARGET_A_OBJ) scripts/target-symbols-check scripts/target-fma-check
 	@echo "  AR    $@"
 	$(Q)rm -f $@ && aarch64-linux-gnu-ar rcs $@ $(TARGET_A_OBJ)
 	$(Q)scripts/target-symbols-check $@ >/dev/null || \
 	  { scripts/target-symbols-check $@; rm -f $@; exit 1; }
+	$(Q)scripts/target-fma-check $@ || { rm -f $@; exit 1; }
 
-$(TARGET_LIBPLC_B): $(TARGET_B_OBJ) scripts/target-symbols-check
+$(TARGET_LIBPLC_B): $(TARGET_B_OBJ) scripts/target-symbols-check scripts/target-fma-check
 	@echo "  AR    $@"
 	$(Q)rm -f $@ && llvm-ar rcs $@ $(TARGET_B_OBJ)
 	$(Q)scripts/target-symbols-check $@ >/dev/null || \
 	  { scripts/target-symbols-check $@; rm -f $@; exit 1; }
+	$(Q)scripts/target-fma-check $@ || { rm -f $@; exit 1; }
 
 -include $(TARGET_A_OBJ:.o=.d) $(TARGET_B_OBJ:.o=.d)

@@ -33,14 +33,26 @@ TARGET_INC_TAIL := -isystem $(PICOLIBC_A64)/include -isystem /usr/include/eigen3
 TARGET_NOT_LINUX := -U__linux__ -U__linux -Ulinux -U__gnu_linux__ -U__unix__ -U__unix -Uunix
 
 TARGET_ARCH := -mcpu=cortex-a53
+# No fused multiply-add, so that each multiply and each add rounds as in the
+# host build: AArch64 has the instruction and x86-64's baseline has not, so a
+# fused a * b + c would be one rounding on the board and two on the host,
+# where the checks are tested, replayed and compared. -ffp-contract=off keeps
+# the compilers from fusing; Eigen's NEON packets call vfmaq_f64 wherever
+# __ARM_FEATURE_FMA is defined, whatever that flag says, so it is undefined
+# (they then multiply and add apart, as its SSE2 packets do on the host).
+# (Only for g++: clang's arm_neon.h needs the macro, and channel B's code
+# does no Eigen arithmetic.) scripts/target-fma-check proves the libraries
+# free of the instructions.
+TARGET_FP := -ffp-contract=off
+TARGET_FP_GXX := -U__ARM_FEATURE_FMA
 TARGET_CODEGEN := -O2 -g -ffreestanding -fno-exceptions -fno-rtti -fno-threadsafe-statics \
                   -fno-use-cxa-atexit -fno-pic -ffunction-sections -fdata-sections \
-                  -fstack-usage -fno-common
+                  -fstack-usage -fno-common $(TARGET_FP)
 TARGET_WARNINGS := $(WARNINGS)
 # Eigen: fixed-size matrices only; a dynamic allocation would be a bug.
 TARGET_DEFINES := -DPLC_TARGET=1 -DEIGEN_NO_MALLOC -DEIGEN_NO_IO -DNDEBUG
 
-TARGET_GXXFLAGS := -std=c++20 $(TARGET_ARCH) $(TARGET_CODEGEN) $(TARGET_WARNINGS) \
+TARGET_GXXFLAGS := -std=c++20 $(TARGET_ARCH) $(TARGET_CODEGEN) $(TARGET_FP_GXX) $(TARGET_WARNINGS) \
                    $(TARGET_NOT_LINUX) $(TARGET_DEFINES) -mno-outline-atomics -fno-pie \
                    $(TARGET_INC_CXX) -isystem $(TARGET_GCC_INC) $(TARGET_INC_TAIL)
 TARGET_CLANGXXFLAGS := -std=c++20 $(TARGET_ARCH) $(TARGET_CODEGEN) $(TARGET_WARNINGS) \
@@ -48,7 +60,8 @@ TARGET_CLANGXXFLAGS := -std=c++20 $(TARGET_ARCH) $(TARGET_CODEGEN) $(TARGET_WARN
                        $(TARGET_INC_TAIL)
 # C (libccd, start-up helpers): the same discipline.
 TARGET_CFLAGS_COMMON := -std=c11 $(TARGET_ARCH) -O2 -g -ffreestanding -fno-pic -ffunction-sections \
-                        -fdata-sections -fstack-usage -fno-common -isystem $(PICOLIBC_A64)/include
+                        -fdata-sections -fstack-usage -fno-common $(TARGET_FP) \
+                        -isystem $(PICOLIBC_A64)/include
 TARGET_GCCFLAGS := $(TARGET_CFLAGS_COMMON) $(TARGET_NOT_LINUX) -mno-outline-atomics -fno-pie
 TARGET_CLANGFLAGS := $(TARGET_CFLAGS_COMMON)
 

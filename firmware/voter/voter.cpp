@@ -4,30 +4,38 @@
  */
 #include "firmware/voter/voter.hpp"
 
+#include <algorithm>
+
 namespace plc {
 namespace {
 
-/// The first failing check of a verdict, in the order of the paper.
+/// The cause a cleared verdict bit names.
+VoteCause cause_of_bit(std::uint8_t bit) {
+  switch (bit) {
+    case canp::kVerdictInputs:
+      return VoteCause::kInputs;
+    case canp::kVerdictTcp:
+      return VoteCause::kTcpSpeed;
+    case canp::kVerdictJointVel:
+      return VoteCause::kJointVel;
+    case canp::kVerdictJointAcc:
+      return VoteCause::kJointAcc;
+    case canp::kVerdictRelDist:
+      return VoteCause::kRelDist;
+    case canp::kVerdictRelVel:
+      return VoteCause::kRelVel;
+    default:
+      return VoteCause::kNone;
+  }
+}
+
+/// The first failing check of a verdict, in canp::kCauseOrder (the
+/// inputs, then the paper's checks).
 VoteCause first_failure(std::uint8_t bits) {
-  if ((bits & canp::kVerdictInputs) == 0U) {
-    return VoteCause::kInputs;
-  }
-  if ((bits & canp::kVerdictTcp) == 0U) {
-    return VoteCause::kTcpSpeed;
-  }
-  if ((bits & canp::kVerdictJointVel) == 0U) {
-    return VoteCause::kJointVel;
-  }
-  if ((bits & canp::kVerdictJointAcc) == 0U) {
-    return VoteCause::kJointAcc;
-  }
-  if ((bits & canp::kVerdictRelDist) == 0U) {
-    return VoteCause::kRelDist;
-  }
-  if ((bits & canp::kVerdictRelVel) == 0U) {
-    return VoteCause::kRelVel;
-  }
-  return VoteCause::kNone;
+  const auto* const end = canp::kCauseOrder.end();
+  const auto* const first = std::find_if(canp::kCauseOrder.begin(), end,
+                                         [bits](std::uint8_t bit) { return (bits & bit) == 0U; });
+  return first != end ? cause_of_bit(*first) : VoteCause::kNone;
 }
 
 /// What latches a trip in this cycle; the first cause wins.

@@ -5,6 +5,7 @@
  */
 #include "sim/view/timeline.hpp"
 
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <utility>
@@ -20,17 +21,17 @@ constexpr std::uint8_t kAllAxes = (1U << canp::kAxisCount) - 1U;
 /// A verdict counts for its cycle when it is at most this many periods older
 /// than the STO half that decided the cycle (the counter wraps after 256).
 constexpr std::uint64_t kVerdictAgePeriods = 8U;
-/// The handle's bit of the verdict, after the five checks and the inputs.
-constexpr unsigned kVerdictBits = 7U;
 
 bool is_plain_standard(const hal::CanFrame& f) {
   return (f.flags & (hal::kFlagExtended | hal::kFlagError)) == 0U;
 }
 
-/// The name of a cleared verdict bit (not the handle's: that needs the handle sample).
-const char* verdict_bit_name(unsigned bit) {
-  if (bit < sim::kCheckCount) {
-    return sim::check_name(static_cast<sim::Check>(bit));
+/// The name of a cleared verdict bit of canp::kCauseOrder (the handle's needs
+/// the handle sample).
+const char* verdict_bit_name(std::uint8_t bit) {
+  const auto index = static_cast<unsigned>(std::countr_zero(bit));
+  if (index < sim::kCheckCount) {
+    return sim::check_name(static_cast<sim::Check>(index));
   }
   return "inputs";
 }
@@ -255,18 +256,13 @@ const char* Timeline::cause_of(std::uint8_t counter, std::uint64_t t_us) const {
     return "peer_missing";
   }
   const std::uint8_t bits = a.bits & b.bits;
-  // The voter's order: the inputs first (a check on inputs not trusted names
-  // nothing), then the checks and the handle by bit.
-  if ((bits & canp::kVerdictInputs) == 0U) {
-    return "inputs";
-  }
-  for (unsigned bit = 0U; bit < kVerdictBits; ++bit) {
-    if ((bits & (1U << bit)) != 0U) {
-      continue;
-    }
-    if ((1U << bit) != canp::kVerdictHandle) {
+  // The voter's order (canp::kCauseOrder), then the handle.
+  for (const std::uint8_t bit : canp::kCauseOrder) {
+    if ((bits & bit) == 0U) {
       return verdict_bit_name(bit);
     }
+  }
+  if ((bits & canp::kVerdictHandle) == 0U) {
     const HandleSeen& h = handle_of_[counter];
     const bool pressed =
         h.valid && t_us >= h.at_us && t_us - h.at_us <= verdict_age_us_ && !h.estop_healthy;

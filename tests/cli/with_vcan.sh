@@ -12,7 +12,9 @@
 #  - one run of an inner script, with stdin closed, finds: vcan0 and vcan1
 #    UP; the working directory (one with a space in it), an exported
 #    variable, HOME and the uid unchanged; arguments with spaces, quotes,
-#    '$HOME', '*' and '' intact; stdin /dev/null; candump seeing the frame
+#    '$HOME', '*' and '' intact; stdin /dev/null; WITH_VCAN_GUEST=1 in a
+#    guest and for a nested with-vcan there, whatever the caller set, and
+#    dropped natively where the kernel is not a guest's (a host); candump seeing the frame
 #    that cansend sent on vcan0; and the register-state check: 3 processes
 #    of 3 threads each doing vectorised floating-point work at once
 #    (build/vcan-guest/fp-stress, the widest ISA the guest offers) give the
@@ -64,6 +66,16 @@ echo "cwd=$PWD"
 echo "probe=${WITH_VCAN_PROBE-unset}"
 echo "home=$HOME"
 echo "uid=$(id -u)"
+echo "guest=${WITH_VCAN_GUEST-unset}"
+if [ -n "${WITH_VCAN_GUEST:-}" ]; then
+  # A nested with-vcan runs natively in the guest: it keeps the variable
+  # there, and drops it where the kernel's command line is not a guest's.
+  probe='echo "${WITH_VCAN_GUEST-unset}"'
+  echo "nested=$(WITH_VCAN_BACKEND=native "$WV" sh -c "$probe" 2>/dev/null)"
+  printf 'BOOT_IMAGE=/boot/vmlinuz root=/dev/sda1 ro quiet\n' >"$HOST_CMDLINE"
+  echo "nested_on_host=$(WITH_VCAN_PROC_CMDLINE=$HOST_CMDLINE WITH_VCAN_BACKEND=native \
+    "$WV" sh -c "$probe" 2>/dev/null)"
+fi
 for n in vcan0 vcan1; do echo "link $n: $(ip -o link show dev "$n" 2>&1)"; done
 d=$(mktemp -d)
 candump -n 1 -L vcan0 >"$d/dump" 2>&1 &
@@ -135,6 +147,8 @@ check_backend() {
   export WITH_VCAN_BACKEND=$be WITH_VCAN_XSTATE_SHIM=$shim
   local iterations=${fp_iterations[$be]}
   export FP_STRESS=$fp FP_ITERATIONS=$iterations FP_EXPECT=${fp_expect[$iterations]:-} FP_OUT=$tmp/fp.out
+  # Set by the caller, as a careless root user might: only a guest's CMD may keep it.
+  export WV=$wv HOST_CMDLINE=$tmp/host-cmdline WITH_VCAN_GUEST=1
   local start end pids=()
   start=$EPOCHREALTIME
   # stdin as the caller has it (a terminal, or none in CI); TMPDIR unset
@@ -150,7 +164,7 @@ check_backend() {
   fi
   wait "${pids[@]}"
   end=$EPOCHREALTIME
-  unset WITH_VCAN_BACKEND WITH_VCAN_XSTATE_SHIM FP_EXPECT
+  unset WITH_VCAN_BACKEND WITH_VCAN_XSTATE_SHIM FP_EXPECT WITH_VCAN_GUEST
 
   # 1. exit statuses, and the backend named
   expect_rc true 0 "[$b] with-vcan true"
@@ -179,6 +193,17 @@ check_backend() {
     fail "[$b] arguments survive: got '$(inner args=)', expected '$expected'" "$tmp/inner.err"
   fi
   check "[$b] stdin of CMD is /dev/null inside: '$(inner stdin=)'" [ "$(inner stdin=)" = /dev/null ]
+  # 4a. WITH_VCAN_GUEST=1 only where the clock is a guest's own (set by the caller here)
+  if [ -n "$guest" ]; then
+    check "[$b] WITH_VCAN_GUEST=1 in the guest: '$(inner guest=)'" [ "$(inner guest=)" = 1 ]
+    check "[$b] a nested with-vcan in the guest keeps WITH_VCAN_GUEST: '$(inner nested=)'" \
+      [ "$(inner nested=)" = 1 ]
+    check "[$b] natively on a kernel with-vcan did not boot, WITH_VCAN_GUEST is dropped: '$(inner nested_on_host=)'" \
+      [ "$(inner nested_on_host=)" = unset ]
+  else
+    check "[$b] natively on the host, an inherited WITH_VCAN_GUEST is dropped: '$(inner guest=)'" \
+      [ "$(inner guest=)" = unset ]
+  fi
   # 5. can-utils
   if inner "candump: " | grep -Eq 'vcan0 123#DEADBEEF$'; then pass; else
     fail "[$b] candump sees the frame of cansend vcan0 123#DEADBEEF: '$(inner "candump: ")'" "$tmp/inner.err"

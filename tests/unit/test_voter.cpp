@@ -3,6 +3,9 @@
  * @brief The voter's truth table and every state transition, with the
  * discrepancy time exactly at and 1 us past its limit.
  */
+#include <cstddef>
+#include <iterator>
+
 #include "firmware/voter/voter.hpp"
 #include "tests/support/cmocka.hpp"
 
@@ -258,6 +261,39 @@ void back_in_the_middle_a_failing_motion_check_trips(void** /*state*/) {
   assert_int_equal(static_cast<int>(out.state), static_cast<int>(PlcState::kTripped));
 }
 
+void a_trip_names_the_first_cleared_bit_of_the_cause_order(void** /*state*/) {
+  // The order every explanation of a trip follows: the inputs, then the five
+  // checks by bit. With the bits of each position and all after it cleared,
+  // the cause is that position's.
+  struct Named {
+    std::uint8_t bit;
+    VoteCause cause;
+  };
+  constexpr Named kOrder[] = {
+      {canp::kVerdictInputs, VoteCause::kInputs},
+      {canp::kVerdictTcp, VoteCause::kTcpSpeed},
+      {canp::kVerdictJointVel, VoteCause::kJointVel},
+      {canp::kVerdictJointAcc, VoteCause::kJointAcc},
+      {canp::kVerdictRelDist, VoteCause::kRelDist},
+      {canp::kVerdictRelVel, VoteCause::kRelVel},
+  };
+  static_assert(std::size(kOrder) == canp::kCauseOrder.size());
+  for (std::size_t k = 0U; k < std::size(kOrder); ++k) {
+    assert_int_equal(canp::kCauseOrder[k], kOrder[k].bit);
+    std::uint8_t cleared = 0U;
+    for (std::size_t later = k; later < std::size(kOrder); ++later) {
+      cleared = static_cast<std::uint8_t>(cleared | kOrder[later].bit);
+    }
+    plc::Voter v = running();
+    VoteInput bad = good(8000U);
+    bad.own_bits = static_cast<std::uint8_t>(canp::kVerdictAllSafe & ~cleared);
+    bad.peer_bits = bad.own_bits;
+    const plc::VoteOutput trip = v.step(bad);
+    assert_true(trip.tripped_now);
+    assert_int_equal(static_cast<int>(trip.cause), static_cast<int>(kOrder[k].cause));
+  }
+}
+
 void every_cause_has_its_own_name(void** /*state*/) {
   for (int i = 0; i <= static_cast<int>(VoteCause::kPanicRelease); ++i) {
     for (int j = i + 1; j <= static_cast<int>(VoteCause::kPanicRelease); ++j) {
@@ -289,6 +325,7 @@ int main() {
       cmocka_unit_test(a_failing_motion_check_while_the_enabling_device_is_released_does_not_latch),
       cmocka_unit_test(an_input_fault_while_the_enabling_device_is_released_still_latches),
       cmocka_unit_test(back_in_the_middle_a_failing_motion_check_trips),
+      cmocka_unit_test(a_trip_names_the_first_cleared_bit_of_the_cause_order),
       cmocka_unit_test(every_cause_has_its_own_name),
   };
   return cmocka_run_group_tests_name("voter", tests, nullptr, nullptr);
