@@ -33,16 +33,18 @@ TARGET_INC_TAIL := -isystem $(PICOLIBC_A64)/include -isystem /usr/include/eigen3
 TARGET_NOT_LINUX := -U__linux__ -U__linux -Ulinux -U__gnu_linux__ -U__unix__ -U__unix -Uunix
 
 TARGET_ARCH := -mcpu=cortex-a53
-# No fused multiply-add, so that each multiply and each add rounds as in the
-# host build: AArch64 has the instruction and x86-64's baseline has not, so a
-# fused a * b + c would be one rounding on the board and two on the host,
-# where the checks are tested, replayed and compared. -ffp-contract=off keeps
-# the compilers from fusing; Eigen's NEON packets call vfmaq_f64 wherever
-# __ARM_FEATURE_FMA is defined, whatever that flag says, so it is undefined
-# (they then multiply and add apart, as its SSE2 packets do on the host).
-# (Only for g++: clang's arm_neon.h needs the macro, and channel B's code
-# does no Eigen arithmetic.) scripts/target-fma-check proves the libraries
-# free of the instructions.
+# No fused multiply-add: AArch64 has the instruction and x86-64's baseline
+# has not, so a fused a * b + c would be one rounding on the board and two on
+# the host, where the checks are tested, replayed and compared. With it off,
+# channel A's double arithmetic rounds as in its host build (channel B's long
+# double is another format on each: docs/SAFETY.md section 7).
+# -ffp-contract=off keeps the compilers from fusing. Eigen's NEON packets call
+# vfmaq_f64 wherever __ARM_FEATURE_FMA is defined, whatever that flag says,
+# so for g++ it is undefined: they then multiply and add apart, as its SSE2
+# packets do on the host. That holds for C++ only (in C, GCC's arm_neon.h
+# defines it again under its target pragma), and clang's arm_neon.h needs
+# the macro; channel B's code does no Eigen arithmetic. Either way
+# scripts/target-fma-check proves the libraries free of the instructions.
 TARGET_FP := -ffp-contract=off
 TARGET_FP_GXX := -U__ARM_FEATURE_FMA
 TARGET_CODEGEN := -O2 -g -ffreestanding -fno-exceptions -fno-rtti -fno-threadsafe-statics \

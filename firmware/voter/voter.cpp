@@ -32,9 +32,9 @@ VoteCause cause_of_bit(std::uint8_t bit) {
 /// The first failing check of a verdict, in canp::kCauseOrder (the
 /// inputs, then the paper's checks).
 VoteCause first_failure(std::uint8_t bits) {
-  const auto* const end = canp::kCauseOrder.end();
-  const auto* const first = std::find_if(canp::kCauseOrder.begin(), end,
-                                         [bits](std::uint8_t bit) { return (bits & bit) == 0U; });
+  const auto end = canp::kCauseOrder.end();
+  const auto first = std::find_if(canp::kCauseOrder.begin(), end,
+                                  [bits](std::uint8_t bit) { return (bits & bit) == 0U; });
   return first != end ? cause_of_bit(*first) : VoteCause::kNone;
 }
 

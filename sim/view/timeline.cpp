@@ -29,11 +29,11 @@ bool is_plain_standard(const hal::CanFrame& f) {
 /// The name of a cleared verdict bit of canp::kCauseOrder (the handle's needs
 /// the handle sample).
 const char* verdict_bit_name(std::uint8_t bit) {
-  const auto index = static_cast<unsigned>(std::countr_zero(bit));
-  if (index < sim::kCheckCount) {
-    return sim::check_name(static_cast<sim::Check>(index));
+  if (bit == canp::kVerdictInputs) {
+    return "inputs";
   }
-  return "inputs";
+  const auto index = static_cast<unsigned>(std::countr_zero(bit));
+  return index < sim::kCheckCount ? sim::check_name(static_cast<sim::Check>(index)) : "unknown";
 }
 
 bool is_trip_state(std::uint8_t state) {

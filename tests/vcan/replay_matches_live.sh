@@ -13,14 +13,22 @@
 #     that cycle at the deadline as incomplete and trips, while a live PLC that
 #     the guest stalled past the same deadline takes the data that came by the
 #     time it runs and decides from it. Both are right for what each saw. The
-#     judge knows such a cycle by three facts, all required: the replay decided
-#     it with the inputs bit cleared, its data frame came after that decision,
-#     and the live half left after it too. From there the replay is tripped and
-#     the live PLC is not, so the judge compares again from the replay's next
-#     running state (the next reset), where both must agree again.
-# At least 150 halves must be compared. A clean run compares about 445; one
-# held-up stretch, wherever it falls, still leaves run 1 up to its reset and
-# run 2 from its reset, about 170 (at the shipped 20 ms test cell).
+#     judge knows such a cycle by four facts, each checked on the bus log
+#     (held_up below): the replay decided it with the inputs bit cleared; its
+#     data came after that decision and more than 1.5 T after the cycle
+#     before's, and the replay's decision was not before that deadline; and the
+#     live channel sent no half for it from that deadline until its half from
+#     the data (a live PLC on time sends its own watchdog half, and its later
+#     decision of the data is the ICD's counter repeat: compared as any other).
+#     From there the replay is tripped and the live PLC is not, so the judge
+#     compares again from the replay's next running state (the next reset; to
+#     the end if there is none). In between, only torque the replay permits and
+#     the live PLC does not still counts as a difference.
+# A clean run compares about 445 halves, and must compare at least 200. A run
+# with one held-up stretch must compare at least 150: wherever the stretch
+# falls, run 1 up to its reset and run 2 from its reset give about 170 (at the
+# shipped 20 ms test cell). A run with two such stretches fails (make test
+# runs the sequence once more).
 set -uo pipefail
 build=${1:-build}
 log=${E2E_LOG:-}
@@ -87,14 +95,37 @@ INPUTS = 5                         # the inputs bit's column in the replay's bit
 # that the live PLC, held up past the same deadline, decided from the data
 # that had come by then (see the file comment): (from_s, until_s, counter).
 held = []
+WATCHDOG = 1.5 * period            # the engine's: 1.5 T after the last decision
+EARLY = 0.0005                     # a decision's time is its completing frame's, not axis 1's
+def data_before(counter, before):
+    ts = [te for te in enc_by_counter.get(counter, []) if te < before]
+    return max(ts) if ts else None
 def held_up(side, t, counter):
+    """The time of the replay's watchdog decision of `counter` that the live
+    half at t (a decision from data) was held up past, or None. Each fact is
+    taken from the bus log, not from the replay alone:
+      1. the replay decided `counter` with its inputs bit cleared, at r0 <= t;
+      2. the data of `counter` came after r0, within half a cycle;
+      3. it came more than 1.5 T after the data of the cycle before, and r0
+         is not before that deadline (the replay's watchdog was not early);
+      4. this live channel sent no half for `counter` from just before r0
+         until t: a live PLC on time sends its own watchdog half then, and
+         deciding the late data again later is the ICD's counter repeat."""
     bits = 4 if side == "a" else 5
     for r in rows[bisect.bisect_left(row_times, t - slack):]:
         if r[0] > t:
             break
-        if r[1] == counter and r[bits][INPUTS] == "0":
-            data_after = [te for te in enc_by_counter.get(counter, []) if 0 < te - r[0] <= slack]
-            return r[0] if data_after else None
+        if r[1] != counter or r[bits][INPUTS] != "0":
+            continue
+        data = [te for te in enc_by_counter.get(counter, []) if 0 < te - r[0] <= slack]
+        prev = data_before((counter - 1) & 0xFF, r[0])
+        if not data or prev is None:
+            return None
+        if data[0] - prev <= WATCHDOG or r[0] < prev + WATCHDOG - EARLY:
+            return None
+        if any(c == counter and r[0] - 2 * EARLY <= tl < t for tl, c, _ in live[side]):
+            return None
+        return r[0]
     return None
 def replay_runs_again(after_s):
     for r in rows[bisect.bisect_right(row_times, after_s):]:
@@ -121,11 +152,16 @@ for side, col in (("a", 2), ("b", 3)):
         if not data_decision(t, counter):
             skipped += 1
             continue
-        if in_held(t):
-            left_held += 1
-            continue
         i = bisect.bisect_left(row_times, t - slack)
         match = [r for r in rows[i:i + 6] if r[1] == counter and abs(r[0] - t) <= slack]
+        if in_held(t):
+            # The replay is tripped here and the live PLC need not be: only
+            # torque the replay permits and the live PLC does not can differ.
+            if match and match[0][col] == "A5" and cmd != 0xA5:
+                mismatched += 1
+                print(f"  channel {side} counter {counter} at {t:.6f}: live 00, replay A5 (held-up stretch)")
+            left_held += 1
+            continue
         compared += 1
         want = "A5" if cmd == 0xA5 else "00"
         got = match[0][col] if match else "missing"
@@ -139,7 +175,10 @@ for lo, hi, counter in sorted(set(held)):
           f"compared again from {hi:.6f}, the replay's next running state")
 print(f"live decisions held up past the watchdog, and those after them, left out: {left_held}")
 print(f"replay against live: {compared} STO halves compared, {mismatched} differ")
-ok = compared >= 150 and mismatched == 0
+stretches = len(set(held))
+ok = mismatched == 0 and (compared >= 200 if stretches == 0 else stretches == 1 and compared >= 150)
+if stretches > 1:
+    print(f"{stretches} held-up stretches: more than one guest stall of this kind in a run fails it")
 print(f"replay_matches_live.sh: {1 if ok else 0} passed, {0 if ok else 1} failed")
 sys.exit(0 if ok else 1)
 PY
