@@ -153,7 +153,10 @@ for side, col in (("a", 2), ("b", 3)):
             skipped += 1
             continue
         i = bisect.bisect_left(row_times, t - slack)
-        match = [r for r in rows[i:i + 6] if r[1] == counter and abs(r[0] - t) <= slack]
+        # This channel's vote of the counter: where one channel voted twice
+        # before the other, plc-replay prints each vote in a row of its own.
+        match = [r for r in rows[i:i + 12]
+                 if r[1] == counter and abs(r[0] - t) <= slack and r[col] != "--"]
         if in_held(t):
             # The replay is tripped here and the live PLC need not be: only
             # torque the replay permits and the live PLC does not can differ.
