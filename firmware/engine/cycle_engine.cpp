@@ -152,6 +152,7 @@ void CycleEngine::note_port_health(std::uint64_t now_us) {
 }
 
 void CycleEngine::on_field_frame(const hal::RxFrame& rx) {
+  catch_up(rx.rx_time_us);
   note_port_health(rx.rx_time_us);
   // A half whose partner never came is rejected when time passes, inside the
   // receiver (srvt_timeout). A lone forged or repeated half is a doubt like
@@ -460,6 +461,17 @@ void CycleEngine::poll(std::uint64_t now_us) {
     missing.counter = next_counter_;
     missing.complete = false;
     decide(next_counter_, missing, now_us);
+  }
+}
+
+void CycleEngine::catch_up(std::uint64_t rx_time_us) {
+  // Each poll at the next deadline votes a waiting cycle or decides one by
+  // the watchdog, so each moves the next deadline on.
+  for (std::size_t i = 0U; i < kCatchUpPolls && next_deadline_us() < rx_time_us; ++i) {
+    poll(next_deadline_us());
+  }
+  if (next_deadline_us() < rx_time_us) {
+    poll(rx_time_us);  // a longer hold-up: what is left, at once at the frame's time
   }
 }
 

@@ -85,6 +85,7 @@ void VirtualPlc::on_drive_event(const canp::PairEvent& e) {
     // The ICD: a rejected pair means torque off, also a half left alone past
     // SRVT, whatever the frame that revealed it brings.
     drive_.command = canp::kSafeTorqueOff;
+    ++drive_.rejections;
   }
   if (e.kind == canp::PairEvent::Kind::kAccepted) {
     const canp::StoSample s = canp::decode_sto(e.payload.data());
@@ -95,20 +96,56 @@ void VirtualPlc::on_drive_event(const canp::PairEvent& e) {
   }
 }
 
+bool VirtualPlc::runs(ChannelId id, std::uint64_t now_us) {
+  const bool is_a = id == ChannelId::kA;
+  std::uint64_t& held_until_us = is_a ? a_held_until_us_ : b_held_until_us_;
+  if (held_until_us == 0U) {
+    return true;
+  }
+  if (now_us < held_until_us) {
+    return false;  // held up: its frames wait in its queues
+  }
+  held_until_us = 0U;
+  // The end of a hold: the link's queue first, as the Linux process takes it.
+  CycleEngine& woken = is_a ? a_ : b_;
+  deliver(is_a ? *a_link_ : *b_link_, is_a ? a_alive_ : b_alive_,
+          [&woken](const hal::RxFrame& rx) { woken.on_link_frame(rx); });
+  return true;
+}
+
+std::uint64_t VirtualPlc::next_for(ChannelId id, std::uint64_t t_us) const {
+  const bool is_a = id == ChannelId::kA;
+  if (!(is_a ? a_alive_ : b_alive_)) {
+    return t_us;
+  }
+  const std::uint64_t held_until_us = is_a ? a_held_until_us_ : b_held_until_us_;
+  return held_until_us != 0U ? held_until_us : (is_a ? a_ : b_).next_deadline_us();
+}
+
 void VirtualPlc::drain(std::uint64_t now_us) {
-  deliver(*a_field_, a_alive_, [this](const hal::RxFrame& rx) { a_.on_field_frame(rx); });
-  deliver(*b_field_, b_alive_, [this](const hal::RxFrame& rx) { b_.on_field_frame(rx); });
-  deliver(*a_link_, a_alive_, [this](const hal::RxFrame& rx) { a_.on_link_frame(rx); });
-  deliver(*b_link_, b_alive_, [this](const hal::RxFrame& rx) { b_.on_link_frame(rx); });
+  const bool a_runs = runs(ChannelId::kA, now_us);
+  const bool b_runs = runs(ChannelId::kB, now_us);
+  if (a_runs) {
+    deliver(*a_field_, a_alive_, [this](const hal::RxFrame& rx) { a_.on_field_frame(rx); });
+  }
+  if (b_runs) {
+    deliver(*b_field_, b_alive_, [this](const hal::RxFrame& rx) { b_.on_field_frame(rx); });
+  }
+  if (a_runs) {
+    deliver(*a_link_, a_alive_, [this](const hal::RxFrame& rx) { a_.on_link_frame(rx); });
+  }
+  if (b_runs) {
+    deliver(*b_link_, b_alive_, [this](const hal::RxFrame& rx) { b_.on_link_frame(rx); });
+  }
+  if (a_alive_ && a_runs) {
+    a_.poll(now_us);
+  }
+  if (b_alive_ && b_runs) {
+    b_.poll(now_us);
+  }
   deliver(*drive_port_, true, [this](const hal::RxFrame& rx) {
     on_drive_event(drive_rx_.on_frame(rx.frame, rx.rx_time_us));
   });
-  if (a_alive_) {
-    a_.poll(now_us);
-  }
-  if (b_alive_) {
-    b_.poll(now_us);
-  }
   on_drive_event(drive_rx_.poll(now_us));
   if (drive_rx_.timed_out(now_us) && drive_rx_.has_accepted()) {
     // A drive resynchronises after an STO timeout (can_protocol/ICD.md): the
@@ -123,8 +160,8 @@ void VirtualPlc::drain(std::uint64_t now_us) {
 void VirtualPlc::run_until(std::uint64_t t_us) {
   for (std::size_t step = 0U; step < kMaxStepsPerRun; ++step) {
     const std::uint64_t candidates[] = {t_us, field_.next_delivery_us(), link_.next_delivery_us(),
-                                        a_alive_ ? a_.next_deadline_us() : t_us,
-                                        b_alive_ ? b_.next_deadline_us() : t_us};
+                                        next_for(ChannelId::kA, t_us),
+                                        next_for(ChannelId::kB, t_us)};
     std::uint64_t next = *std::min_element(std::begin(candidates), std::end(candidates));
     const std::uint64_t now = field_.clock().now_us();
     next = next < now ? now : next;

@@ -28,6 +28,7 @@ struct DriveView {
   std::uint8_t state{canp::state_byte(PlcState::kStartup)};  ///< the pair's state byte
   std::uint8_t counter{0U};
   std::uint64_t pair_time_us{0U};
+  std::uint32_t rejections{0U};  ///< pairs the drive refused (or halves it let expire) so far
 };
 
 /// The dual-channel PLC in virtual time.
@@ -61,6 +62,16 @@ class VirtualPlc {
   /// Stop channel B (or A) taking part: it neither receives nor sends from now on.
   void silence(ChannelId id) { (id == ChannelId::kA ? a_alive_ : b_alive_) = false; }
 
+  /**
+   * @brief Hold channel @p id up until @p until_us, as its system might hold
+   * a process up: its ports queue what comes, stamped as it came, and it
+   * neither takes frames nor lets time pass. At @p until_us it takes the
+   * link's queue, then the field's, then polls, as the Linux process does.
+   */
+  void hold(ChannelId id, std::uint64_t until_us) {
+    (id == ChannelId::kA ? a_held_until_us_ : b_held_until_us_) = until_us;
+  }
+
   [[nodiscard]] CycleEngine& engine(ChannelId id) { return id == ChannelId::kA ? a_ : b_; }
   [[nodiscard]] const DriveView& drive() const { return drive_; }
   [[nodiscard]] std::uint64_t now_us() const { return field_.clock().now_us(); }
@@ -69,6 +80,11 @@ class VirtualPlc {
 
  private:
   void drain(std::uint64_t now_us);
+  /// Channel @p id takes part in this drain (not held up); at the end of a
+  /// hold it has taken its link's queue.
+  [[nodiscard]] bool runs(ChannelId id, std::uint64_t now_us);
+  /// The time channel @p id next has something to do (its deadline or the end of its hold).
+  [[nodiscard]] std::uint64_t next_for(ChannelId id, std::uint64_t t_us) const;
   /// What the drive makes of what its STO receiver reports (a frame taken, or time passed).
   void on_drive_event(const canp::PairEvent& e);
   /// The front end's step: each engine's events to its sink (if any).
@@ -89,6 +105,8 @@ class VirtualPlc {
   EventSink* events_b_{nullptr};
   bool a_alive_{true};
   bool b_alive_{true};
+  std::uint64_t a_held_until_us_{0U};
+  std::uint64_t b_held_until_us_{0U};
   canp::SrdoReceiver drive_rx_{};
   std::uint32_t sct_us_{0U};
   DriveView drive_{};

@@ -672,6 +672,98 @@ void producers_whose_frames_straddle_the_watchdog_are_taken_up_again(void** /*st
   assert_int_equal(votes.back().counter, r.producer.last_counter());
 }
 
+/// Time from a cycle's first frame to its last as the producer sends them
+/// (the handle, then six pairs 20 us apart).
+constexpr std::uint64_t kCycleFrames_us = 6U * 20U + 10U;
+
+/// Running at rest; the next cycle's last frame comes @p last_after_us
+/// after the watchdog of the last decision (negative: before it), while
+/// channel B is held up from before that watchdog until @p b_wakes_after_us
+/// after it. @p votes: every vote of both channels from there on.
+void late_cycle_with_b_held_up(Rig& r, std::int64_t last_after_us, std::uint64_t b_wakes_after_us,
+                               Votes& votes) {
+  start_running_at_rest(r);
+  plc::CycleEngine& a = r.plc->engine(plc::ChannelId::kA);
+  assert_false(a.vote_pending());
+  const std::uint64_t watchdog_us = a.next_deadline_us();
+  a.set_listener(&votes);
+  r.plc->engine(plc::ChannelId::kB).set_listener(&votes);
+  r.plc->hold(plc::ChannelId::kB, watchdog_us + b_wakes_after_us);
+  const std::uint64_t last_us =
+      static_cast<std::uint64_t>(static_cast<std::int64_t>(watchdog_us) + last_after_us);
+  r.producer.cycle(*r.plc, last_us - kCycleFrames_us, Handle{}, 0.0);
+  r.plc->run_until(watchdog_us + 3U * kT);
+  a.set_listener(nullptr);
+  r.plc->engine(plc::ChannelId::kB).set_listener(nullptr);
+}
+
+/// The first vote for @p counter in @p votes; fails the test when there is none.
+const plc::CycleRecord& first_vote(const std::vector<plc::CycleRecord>& votes, std::uint8_t counter,
+                                   const char* channel) {
+  for (const plc::CycleRecord& v : votes) {
+    if (v.counter == counter) {
+      return v;
+    }
+  }
+  print_error("channel %s: no vote for counter %u\n", channel, counter);
+  fail();
+  return votes.front();
+}
+
+void a_channel_held_up_past_the_watchdog_decides_the_late_cycle_as_the_awake_channel_does(
+    void** /*state*/) {
+  // The cycle's frames come from 0.37 ms after the watchdog on; B takes
+  // them only after A's peer deadline. Both must decide the cycle as
+  // incomplete, as the frames' receive times say, whenever each got to run.
+  Rig r;
+  Votes votes;
+  late_cycle_with_b_held_up(r, 500, kT, votes);
+  const std::uint8_t k = r.producer.last_counter();
+  const plc::CycleRecord& a = first_vote(votes.a, k, "A");
+  const plc::CycleRecord& b = first_vote(votes.b, k, "B");
+  assert_int_equal(a.own_bits & canp::kVerdictInputs, 0U);
+  assert_int_equal(b.own_bits, a.own_bits);
+  assert_int_equal(a.command, canp::kSafeTorqueOff);
+  assert_int_equal(b.command,
+                   a.command);  // a valid pair at the drive, not two halves that disagree
+}
+
+void a_held_up_channel_takes_a_frame_that_came_at_the_watchdog_itself_before_it(void** /*state*/) {
+  // A frame received at the deadline counts (the replay delivers it first):
+  // the last frame of the cycle comes exactly at the watchdog. B wakes
+  // before A's peer deadline, so that the cycle is voted with both verdicts.
+  Rig r;
+  Votes votes;
+  late_cycle_with_b_held_up(r, 0, kT / 2U, votes);
+  const std::uint8_t k = r.producer.last_counter();
+  for (const plc::CycleRecord* v : {&first_vote(votes.a, k, "A"), &first_vote(votes.b, k, "B")}) {
+    assert_true((v->own_bits & canp::kVerdictInputs) != 0U);
+    assert_int_equal(v->command, canp::kTorquePermitted);
+  }
+  assert_int_equal(r.plc->drive().rejections, 0U);
+}
+
+void a_long_hold_up_votes_at_most_two_cycles_dated_before_the_frame_that_ends_it(void** /*state*/) {
+  // Every producer silent and B held up for 10 T; the producer's frames come
+  // back just before B wakes. B catches up the watchdog twice with their two
+  // votes, then judges the rest at the frame's time: no burst of ten cycles'
+  // stale verdicts and halves.
+  Rig r;
+  start_running_at_rest(r);
+  Votes votes;
+  r.plc->engine(plc::ChannelId::kB).set_listener(&votes);
+  const std::uint64_t back_us = r.t + 10U * kT;
+  r.plc->hold(plc::ChannelId::kB, back_us + 1000U);
+  r.producer.cycle(*r.plc, back_us, Handle{}, 0.0);
+  r.plc->run_until(back_us + 1000U);
+  r.plc->engine(plc::ChannelId::kB).set_listener(nullptr);
+  std::size_t before_frame = 0U;
+  for (const plc::CycleRecord& v : votes.b) {
+    before_frame += v.time_us < back_us ? 1U : 0U;
+  }
+  assert_int_equal(before_frame, 2U);
+}
+
 /// Running; then every producer silent for 4 T (past SCT: the receivers are
 /// reset and take any counter) and restarting on @p behind counters before
 /// the last cycle decided from data: channel A's votes from the restart on,
@@ -1108,6 +1200,10 @@ int main() {
       cmocka_unit_test(
           while_the_inputs_stay_lost_an_sto_half_leaves_every_1_5_t_with_the_next_counter),
       cmocka_unit_test(producers_whose_frames_straddle_the_watchdog_are_taken_up_again),
+      cmocka_unit_test(
+          a_channel_held_up_past_the_watchdog_decides_the_late_cycle_as_the_awake_channel_does),
+      cmocka_unit_test(a_held_up_channel_takes_a_frame_that_came_at_the_watchdog_itself_before_it),
+      cmocka_unit_test(a_long_hold_up_votes_at_most_two_cycles_dated_before_the_frame_that_ends_it),
       cmocka_unit_test(a_repeated_encoder_pair_trips_though_the_genuine_pair_arrived),
       cmocka_unit_test(a_forged_pair_with_a_valid_crc_and_a_stale_counter_trips),
       cmocka_unit_test(a_lone_inserted_half_that_expires_trips),
