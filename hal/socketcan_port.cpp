@@ -240,13 +240,14 @@ void SocketCanPort::refresh_offset(std::uint32_t frames, std::uint64_t read_us) 
 }
 
 bool SocketCanPort::take_message(msghdr& msg, std::size_t bytes, std::uint64_t read_us,
-                                 RxFrame& out, bool& ahead) {
+                                 RxFrame& out, bool& ahead, bool& stamped) {
   const RxDecode d = decode_rx_message(msg, bytes, real_minus_mono_us_, read_us, out, health_);
   if (d == RxDecode::kBadSize) {
     return false;
   }
   ahead = ahead || d == RxDecode::kStampAhead;
-  if (d == RxDecode::kUnstamped) {
+  stamped = d != RxDecode::kUnstamped;
+  if (!stamped) {
     out.rx_time_us = read_us;
     out.rx_epoch_us =
         static_cast<std::uint64_t>(static_cast<std::int64_t>(read_us) + real_minus_mono_us_);
@@ -281,8 +282,10 @@ BatchResult SocketCanPort::receive_chunk(RxFrame* out, std::size_t want) {
   const std::uint64_t read_us = MonotonicClock{}.now_us();
   refresh_offset(static_cast<std::uint32_t>(got), read_us);
   bool ahead = false;
+  std::array<bool, kMaxBatch> stamped{};
   while (r.count < static_cast<std::size_t>(got)) {
-    if (!take_message(msgs[r.count].msg_hdr, msgs[r.count].msg_len, read_us, out[r.count], ahead)) {
+    if (!take_message(msgs[r.count].msg_hdr, msgs[r.count].msg_len, read_us, out[r.count], ahead,
+                      stamped[r.count])) {
       r.status = CanStatus::kIoError;  // the frames after it are lost with it: a doubt
       break;
     }
@@ -290,13 +293,13 @@ BatchResult SocketCanPort::receive_chunk(RxFrame* out, std::size_t want) {
   }
   if (ahead) {
     // The wall clock stepped forward: the offset anew, and this chunk's
-    // stamps converted with it, so that the frames stamped after the step
-    // keep their spacing (SRVT) and their age (SCT) instead of all taking
-    // the read time; those stamped before it now seem older.
+    // frames converted with it (restamp), so that those stamped after the
+    // step keep their spacing (SRVT) and their age (SCT) instead of all
+    // taking the read time.
     frames_since_offset_ = 0U;
     refresh_offset(0U, read_us);
     for (std::size_t i = 0U; i < r.count; ++i) {
-      out[i].rx_time_us = mono_of_stamp(out[i].rx_epoch_us, real_minus_mono_us_, read_us).time_us;
+      restamp(out[i], stamped[i], real_minus_mono_us_, read_us);
     }
   }
   last_read_us_ = read_us;

@@ -91,10 +91,11 @@ class SocketCanPort final : public CanPort {
   /// One recvmmsg of up to @p want (<= kMaxBatch) frames.
   [[nodiscard]] BatchResult receive_chunk(RxFrame* out, std::size_t want);
   /// Decode one message read at monotonic time @p read_us, stamping it with
-  /// that time when the kernel did not; @p ahead set when its stamp lay after it.
+  /// that time when the kernel did not (@p stamped false then); @p ahead set
+  /// when its stamp lay after it.
   /// @return false when it held no frame
   [[nodiscard]] bool take_message(msghdr& msg, std::size_t bytes, std::uint64_t read_us,
-                                  RxFrame& out, bool& ahead);
+                                  RxFrame& out, bool& ahead, bool& stamped);
   int fd_{-1};
   bool fd_frames_{false};
   BusHealth health_{};

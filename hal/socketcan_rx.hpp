@@ -48,6 +48,18 @@ struct MonoStamp {
                                       std::uint64_t read_mono_us);
 
 /**
+ * @brief A frame of a chunk read across a forward step of the wall clock,
+ * moved into the monotonic time base again with the offset taken anew. A
+ * frame the kernel stamped (@p stamped) is converted from its stamp, so
+ * that those stamped after the step keep their spacing (SRVT) and their age
+ * (SCT), and those stamped before it now seem older. One the kernel did not
+ * stamp has no stamp to convert: it keeps its read time, and its wall-clock
+ * time becomes the read time's under the new offset.
+ */
+void restamp(RxFrame& frame, bool stamped, std::int64_t real_minus_mono_us,
+             std::uint64_t read_mono_us);
+
+/**
  * @brief Decode one message recvmsg(2)/recvmmsg(2) returned.
  * @param msg the message, its iovec holding one struct canfd_frame
  * @param bytes the length the kernel reported (CAN_MTU or CANFD_MTU)

@@ -180,6 +180,28 @@ void a_frame_the_kernel_did_not_stamp_is_left_to_the_caller(void** /*state*/) {
   assert_int_equal(rx.rx_time_us, 42U);
 }
 
+void after_a_forward_step_a_stamped_frame_is_converted_again_with_the_new_offset(void** /*state*/) {
+  hal::RxFrame f;
+  f.rx_epoch_us = 1'700'000'000'000'000U;
+  f.rx_time_us = 7'000'000U;  // as the read time bounded it, under the old offset
+  // The new offset puts the stamp 2 ms before the read at 9 s.
+  hal::restamp(f, true, 1'700'000'000'000'000 - 8'998'000, 9'000'000U);
+  assert_int_equal(f.rx_time_us, 8'998'000U);
+  assert_int_equal(f.rx_epoch_us, 1'700'000'000'000'000U);
+}
+
+void after_a_forward_step_a_frame_the_kernel_did_not_stamp_keeps_its_read_time(void** /*state*/) {
+  // Its wall-clock time was only its read time under the old offset: no
+  // stamp of the kernel's to convert, so it must not be dated earlier.
+  hal::RxFrame f;
+  f.rx_time_us = 9'000'000U;
+  f.rx_epoch_us = 1'700'000'000'000'000U;
+  const std::int64_t stepped = 1'700'000'000'000'000 - 9'000'000 + 5'000'000;  // 5 s ahead
+  hal::restamp(f, false, stepped, 9'000'000U);
+  assert_int_equal(f.rx_time_us, 9'000'000U);
+  assert_int_equal(f.rx_epoch_us, 1'700'000'005'000'000U);
+}
+
 void the_kernels_drop_count_becomes_the_ports_overflow_count(void** /*state*/) {
   KernelMessage m{0x103U, 8U};
   m.stamp(1, 0);
@@ -271,6 +293,8 @@ int main() {
       cmocka_unit_test(a_stamp_exactly_at_the_read_time_is_kept),
       cmocka_unit_test(a_stamp_before_the_offsets_epoch_is_time_zero),
       cmocka_unit_test(a_frame_the_kernel_did_not_stamp_is_left_to_the_caller),
+      cmocka_unit_test(after_a_forward_step_a_stamped_frame_is_converted_again_with_the_new_offset),
+      cmocka_unit_test(after_a_forward_step_a_frame_the_kernel_did_not_stamp_keeps_its_read_time),
       cmocka_unit_test(the_kernels_drop_count_becomes_the_ports_overflow_count),
       cmocka_unit_test(control_data_the_kernel_cut_off_counts_as_a_lost_frame),
       cmocka_unit_test(a_message_that_is_neither_a_classic_nor_an_fd_frame_is_refused),
