@@ -150,6 +150,14 @@ class CanPort {
 
   /// What the port learnt about the bus from error frames and its queues.
   [[nodiscard]] virtual BusHealth health() const = 0;
+
+  /**
+   * @brief Whether a frame's rx_time_us is when it arrived (the kernel's
+   * stamp, the virtual bus's delivery), rather than when the port read it
+   * (a controller's FIFO read by the main loop). Only an arrival time says
+   * that a frame came after a deadline that passed before it was read.
+   */
+  [[nodiscard]] virtual bool stamps_on_arrival() const { return true; }
 };
 
 /// Frames a front end takes from a port per receive_batch() call by default:

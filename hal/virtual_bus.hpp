@@ -56,6 +56,10 @@ class VirtualPort final : public CanPort {
   [[nodiscard]] CanStatus receive(RxFrame& out, std::uint32_t timeout_us) override;
   [[nodiscard]] CanStatus set_filters(const CanFilter* filters, std::size_t count) override;
   [[nodiscard]] BusHealth health() const override { return health_; }
+  [[nodiscard]] bool stamps_on_arrival() const override { return stamps_on_arrival_; }
+  /// Say the stamps are read times, as a controller's driver that stamps a
+  /// frame when it reads it (the flashed front end's CAN driver): for tests.
+  void stamp_as_read() { stamps_on_arrival_ = false; }
   /// Frames waiting in this node's receive queue.
   [[nodiscard]] std::size_t queued() const { return size_; }
 
@@ -72,6 +76,7 @@ class VirtualPort final : public CanPort {
   std::array<CanFilter, kMaxFilters> filters_{};
   std::size_t filter_count_{0U};
   BusHealth health_{};
+  bool stamps_on_arrival_{true};
 };
 
 /// The bus itself: owns the ports, the pending frames and the clock.

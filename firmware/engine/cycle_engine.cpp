@@ -71,6 +71,7 @@ hal::Expected<void, StartRefusal> CycleEngine::init(const CellConfig& cell, Chan
   id_ = id;
   core_ = &core;
   field_ = &field;
+  catch_up_ = field.stamps_on_arrival();
   cell_ = cell;
   voter_ = Voter{cell.cycle.discrepancy_us};
   router_ = canp::SrdoRouter{};
@@ -152,7 +153,9 @@ void CycleEngine::note_port_health(std::uint64_t now_us) {
 }
 
 void CycleEngine::on_field_frame(const hal::RxFrame& rx) {
-  catch_up(rx.rx_time_us);
+  if (catch_up_) {
+    catch_up(rx.rx_time_us);
+  }
   note_port_health(rx.rx_time_us);
   // A half whose partner never came is rejected when time passes, inside the
   // receiver (srvt_timeout). A lone forged or repeated half is a doubt like

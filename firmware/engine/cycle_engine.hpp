@@ -47,10 +47,11 @@
  *     (the board), or after them and, when due_at() says poll() will judge
  *     something then, takes the queues once more (the Linux process). A
  *     frame so taken may be later than that time, which the judgements
- *     take as no time passed. The other way round, a field frame received
- *     after a deadline is taken only once the engine has judged that
- *     deadline at its own time (catch_up()), so the decisions follow the
- *     frames' receive times, not the moment the task got to them.
+ *     take as no time passed. The other way round, a field frame that
+ *     arrived after a deadline (the port stamps arrivals: SocketCAN) is
+ *     taken only once the engine has judged that deadline at its own time
+ *     (catch_up()), so the decisions follow when the frames came, not the
+ *     moment the task got to them.
  *   - either context: a vote about to be made without the peer's verdict
  *     (its deadline passed, judged by the clock or by a later field frame's
  *     receive time, or a third cycle completed) first takes what the link
@@ -270,21 +271,27 @@ class CycleEngine {
     }
   }
   /**
-   * Before a field frame received at @p rx_time_us is taken: poll at every
-   * deadline (peer deadline, watchdog) that passed before it, oldest first,
-   * as an engine that was not held up would have. So a decision depends on
-   * the frames' receive times, not on when the cycle task got to them: both
-   * channels, which see the same frames, decide a late cycle alike, and the
-   * live process decides as the replay of its bus log does. A frame received
-   * at a deadline itself is taken first, as the replay delivers it. At most
-   * kCatchUpPolls polls at deadlines (3.75 T of them: the watchdog twice and
-   * its two votes), then one at the frame's time for what is left, so that
-   * a long hold-up sends no burst of stale verdicts and halves. Such a
-   * hold-up differs from the replay and from the awake peer, which has
-   * voted without this channel's verdicts meanwhile: a trip.
+   * Before a field frame that arrived at @p rx_time_us is taken: poll at
+   * every deadline (peer deadline, watchdog) that passed before it, oldest
+   * first, as an engine that was not held up would have. So a decision
+   * follows when the frames came, not when the cycle task got to them: a
+   * channel held up across the watchdog decides the late cycle as its awake
+   * peer did (both see the same kernel stamps on one host), and as the
+   * replay of the bus log does. A frame that arrived at a deadline itself is
+   * taken first, as the replay delivers it. At most kCatchUpPolls polls at
+   * deadlines (3.75 T deep when each poll only decides or only votes, up to
+   * 6 T when the peer's verdicts are in), then one at the frame's time for
+   * what is left, so that a long hold-up sends no burst of stale verdicts
+   * and halves; such a hold-up has the awake peer vote without this
+   * channel's verdicts meanwhile: a trip. The votes and events caught up
+   * carry their deadlines' times, earlier than the frame's. Only for a port
+   * whose stamps are arrival times (catch_up_): a controller's driver that
+   * stamps a frame when it reads it says nothing of when it came.
    */
   void catch_up(std::uint64_t rx_time_us);
   static constexpr std::size_t kCatchUpPolls = 4U;
+  /// The field port's stamps are arrival times: catch_up() before each frame.
+  bool catch_up_{true};
   /// Receiver @p i is past SCT and its outage not yet answered with a reset.
   [[nodiscard]] bool resync_due(std::size_t i, std::uint64_t now_us) const;
 

@@ -137,15 +137,15 @@ void VirtualPlc::drain(std::uint64_t now_us) {
   if (b_runs) {
     deliver(*b_link_, b_alive_, [this](const hal::RxFrame& rx) { b_.on_link_frame(rx); });
   }
+  deliver(*drive_port_, true, [this](const hal::RxFrame& rx) {
+    on_drive_event(drive_rx_.on_frame(rx.frame, rx.rx_time_us));
+  });
   if (a_alive_ && a_runs) {
     a_.poll(now_us);
   }
   if (b_alive_ && b_runs) {
     b_.poll(now_us);
   }
-  deliver(*drive_port_, true, [this](const hal::RxFrame& rx) {
-    on_drive_event(drive_rx_.on_frame(rx.frame, rx.rx_time_us));
-  });
   on_drive_event(drive_rx_.poll(now_us));
   if (drive_rx_.timed_out(now_us) && drive_rx_.has_accepted()) {
     // A drive resynchronises after an STO timeout (can_protocol/ICD.md): the

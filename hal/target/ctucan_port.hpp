@@ -172,6 +172,8 @@ class CtuCanPort final : public hal::CanPort {
 
   /// Bus-off from the fault state; error frames = the controller's error counters.
   [[nodiscard]] hal::BusHealth health() const override;
+  /// A frame is stamped when the main loop reads it from the RX buffer.
+  [[nodiscard]] bool stamps_on_arrival() const override { return false; }
 
  private:
   [[nodiscard]] std::uint32_t reg(std::uintptr_t offset) const;

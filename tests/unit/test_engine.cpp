@@ -743,25 +743,39 @@ void a_held_up_channel_takes_a_frame_that_came_at_the_watchdog_itself_before_it(
   assert_int_equal(r.plc->drive().rejections, 0U);
 }
 
-void a_long_hold_up_votes_at_most_two_cycles_dated_before_the_frame_that_ends_it(void** /*state*/) {
-  // Every producer silent and B held up for 10 T; the producer's frames come
-  // back just before B wakes. B catches up the watchdog twice with their two
-  // votes, then judges the rest at the frame's time: no burst of ten cycles'
+void a_long_hold_up_is_caught_up_four_deadlines_deep_then_at_the_frames_time(void** /*state*/) {
+  // Channel A silent (no verdict ever comes, so each poll either decides or
+  // votes), every producer silent and B held up for 10 T; the producer's
+  // frames come back just before B wakes. B polls at four deadlines (the
+  // watchdog for k, k's peer deadline, the same for k + 1), then once at
+  // the frame's time, where it decides k + 2: no burst of ten cycles'
   // stale verdicts and halves.
   Rig r;
   start_running_at_rest(r);
+  r.plc->silence(plc::ChannelId::kA);
   Votes votes;
   r.plc->engine(plc::ChannelId::kB).set_listener(&votes);
+  const std::uint8_t k = static_cast<std::uint8_t>(r.producer.last_counter() + 1U);
   const std::uint64_t back_us = r.t + 10U * kT;
   r.plc->hold(plc::ChannelId::kB, back_us + 1000U);
   r.producer.cycle(*r.plc, back_us, Handle{}, 0.0);
-  r.plc->run_until(back_us + 1000U);
+  r.plc->run_until(back_us + kT);
   r.plc->engine(plc::ChannelId::kB).set_listener(nullptr);
-  std::size_t before_frame = 0U;
+  std::vector<std::uint8_t> before_frame;
+  const plc::CycleRecord* next = nullptr;
   for (const plc::CycleRecord& v : votes.b) {
-    before_frame += v.time_us < back_us ? 1U : 0U;
+    if (v.time_us < back_us) {
+      before_frame.push_back(v.counter);
+    } else if (next == nullptr) {
+      next = &v;
+    }
   }
-  assert_int_equal(before_frame, 2U);
+  assert_int_equal(before_frame.size(), 2U);
+  assert_int_equal(before_frame[0], k);
+  assert_int_equal(before_frame[1], static_cast<std::uint8_t>(k + 1U));
+  assert_non_null(next);
+  assert_int_equal(next->counter, static_cast<std::uint8_t>(k + 2U));
+  assert_int_equal(next->time_us, back_us + plc::PeerLink::wait_us(kT));  // decided at the frame
 }
 
 /// Running; then every producer silent for 4 T (past SCT: the receivers are
@@ -1203,7 +1217,7 @@ int main() {
       cmocka_unit_test(
           a_channel_held_up_past_the_watchdog_decides_the_late_cycle_as_the_awake_channel_does),
       cmocka_unit_test(a_held_up_channel_takes_a_frame_that_came_at_the_watchdog_itself_before_it),
-      cmocka_unit_test(a_long_hold_up_votes_at_most_two_cycles_dated_before_the_frame_that_ends_it),
+      cmocka_unit_test(a_long_hold_up_is_caught_up_four_deadlines_deep_then_at_the_frames_time),
       cmocka_unit_test(a_repeated_encoder_pair_trips_though_the_genuine_pair_arrived),
       cmocka_unit_test(a_forged_pair_with_a_valid_crc_and_a_stale_counter_trips),
       cmocka_unit_test(a_lone_inserted_half_that_expires_trips),

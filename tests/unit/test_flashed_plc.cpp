@@ -525,6 +525,35 @@ void a_verdict_come_in_time_while_the_field_read_was_held_up_counts_for_its_vote
   assert_true(d.b.plc.engine().vote_pending());  // k + 1 waits for its own verdict
 }
 
+void a_frame_read_after_the_watchdog_by_a_driver_that_stamps_reads_is_taken_before_the_poll(
+    void** /*state*/) {
+  // The flashed CAN driver stamps a frame when a pass reads it: a stamp
+  // after the watchdog says nothing of when the frame came, so the pass
+  // takes the cycle's frames before its poll, as they may have come in time.
+  Board b;
+  b.field->stamp_as_read();
+  assert_true(b.boot(good_image()));
+  testrig::Producer producer{4000U};
+  // Past the input stages' warm-up, each cycle voted with the peer's verdict.
+  for (std::uint64_t t = kBoot_us + 100U; t < kBoot_us + 6U * 4000U; t += 4000U) {
+    producer.cycle(b.field_bus, t, testrig::Handle{}, 0.0);
+    b.pass(t + 1000U);
+    assert_true(b.link_bus.inject(peer_verdict(producer.last_counter()), t + 1500U));
+    b.pass(t + 2000U);
+  }
+  assert_false(b.plc.engine().vote_pending());
+  assert_true((b.plc.engine().last_cycle().own_bits & canp::kVerdictInputs) != 0U);
+  const std::uint64_t watchdog_us = b.plc.engine().next_deadline_us();
+  producer.cycle(b.field_bus, watchdog_us + 50U, testrig::Handle{}, 0.0);
+  b.pass(watchdog_us + 500U);  // the first pass after the watchdog reads them
+  const std::uint8_t k = producer.last_counter();
+  assert_true(b.link_bus.inject(peer_verdict(k), watchdog_us + 700U));
+  b.pass(watchdog_us + 1000U);
+  const plc::CycleRecord& voted = b.plc.engine().last_cycle();
+  assert_int_equal(voted.counter, k);
+  assert_true((voted.own_bits & canp::kVerdictInputs) != 0U);
+}
+
 void a_third_cycle_complete_looks_at_the_link_before_voting_the_oldest(void** /*state*/) {
   DecidedBoard d;
   const std::uint8_t k = d.producer.last_counter();
@@ -644,6 +673,8 @@ int main() {
           a_pass_late_past_the_peer_deadline_still_reads_the_verdict_that_came_in_time),
       cmocka_unit_test(a_verdict_come_in_time_while_the_field_read_was_held_up_counts_for_its_vote),
       cmocka_unit_test(a_third_cycle_complete_looks_at_the_link_before_voting_the_oldest),
+      cmocka_unit_test(
+          a_frame_read_after_the_watchdog_by_a_driver_that_stamps_reads_is_taken_before_the_poll),
       cmocka_unit_test(
           the_sto_half_of_a_cycle_whose_peer_verdict_is_in_leaves_before_the_next_is_decided),
       cmocka_unit_test(a_health_record_due_while_the_log_is_held_sets_no_deadline),
