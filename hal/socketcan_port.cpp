@@ -249,8 +249,7 @@ bool SocketCanPort::take_message(msghdr& msg, std::size_t bytes, std::uint64_t r
   stamped = d != RxDecode::kUnstamped;
   if (!stamped) {
     out.rx_time_us = read_us;
-    out.rx_epoch_us =
-        static_cast<std::uint64_t>(static_cast<std::int64_t>(read_us) + real_minus_mono_us_);
+    out.rx_epoch_us = epoch_of_mono(read_us, real_minus_mono_us_);
   }
   return true;
 }

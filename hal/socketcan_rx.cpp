@@ -72,14 +72,17 @@ MonoStamp mono_of_stamp(std::uint64_t stamp_us, std::int64_t real_minus_mono_us,
   return MonoStamp{t_us, false};
 }
 
+std::uint64_t epoch_of_mono(std::uint64_t mono_us, std::int64_t real_minus_mono_us) {
+  return static_cast<std::uint64_t>(static_cast<std::int64_t>(mono_us) + real_minus_mono_us);
+}
+
 void restamp(RxFrame& frame, bool stamped, std::int64_t real_minus_mono_us,
              std::uint64_t read_mono_us) {
   if (stamped) {
     frame.rx_time_us = mono_of_stamp(frame.rx_epoch_us, real_minus_mono_us, read_mono_us).time_us;
     return;
   }
-  frame.rx_epoch_us =
-      static_cast<std::uint64_t>(static_cast<std::int64_t>(frame.rx_time_us) + real_minus_mono_us);
+  frame.rx_epoch_us = epoch_of_mono(frame.rx_time_us, real_minus_mono_us);
 }
 
 RxDecode decode_rx_message(msghdr& msg, std::size_t bytes, std::int64_t real_minus_mono_us,

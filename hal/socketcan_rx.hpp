@@ -47,6 +47,10 @@ struct MonoStamp {
 [[nodiscard]] MonoStamp mono_of_stamp(std::uint64_t stamp_us, std::int64_t real_minus_mono_us,
                                       std::uint64_t read_mono_us);
 
+/// A monotonic time as wall-clock time, by the offset as last taken (the
+/// inverse of mono_of_stamp, for a frame the kernel did not stamp).
+[[nodiscard]] std::uint64_t epoch_of_mono(std::uint64_t mono_us, std::int64_t real_minus_mono_us);
+
 /**
  * @brief A frame of a chunk read across a forward step of the wall clock,
  * moved into the monotonic time base again with the offset taken anew. A
