@@ -178,6 +178,28 @@ void agreement_again_restarts_the_discrepancy_timer(void** /*state*/) {
   assert_int_not_equal(static_cast<int>(v.step(d).state), static_cast<int>(PlcState::kFault));
 }
 
+void a_peer_alternating_between_missing_and_disagreeing_keeps_torque_off_through_every_reset(
+    void** /*state*/) {
+  // A missing verdict ends a disagreement, so this pattern never lasts long
+  // enough for a fault; it must still never permit torque nor take a reset.
+  plc::Voter v = running();
+  for (std::uint64_t k = 0U; k < 40U; ++k) {
+    VoteInput in = good(8000U + k * 4000U);
+    if (k % 2U == 0U) {
+      in.peer_present = false;
+    } else {
+      in.peer_bits = static_cast<std::uint8_t>(canp::kVerdictAllSafe & ~canp::kVerdictRelDist);
+    }
+    in.reset_pressed = (k % 4U) < 2U;  // a rising edge on a missing and on a disagreeing vote
+    const plc::VoteOutput out = v.step(in);
+    assert_false(out.torque_permitted);
+    assert_int_equal(static_cast<int>(out.state), static_cast<int>(PlcState::kTripped));
+  }
+  VoteInput r = good(8000U + 40U * 4000U);
+  r.reset_pressed = true;
+  assert_int_equal(static_cast<int>(v.step(r).state), static_cast<int>(PlcState::kRun));
+}
+
 void a_vote_timed_before_the_disagreement_began_counts_as_no_time_passed(void** /*state*/) {
   plc::Voter v = running();
   VoteInput d = good(10000U);
@@ -317,6 +339,8 @@ int main() {
       cmocka_unit_test(a_disagreement_exactly_as_long_as_the_discrepancy_time_is_no_fault),
       cmocka_unit_test(a_disagreement_1_us_longer_than_the_discrepancy_time_is_a_fault),
       cmocka_unit_test(agreement_again_restarts_the_discrepancy_timer),
+      cmocka_unit_test(
+          a_peer_alternating_between_missing_and_disagreeing_keeps_torque_off_through_every_reset),
       cmocka_unit_test(a_vote_timed_before_the_disagreement_began_counts_as_no_time_passed),
       cmocka_unit_test(the_handle_bit_is_not_compared_between_channels),
       cmocka_unit_test(a_signature_mismatch_is_a_fault_at_once),
