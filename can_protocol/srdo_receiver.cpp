@@ -224,6 +224,7 @@ PairEvent SrdoReceiver::complete(const hal::CanFrame& normal, const hal::CanFram
       return reject(Rejection::kCounterSkipped, time_us);
     }
   }
+  const bool in_sequence = has_counter_;
   // A genuine frame with a field the ICD does not define: the sequence stays
   // intact (the counter advances), but the data are not accepted.
   has_counter_ = true;
@@ -241,6 +242,7 @@ PairEvent SrdoReceiver::complete(const hal::CanFrame& normal, const hal::CanFram
   }
   e.counter = counter;
   e.time_us = time_us;
+  e.in_sequence = in_sequence;
   return e;
 }
 

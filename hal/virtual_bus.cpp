@@ -83,6 +83,9 @@ bool VirtualPort::passes(const CanFrame& f) const {
   if (filter_count_ == 0U || (f.flags & kFlagError) != 0U) {
     return true;
   }
+  if ((f.flags & kFlagExtended) != 0U) {
+    return false;  // filters match standard identifiers only, as SocketCanPort's and CtuCanPort's
+  }
   for (std::size_t i = 0U; i < filter_count_; ++i) {
     if ((f.id & filters_[i].mask) == (filters_[i].id & filters_[i].mask)) {
       return true;

@@ -44,7 +44,10 @@ void StoDrive::note(const canp::PairEvent& e) {
     last_.valid = true;
     last_.sample = canp::decode_sto(e.payload.data());
     last_.time_us = e.time_us;
-    set_permitted(last_.sample.command == canp::kTorquePermitted, e.time_us);
+    // The first pair after a resynchronisation only sets the counter: a
+    // sender stuck on its last 0xA5 pair would otherwise release torque
+    // once every SCT, its repetitions rejected in between.
+    set_permitted(e.in_sequence && last_.sample.command == canp::kTorquePermitted, e.time_us);
   } else if (e.kind == canp::PairEvent::Kind::kRejected) {
     // ICD: a rejected pair means safe torque off, whatever was held before.
     ++stats_.rejected;

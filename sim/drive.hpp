@@ -9,8 +9,10 @@
  * No pair yet, a rejected pair (any rejection of the receiver), a timeout or a
  * command other than 0xA5 all mean safe torque off. After an SCT timeout the
  * receiver is reset, so that its next pair is accepted with any counter
- * (the ICD's resynchronisation). Time is a parameter: the same logic runs in
- * virtual time and on SocketCAN.
+ * (the ICD's resynchronisation). That pair, like the first after power-up,
+ * only sets the counter and never permits torque: torque needs a pair in
+ * sequence after it, which a sender stuck on an old pair cannot give. Time is
+ * a parameter: the same logic runs in virtual time and on SocketCAN.
  */
 #pragma once
 

@@ -93,6 +93,7 @@ void VirtualPlc::on_drive_event(const canp::PairEvent& e) {
     drive_.state = s.state;
     drive_.counter = s.counter;
     drive_.pair_time_us = e.time_us;
+    drive_.in_sequence = e.in_sequence;
   }
 }
 
@@ -152,8 +153,10 @@ void VirtualPlc::drain(std::uint64_t now_us) {
     // PLC's counter may have jumped when its producer (re)started.
     drive_rx_.reset(now_us);
     drive_.command = canp::kSafeTorqueOff;
+    drive_.in_sequence = false;
   }
-  drive_.torque_permitted = drive_.command == canp::kTorquePermitted &&
+  // The first pair after a resynchronisation only sets the counter (see sim/drive.hpp).
+  drive_.torque_permitted = drive_.command == canp::kTorquePermitted && drive_.in_sequence &&
                             !drive_rx_.timed_out(now_us) && drive_rx_.has_accepted();
 }
 

@@ -23,7 +23,10 @@ namespace plc {
 
 /// What a drive on the field bus sees of the STO pair at a moment.
 struct DriveView {
-  bool torque_permitted{false};  ///< a valid pair with 0xA5, not older than SCT
+  /// A valid pair with 0xA5, not older than SCT, in sequence after the one before it.
+  bool torque_permitted{false};
+  /// The held pair followed an accepted one: not the first after power-up or a resynchronisation.
+  bool in_sequence{false};
   std::uint8_t command{canp::kSafeTorqueOff};
   std::uint8_t state{canp::state_byte(PlcState::kStartup)};  ///< the pair's state byte
   std::uint8_t counter{0U};

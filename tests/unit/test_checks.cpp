@@ -276,6 +276,18 @@ void an_infinite_velocity_of_a_joint_past_every_monitored_capsule_fails_the_appr
   expect_bit(check(s), canp::kVerdictRelVel, false);
 }
 
+void an_infinite_velocity_that_moves_every_monitored_point_away_fails_the_approach_check(
+    void** /*state*/) {
+  // Only the elbow capsule is monitored, and in this pose joint 2 moves both
+  // its ends with no zero component: the approach is -inf, not NaN.
+  plc::CellConfig c = testcells::shipped();
+  c.op.monitored_mask = 1U << 2U;
+  plc::JointStateSi s;
+  s.q_rad = {1.3174, 0.8352, 0.6479, 0.9083, -1.2216, 0.0545};
+  s.qd_rad_s[1] = -std::numeric_limits<double>::infinity();
+  expect_bit(check(c, s), canp::kVerdictRelVel, false);
+}
+
 void an_infinite_acceleration_fails_the_acceleration_check(void** /*state*/) {
   plc::JointStateSi s;
   s.qdd_rad_s2[0] = std::numeric_limits<double>::infinity();
@@ -328,6 +340,8 @@ int main() {
           a_nan_velocity_of_a_joint_past_every_monitored_capsule_fails_the_approach_check),
       cmocka_unit_test(
           an_infinite_velocity_of_a_joint_past_every_monitored_capsule_fails_the_approach_check),
+      cmocka_unit_test(
+          an_infinite_velocity_that_moves_every_monitored_point_away_fails_the_approach_check),
       cmocka_unit_test(an_infinite_acceleration_fails_the_acceleration_check),
       cmocka_unit_test(a_nan_position_fails_every_check_that_uses_the_pose),
       cmocka_unit_test(a_resting_robot_in_the_reference_pose_passes_everything),

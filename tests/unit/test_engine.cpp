@@ -241,6 +241,36 @@ void a_lone_sto_half_takes_torque_off_at_the_drive_when_srvt_passes(void** /*sta
   assert_false(r.plc->drive().torque_permitted);
 }
 
+void a_drive_never_takes_a_repeated_last_pair_after_its_resynchronisation_for_fresh(
+    void** /*state*/) {
+  // Both channels fall silent; the bus keeps repeating their last pair (a
+  // stuck transmitter). The drive rejects each repetition, resynchronises
+  // after SCT and takes the next one, which must not release torque.
+  Rig r;
+  r.start_running();
+  r.plc->silence(plc::ChannelId::kA);
+  r.plc->silence(plc::ChannelId::kB);
+  canp::StoSample last;
+  last.command = canp::kTorquePermitted;
+  last.state = kRun;
+  last.counter = r.plc->drive().counter;
+  canp::FramePair pair;
+  canp::encode_sto(last, pair);
+  const std::uint64_t from_us = r.plc->now_us() + 500U;
+  const std::uint32_t rejected_before = r.plc->drive().rejections;
+  for (std::uint64_t k = 0U; k < 20U; ++k) {
+    const std::uint64_t at_us = from_us + k * kT;
+    assert_true(r.plc->inject(pair.normal, at_us));
+    assert_true(r.plc->inject(pair.inverted, at_us + 100U));
+    r.plc->run_until(at_us + 200U);
+    assert_false(r.plc->drive().torque_permitted);
+  }
+  // Repetitions were refused and at least one was taken after a timeout.
+  assert_true(r.plc->drive().rejections > rejected_before);
+  assert_int_equal(r.plc->drive().counter, last.counter);
+  assert_false(r.plc->drive().in_sequence);
+}
+
 void a_peer_verdict_exactly_at_the_deadline_counts(void** /*state*/) {
   Rig r{kT / 4U * 3U};  // the link takes exactly the peer deadline (3T/4)
   r.start_running();
@@ -1185,6 +1215,8 @@ int main() {
       cmocka_unit_test(an_emergency_stop_latches_like_a_trip),
       cmocka_unit_test(a_silenced_channel_takes_torque_off_at_the_drive_within_sct),
       cmocka_unit_test(a_lone_sto_half_takes_torque_off_at_the_drive_when_srvt_passes),
+      cmocka_unit_test(
+          a_drive_never_takes_a_repeated_last_pair_after_its_resynchronisation_for_fresh),
       cmocka_unit_test(a_peer_verdict_exactly_at_the_deadline_counts),
       cmocka_unit_test(a_peer_verdict_1_us_after_the_deadline_is_missing),
       cmocka_unit_test(a_channels_vote_is_pending_from_its_verdict_until_the_peers_verdict_arrives),

@@ -4,7 +4,8 @@
  * only while a valid STO pair with 0xA5 not older than SCT is held; no pair,
  * 0x00 or another command, a missing half, a wrong inversion, a wrong CRC or
  * counter, a wrong DLC, an undefined state byte, an SCT timeout all mean
- * torque off; after a timeout the receiver resynchronises.
+ * torque off; after a timeout the receiver resynchronises, and the first pair
+ * after power-up or a resynchronisation only sets the counter.
  */
 #include "can_protocol/icd.hpp"
 #include "sim/drive.hpp"
@@ -32,14 +33,23 @@ void feed(sim::StoDrive& d, const canp::FramePair& p, std::uint64_t t) {
   d.advance_to(t + 50U);
 }
 
-sim::StoDrive fresh() {
+/// A drive just powered up: it holds no pair, its receiver takes any counter.
+sim::StoDrive powered_up() {
   sim::StoDrive d;
-  assert_true(d.configure(kSrvt_us, kSct_us, kT0));
+  assert_true(d.configure(kSrvt_us, kSct_us, kT0 - 8000U));
+  return d;
+}
+
+/// A drive in step with the PLC: it took the start-up pair with counter 0.
+sim::StoDrive fresh() {
+  sim::StoDrive d = powered_up();
+  feed(d, sto(canp::kSafeTorqueOff, 0U, canp::state_byte(canp::PlcState::kStartup)), kT0 - 4000U);
+  (void)d.take_changes();
   return d;
 }
 
 void without_any_pair_torque_is_off(void** /*state*/) {
-  sim::StoDrive d = fresh();
+  sim::StoDrive d = powered_up();
   d.advance_to(kT0 + 5000U);
   assert_false(d.torque_permitted());
   assert_false(d.last_pair().valid);
@@ -47,10 +57,10 @@ void without_any_pair_torque_is_off(void** /*state*/) {
 
 void a_valid_pair_with_a5_permits_torque(void** /*state*/) {
   sim::StoDrive d = fresh();
-  feed(d, sto(canp::kTorquePermitted, 7U), kT0 + 1000U);
+  feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
   assert_true(d.torque_permitted());
   assert_int_equal(d.last_pair().sample.state, kRun);
-  assert_int_equal(d.last_pair().sample.counter, 7U);
+  assert_int_equal(d.last_pair().sample.counter, 1U);
   const sim::TorqueChanges c = d.take_changes();
   assert_true(c.went_on);
   assert_int_equal(c.last_on_us, kT0 + 1050U);
@@ -102,24 +112,24 @@ void the_channels_halves_of_two_cycles_back_to_back_keep_torque_on(void** /*stat
   // After a stall channel A sends its halves of two cycles before channel
   // B's: two valid pairs, torque stays on, nothing is rejected.
   sim::StoDrive d = fresh();
-  feed(d, sto(canp::kTorquePermitted, 5U), kT0);
-  const canp::FramePair p6 = sto(canp::kTorquePermitted, 6U);
-  const canp::FramePair p7 = sto(canp::kTorquePermitted, 7U);
+  feed(d, sto(canp::kTorquePermitted, 1U), kT0);
+  const canp::FramePair p6 = sto(canp::kTorquePermitted, 2U);
+  const canp::FramePair p7 = sto(canp::kTorquePermitted, 3U);
   d.on_frame(p6.normal, kT0 + 4000U);
   d.on_frame(p7.normal, kT0 + 4200U);
   d.on_frame(p6.inverted, kT0 + 4400U);
   d.on_frame(p7.inverted, kT0 + 4500U);
   d.advance_to(kT0 + 4500U + kSrvt_us + 1U);
   assert_true(d.torque_permitted());
-  assert_int_equal(d.last_pair().sample.counter, 7U);
+  assert_int_equal(d.last_pair().sample.counter, 3U);
   assert_int_equal(d.stats().torque_losses, 0U);
 }
 
 void each_half_left_waiting_takes_torque_off_at_its_own_srvt(void** /*state*/) {
   sim::StoDrive d = fresh();
-  feed(d, sto(canp::kTorquePermitted, 5U), kT0);
-  d.on_frame(sto(canp::kTorquePermitted, 6U).normal, kT0 + 1000U);
-  d.on_frame(sto(canp::kTorquePermitted, 7U).normal, kT0 + 1500U);
+  feed(d, sto(canp::kTorquePermitted, 1U), kT0);
+  d.on_frame(sto(canp::kTorquePermitted, 2U).normal, kT0 + 1000U);
+  d.on_frame(sto(canp::kTorquePermitted, 3U).normal, kT0 + 1500U);
   const auto expired = [&d]() {
     return d.receiver().diagnostics().count(canp::Rejection::kSrvtTimeout);
   };
@@ -195,9 +205,38 @@ void a_pair_older_than_sct_takes_torque_off_and_the_receiver_resynchronises(void
   assert_false(d.torque_permitted());
   assert_int_equal(d.take_changes().first_off_us, accepted + kSct_us + 1U);
   assert_int_equal(d.stats().timeouts, 1U);
-  // After the reset any counter is accepted: the PLC's 200 after our 1.
+  // After the reset any counter is accepted: the PLC's 200 after our 1. That
+  // pair only sets the counter; torque comes with the next one in sequence.
   feed(d, sto(canp::kTorquePermitted, 200U), accepted + kSct_us + 3000U);
+  assert_int_equal(d.stats().accepted, 3U);
+  assert_false(d.torque_permitted());
+  feed(d, sto(canp::kTorquePermitted, 201U), accepted + kSct_us + 7000U);
   assert_true(d.torque_permitted());
+}
+
+void the_first_pair_after_power_up_only_sets_the_counter(void** /*state*/) {
+  sim::StoDrive d = powered_up();
+  feed(d, sto(canp::kTorquePermitted, 7U), kT0);
+  assert_true(d.last_pair().valid);
+  assert_false(d.torque_permitted());
+  feed(d, sto(canp::kTorquePermitted, 8U), kT0 + 4000U);
+  assert_true(d.torque_permitted());
+}
+
+void a_sender_stuck_on_its_last_a5_pair_never_releases_torque_again(void** /*state*/) {
+  // Every repetition is rejected; each SCT timeout resynchronises the
+  // receiver, and the repetition it then accepts must not count as fresh.
+  sim::StoDrive d = fresh();
+  const canp::FramePair stuck = sto(canp::kTorquePermitted, 1U);
+  feed(d, stuck, kT0);
+  assert_true(d.torque_permitted());
+  for (std::uint64_t k = 1U; k <= 50U; ++k) {
+    feed(d, stuck, kT0 + k * 4000U);
+    assert_false(d.torque_permitted());
+  }
+  assert_true(d.stats().timeouts >= 5U);
+  assert_true(d.stats().accepted >= 7U);  // the start-up pair, the first, one after each timeout
+  assert_int_equal(d.stats().torque_offs, 1U);
 }
 
 void a_timeout_that_takes_torque_off_is_counted_as_lost_with_its_time(void** /*state*/) {
@@ -264,6 +303,8 @@ int main() {
       cmocka_unit_test(a_wrong_dlc_takes_torque_off),
       cmocka_unit_test(an_undefined_state_byte_takes_torque_off),
       cmocka_unit_test(a_pair_older_than_sct_takes_torque_off_and_the_receiver_resynchronises),
+      cmocka_unit_test(the_first_pair_after_power_up_only_sets_the_counter),
+      cmocka_unit_test(a_sender_stuck_on_its_last_a5_pair_never_releases_torque_again),
       cmocka_unit_test(a_timeout_that_takes_torque_off_is_counted_as_lost_with_its_time),
       cmocka_unit_test(a_rejected_pair_that_takes_torque_off_is_counted_as_lost_with_its_cause),
       cmocka_unit_test(a_commanded_torque_off_is_no_loss),

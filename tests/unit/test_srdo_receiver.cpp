@@ -204,6 +204,18 @@ void a_reset_accepts_any_counter_again(void** /*state*/) {
   assert_int_equal(static_cast<int>(e.kind), static_cast<int>(Kind::kAccepted));
 }
 
+void only_a_pair_that_follows_an_accepted_one_is_in_sequence(void** /*state*/) {
+  canp::SrdoReceiver rx = axis1();
+  const canp::PairEvent first = feed(rx, encoder_pair(1U, 7U), kT0);
+  assert_int_equal(static_cast<int>(first.kind), static_cast<int>(Kind::kAccepted));
+  assert_false(first.in_sequence);
+  assert_true(feed(rx, encoder_pair(1U, 8U), kT0 + 4000U).in_sequence);
+  rx.reset(kT0 + 7000U);
+  const canp::PairEvent after_reset = feed(rx, encoder_pair(1U, 9U), kT0 + 8000U);
+  assert_int_equal(static_cast<int>(after_reset.kind), static_cast<int>(Kind::kAccepted));
+  assert_false(after_reset.in_sequence);
+}
+
 void halves_exactly_srvt_apart_are_accepted(void** /*state*/) {
   canp::SrdoReceiver rx = axis1();
   const canp::PairEvent e = feed(rx, encoder_pair(1U, 7U), kT0, kSrvt);
@@ -595,6 +607,7 @@ int main() {
       cmocka_unit_test(an_older_counter_is_rejected_as_skipped),
       cmocka_unit_test(a_rejected_counter_does_not_move_the_sequence),
       cmocka_unit_test(a_reset_accepts_any_counter_again),
+      cmocka_unit_test(only_a_pair_that_follows_an_accepted_one_is_in_sequence),
       cmocka_unit_test(halves_exactly_srvt_apart_are_accepted),
       cmocka_unit_test(halves_1_us_more_than_srvt_apart_are_rejected),
       cmocka_unit_test(a_frame_after_a_half_expired_says_so),

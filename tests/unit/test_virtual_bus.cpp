@@ -123,6 +123,22 @@ void a_filter_keeps_out_other_ids_but_not_error_frames(void** /*state*/) {
   expect_nothing(t.b);
 }
 
+void a_filter_keeps_out_an_extended_frame_whose_id_it_matches(void** /*state*/) {
+  // As the real ports: a filter is for standard identifiers only.
+  Bench t;
+  const hal::CanFilter f{0x101U, 0x7FFU};
+  assert_int_equal(static_cast<int>(t.b->set_filters(&f, 1U)), 0);
+  hal::CanFrame ext = frame(0x101U, "01");
+  ext.flags = hal::kFlagExtended;
+  (void)t.a->send(ext);
+  (void)t.a->send(frame(0x101U, "02"));
+  t.bus.advance_to(100U);
+  const hal::RxFrame got = must_receive(t.b);
+  assert_int_equal(got.frame.flags, 0U);
+  assert_int_equal(got.frame.data[0], 0x02U);
+  expect_nothing(t.b);
+}
+
 void more_filters_than_the_port_holds_are_refused(void** /*state*/) {
   Bench t;
   std::array<hal::CanFilter, hal::kMaxFilters + 1U> f{};
@@ -258,6 +274,7 @@ int main() {
       cmocka_unit_test(a_standard_frame_wins_over_an_extended_one_with_the_same_base_id),
       cmocka_unit_test(frames_of_equal_time_and_id_keep_their_sending_order),
       cmocka_unit_test(a_filter_keeps_out_other_ids_but_not_error_frames),
+      cmocka_unit_test(a_filter_keeps_out_an_extended_frame_whose_id_it_matches),
       cmocka_unit_test(more_filters_than_the_port_holds_are_refused),
       cmocka_unit_test(the_drop_hook_loses_only_the_chosen_cob_id),
       cmocka_unit_test(the_skip_and_count_of_a_hook_choose_which_frames_it_hits),
