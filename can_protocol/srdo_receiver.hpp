@@ -132,10 +132,12 @@ struct PairEvent {
   /// on_frame() only: a waiting half of this object expired (srvt_timeout)
   /// when time advanced to this frame, before the frame was taken.
   bool half_expired{false};
-  /// kAccepted only: the counter followed the one accepted before it. False
-  /// for the first pair after configure() or reset(), taken with any
-  /// counter: it proves nothing about freshness (a stuck sender's one old
-  /// pair looks the same), so a consumer that acts on it may wait for the next.
+  /// kAccepted only: the counter followed the counter last taken (of an
+  /// accepted pair, or of one refused only for its content, whose sequence
+  /// is intact). False for the first pair after configure() or reset(),
+  /// taken with any counter: it proves nothing about freshness (a stuck
+  /// sender's one old pair looks the same), so a consumer that acts on it
+  /// may wait for the next.
   bool in_sequence{false};
 };
 

@@ -81,9 +81,10 @@ CheckResult Checker::evaluate(const JointState& state) const {
     const double d =
         closest_segment_segment(f.point[k], f.point[k + 1U], axis_lo, axis_hi).distance_m -
         params_.capsule_radius_m[k] - params_.operator_radius_m;
-    // Any non-finite distance fails, +inf too (docs/CHECKS.md).
+    // Any non-finite distance fails, +inf too (docs/CHECKS.md); the worst
+    // reported is the least distance, or NaN.
     r.rel_dist_ok = r.rel_dist_ok && std::isfinite(d) && d >= limits_.min_distance_m;
-    if (!std::isfinite(d) || d < r.min_distance_m) {
+    if (std::isnan(d) || d < r.min_distance_m) {
       r.min_distance_m = d;
       r.min_distance_capsule = static_cast<std::uint8_t>(k + 1U);
     }
@@ -107,7 +108,7 @@ CheckResult Checker::evaluate(const JointState& state) const {
     // -inf too fails: an infinite rate moving the point away is no measurement.
     r.rel_vel_ok =
         r.rel_vel_ok && std::isfinite(approach) && approach <= limits_.max_rel_velocity_m_s;
-    if (!std::isfinite(approach) || approach > r.max_approach_m_s) {
+    if (std::isnan(approach) || approach > r.max_approach_m_s) {
       r.max_approach_m_s = approach;
       r.max_approach_point = static_cast<std::uint8_t>(i);
     }

@@ -25,7 +25,7 @@ namespace plc {
 struct DriveView {
   /// A valid pair with 0xA5, not older than SCT, in sequence after the one before it.
   bool torque_permitted{false};
-  /// The held pair followed an accepted one: not the first after power-up or a resynchronisation.
+  /// The held pair followed the counter last taken: not the first after power-up or a resync.
   bool in_sequence{false};
   std::uint8_t command{canp::kSafeTorqueOff};
   std::uint8_t state{canp::state_byte(PlcState::kStartup)};  ///< the pair's state byte

@@ -267,6 +267,7 @@ void a_drive_never_takes_a_repeated_last_pair_after_its_resynchronisation_for_fr
   }
   // Repetitions were refused and at least one was taken after a timeout.
   assert_true(r.plc->drive().rejections > rejected_before);
+  assert_true(r.plc->drive().pair_time_us > from_us);
   assert_int_equal(r.plc->drive().counter, last.counter);
   assert_false(r.plc->drive().in_sequence);
 }

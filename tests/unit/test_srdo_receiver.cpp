@@ -204,7 +204,7 @@ void a_reset_accepts_any_counter_again(void** /*state*/) {
   assert_int_equal(static_cast<int>(e.kind), static_cast<int>(Kind::kAccepted));
 }
 
-void only_a_pair_that_follows_an_accepted_one_is_in_sequence(void** /*state*/) {
+void only_a_pair_that_follows_the_counter_last_taken_is_in_sequence(void** /*state*/) {
   canp::SrdoReceiver rx = axis1();
   const canp::PairEvent first = feed(rx, encoder_pair(1U, 7U), kT0);
   assert_int_equal(static_cast<int>(first.kind), static_cast<int>(Kind::kAccepted));
@@ -214,6 +214,22 @@ void only_a_pair_that_follows_an_accepted_one_is_in_sequence(void** /*state*/) {
   const canp::PairEvent after_reset = feed(rx, encoder_pair(1U, 9U), kT0 + 8000U);
   assert_int_equal(static_cast<int>(after_reset.kind), static_cast<int>(Kind::kAccepted));
   assert_false(after_reset.in_sequence);
+}
+
+void a_pair_refused_for_its_content_after_a_reset_still_sets_the_counter_for_the_next(
+    void** /*state*/) {
+  // Its CRC and inversion are good: the producer's sequence is intact, so the
+  // next valid pair follows the counter it set.
+  canp::SrdoReceiver rx = canp::SrdoReceiver{};
+  assert_true(rx.configure(canp::SrdoConfig{canp::kStoCobId, canp::kStoDlc, kSrvt, kSct}, kT0));
+  canp::FramePair bad;
+  canp::encode_sto(canp::StoSample{canp::kTorquePermitted, 7U, 5U}, bad);
+  expect_rejected(feed(rx, bad, kT0), Rejection::kInvalidContent);
+  canp::FramePair good;
+  canp::encode_sto(canp::StoSample{canp::kTorquePermitted, 0U, 6U}, good);
+  const canp::PairEvent e = feed(rx, good, kT0 + 4000U);
+  assert_int_equal(static_cast<int>(e.kind), static_cast<int>(Kind::kAccepted));
+  assert_true(e.in_sequence);
 }
 
 void halves_exactly_srvt_apart_are_accepted(void** /*state*/) {
@@ -607,7 +623,9 @@ int main() {
       cmocka_unit_test(an_older_counter_is_rejected_as_skipped),
       cmocka_unit_test(a_rejected_counter_does_not_move_the_sequence),
       cmocka_unit_test(a_reset_accepts_any_counter_again),
-      cmocka_unit_test(only_a_pair_that_follows_an_accepted_one_is_in_sequence),
+      cmocka_unit_test(only_a_pair_that_follows_the_counter_last_taken_is_in_sequence),
+      cmocka_unit_test(
+          a_pair_refused_for_its_content_after_a_reset_still_sets_the_counter_for_the_next),
       cmocka_unit_test(halves_exactly_srvt_apart_are_accepted),
       cmocka_unit_test(halves_1_us_more_than_srvt_apart_are_rejected),
       cmocka_unit_test(a_frame_after_a_half_expired_says_so),

@@ -190,12 +190,13 @@ void a_peer_alternating_between_missing_and_disagreeing_keeps_torque_off_through
     } else {
       in.peer_bits = static_cast<std::uint8_t>(canp::kVerdictAllSafe & ~canp::kVerdictRelDist);
     }
-    in.reset_pressed = (k % 4U) < 2U;  // a rising edge on a missing and on a disagreeing vote
+    in.reset_pressed = (k % 3U) == 0U;  // edges at 3, 6, 9, ...: disagreeing and missing votes
     const plc::VoteOutput out = v.step(in);
     assert_false(out.torque_permitted);
     assert_int_equal(static_cast<int>(out.state), static_cast<int>(PlcState::kTripped));
   }
-  VoteInput r = good(8000U + 40U * 4000U);
+  (void)v.step(good(8000U + 40U * 4000U));  // agreeing again, the button released
+  VoteInput r = good(8000U + 41U * 4000U);
   r.reset_pressed = true;
   assert_int_equal(static_cast<int>(v.step(r).state), static_cast<int>(PlcState::kRun));
 }
