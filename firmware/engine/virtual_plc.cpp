@@ -155,7 +155,8 @@ void VirtualPlc::drain(std::uint64_t now_us) {
     drive_.command = canp::kSafeTorqueOff;
     drive_.in_sequence = false;
   }
-  // The first pair after a resynchronisation only sets the counter (see sim/drive.hpp).
+  // The first pair after a resynchronisation only sets the counter: a sender
+  // stuck on its last 0xA5 pair must not release torque once every SCT.
   drive_.torque_permitted = drive_.command == canp::kTorquePermitted && drive_.in_sequence &&
                             !drive_rx_.timed_out(now_us) && drive_rx_.has_accepted();
 }

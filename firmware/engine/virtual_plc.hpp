@@ -23,7 +23,7 @@ namespace plc {
 
 /// What a drive on the field bus sees of the STO pair at a moment.
 struct DriveView {
-  /// A valid pair with 0xA5, not older than SCT, in sequence after the one before it.
+  /// A valid pair with 0xA5, not older than SCT, and in sequence.
   bool torque_permitted{false};
   /// The held pair followed the counter last taken: not the first after power-up or a resync.
   bool in_sequence{false};
