@@ -40,18 +40,20 @@ hal::Expected<void, StartRefusal> VirtualPlc::init(const CellConfig& cell, const
   link_.set_latency_us(latency_us);
   field_.clock().advance_to(start_us);
   link_.clock().advance_to(start_us);
-  a_field_ = field_.attach();
-  b_field_ = field_.attach();
+  Node& a = nodes_[0];
+  Node& b = nodes_[1];
+  a.field = field_.attach();
+  b.field = field_.attach();
   drive_port_ = field_.attach();
-  a_link_ = link_.attach();
-  b_link_ = link_.attach();
+  a.link = link_.attach();
+  b.link = link_.attach();
   sct_us_ = cell.cycle.sct_us;
-  events_a_ = events_a;
-  events_b_ = events_b;
+  a.events = events_a;
+  b.events = events_b;
   const hal::CanFilter sto[] = {{canp::kStoCobId, 0x7FFU},
                                 {canp::inverted_cob_id(canp::kStoCobId), 0x7FFU}};
-  if (a_field_ == nullptr || b_field_ == nullptr || drive_port_ == nullptr || a_link_ == nullptr ||
-      b_link_ == nullptr || drive_port_->set_filters(sto, 2U) != hal::CanStatus::kOk) {
+  if (a.field == nullptr || b.field == nullptr || drive_port_ == nullptr || a.link == nullptr ||
+      b.link == nullptr || drive_port_->set_filters(sto, 2U) != hal::CanStatus::kOk) {
     return refused_by("the virtual buses refused a port or the drives' filters");
   }
   if (!drive_rx_.configure(
@@ -59,20 +61,19 @@ hal::Expected<void, StartRefusal> VirtualPlc::init(const CellConfig& cell, const
           start_us)) {
     return refused_by("the drives' STO receiver refused cycle.srvt_ms or cycle.sct_ms");
   }
-  if (hal::Expected<void, StartRefusal> a =
-          a_.init(cell, ChannelId::kA, core_a_, *a_field_, *a_link_, start_us);
-      !a) {
-    return a;
+  if (hal::Expected<void, StartRefusal> started =
+          a.engine.init(cell, ChannelId::kA, core_a_, *a.field, *a.link, start_us);
+      !started) {
+    return started;
   }
-  return b_.init(cell_b, ChannelId::kB, core_b_, *b_field_, *b_link_, start_us);
+  return b.engine.init(cell_b, ChannelId::kB, core_b_, *b.field, *b.link, start_us);
 }
 
 void VirtualPlc::drain_events() {
-  if (events_a_ != nullptr) {
-    (void)a_.drain_events(*events_a_);
-  }
-  if (events_b_ != nullptr) {
-    (void)b_.drain_events(*events_b_);
+  for (Node& n : nodes_) {
+    if (n.events != nullptr) {
+      (void)n.engine.drain_events(*n.events);
+    }
   }
 }
 
@@ -97,9 +98,7 @@ void VirtualPlc::on_drive_event(const canp::PairEvent& e) {
   }
 }
 
-bool VirtualPlc::runs(ChannelId id, std::uint64_t now_us) {
-  const bool is_a = id == ChannelId::kA;
-  std::uint64_t& held_until_us = is_a ? a_held_until_us_ : b_held_until_us_;
+bool VirtualPlc::Node::runs(std::uint64_t now_us) {
   if (held_until_us == 0U) {
     return true;
   }
@@ -108,44 +107,42 @@ bool VirtualPlc::runs(ChannelId id, std::uint64_t now_us) {
   }
   held_until_us = 0U;
   // The end of a hold: the link's queue first, as the Linux process takes it.
-  CycleEngine& woken = is_a ? a_ : b_;
-  deliver(is_a ? *a_link_ : *b_link_, is_a ? a_alive_ : b_alive_,
-          [&woken](const hal::RxFrame& rx) { woken.on_link_frame(rx); });
+  deliver(*link, alive, [this](const hal::RxFrame& rx) { engine.on_link_frame(rx); });
   return true;
 }
 
-std::uint64_t VirtualPlc::next_for(ChannelId id, std::uint64_t t_us) const {
-  const bool is_a = id == ChannelId::kA;
-  if (!(is_a ? a_alive_ : b_alive_)) {
+std::uint64_t VirtualPlc::Node::next_us(std::uint64_t t_us) const {
+  if (!alive) {
     return t_us;
   }
-  const std::uint64_t held_until_us = is_a ? a_held_until_us_ : b_held_until_us_;
-  return held_until_us != 0U ? held_until_us : (is_a ? a_ : b_).next_deadline_us();
+  return held_until_us != 0U ? held_until_us : engine.next_deadline_us();
 }
 
 void VirtualPlc::drain(std::uint64_t now_us) {
-  const bool a_runs = runs(ChannelId::kA, now_us);
-  const bool b_runs = runs(ChannelId::kB, now_us);
-  if (a_runs) {
-    deliver(*a_field_, a_alive_, [this](const hal::RxFrame& rx) { a_.on_field_frame(rx); });
+  std::array<bool, 2> running{};
+  for (std::size_t i = 0U; i < nodes_.size(); ++i) {
+    running[i] = nodes_[i].runs(now_us);
   }
-  if (b_runs) {
-    deliver(*b_field_, b_alive_, [this](const hal::RxFrame& rx) { b_.on_field_frame(rx); });
+  // Both channels' field queues, then both link queues, then the drive's.
+  for (std::size_t i = 0U; i < nodes_.size(); ++i) {
+    Node& n = nodes_[i];
+    if (running[i]) {
+      deliver(*n.field, n.alive, [&n](const hal::RxFrame& rx) { n.engine.on_field_frame(rx); });
+    }
   }
-  if (a_runs) {
-    deliver(*a_link_, a_alive_, [this](const hal::RxFrame& rx) { a_.on_link_frame(rx); });
-  }
-  if (b_runs) {
-    deliver(*b_link_, b_alive_, [this](const hal::RxFrame& rx) { b_.on_link_frame(rx); });
+  for (std::size_t i = 0U; i < nodes_.size(); ++i) {
+    Node& n = nodes_[i];
+    if (running[i]) {
+      deliver(*n.link, n.alive, [&n](const hal::RxFrame& rx) { n.engine.on_link_frame(rx); });
+    }
   }
   deliver(*drive_port_, true, [this](const hal::RxFrame& rx) {
     on_drive_event(drive_rx_.on_frame(rx.frame, rx.rx_time_us));
   });
-  if (a_alive_ && a_runs) {
-    a_.poll(now_us);
-  }
-  if (b_alive_ && b_runs) {
-    b_.poll(now_us);
+  for (std::size_t i = 0U; i < nodes_.size(); ++i) {
+    if (nodes_[i].alive && running[i]) {
+      nodes_[i].engine.poll(now_us);
+    }
   }
   on_drive_event(drive_rx_.poll(now_us));
   if (drive_rx_.timed_out(now_us) && drive_rx_.has_accepted()) {
@@ -164,8 +161,7 @@ void VirtualPlc::drain(std::uint64_t now_us) {
 void VirtualPlc::run_until(std::uint64_t t_us) {
   for (std::size_t step = 0U; step < kMaxStepsPerRun; ++step) {
     const std::uint64_t candidates[] = {t_us, field_.next_delivery_us(), link_.next_delivery_us(),
-                                        next_for(ChannelId::kA, t_us),
-                                        next_for(ChannelId::kB, t_us)};
+                                        nodes_[0].next_us(t_us), nodes_[1].next_us(t_us)};
     std::uint64_t next = *std::min_element(std::begin(candidates), std::end(candidates));
     const std::uint64_t now = field_.clock().now_us();
     next = next < now ? now : next;

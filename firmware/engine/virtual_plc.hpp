@@ -63,7 +63,7 @@ class VirtualPlc {
   void run_until(std::uint64_t t_us);
 
   /// Stop channel B (or A) taking part: it neither receives nor sends from now on.
-  void silence(ChannelId id) { (id == ChannelId::kA ? a_alive_ : b_alive_) = false; }
+  void silence(ChannelId id) { node(id).alive = false; }
 
   /**
    * @brief Hold channel @p id up until @p until_us, as its system might hold
@@ -71,23 +71,32 @@ class VirtualPlc {
    * neither takes frames nor lets time pass. At @p until_us it takes the
    * link's queue, then the field's, then polls, as the Linux process does.
    */
-  void hold(ChannelId id, std::uint64_t until_us) {
-    (id == ChannelId::kA ? a_held_until_us_ : b_held_until_us_) = until_us;
-  }
+  void hold(ChannelId id, std::uint64_t until_us) { node(id).held_until_us = until_us; }
 
-  [[nodiscard]] CycleEngine& engine(ChannelId id) { return id == ChannelId::kA ? a_ : b_; }
+  [[nodiscard]] CycleEngine& engine(ChannelId id) { return node(id).engine; }
   [[nodiscard]] const DriveView& drive() const { return drive_; }
   [[nodiscard]] std::uint64_t now_us() const { return field_.clock().now_us(); }
   [[nodiscard]] hal::VirtualBus& field_bus() { return field_; }
   [[nodiscard]] hal::VirtualBus& link_bus() { return link_; }
 
  private:
+  /// One channel as the virtual set-up runs it: its engine, its ports, its sink.
+  struct Node {
+    CycleEngine engine{};
+    hal::VirtualPort* field{nullptr};
+    hal::VirtualPort* link{nullptr};
+    EventSink* events{nullptr};
+    bool alive{true};                 ///< false once silenced
+    std::uint64_t held_until_us{0U};  ///< 0: not held up
+    /// Takes part in this drain (not held up); at the end of a hold it has
+    /// taken its link's queue.
+    [[nodiscard]] bool runs(std::uint64_t now_us);
+    /// The time it next has something to do (its deadline or the end of its hold).
+    [[nodiscard]] std::uint64_t next_us(std::uint64_t t_us) const;
+  };
+
+  [[nodiscard]] Node& node(ChannelId id) { return id == ChannelId::kA ? nodes_[0] : nodes_[1]; }
   void drain(std::uint64_t now_us);
-  /// Channel @p id takes part in this drain (not held up); at the end of a
-  /// hold it has taken its link's queue.
-  [[nodiscard]] bool runs(ChannelId id, std::uint64_t now_us);
-  /// The time channel @p id next has something to do (its deadline or the end of its hold).
-  [[nodiscard]] std::uint64_t next_for(ChannelId id, std::uint64_t t_us) const;
   /// What the drive makes of what its STO receiver reports (a frame taken, or time passed).
   void on_drive_event(const canp::PairEvent& e);
   /// The front end's step: each engine's events to its sink (if any).
@@ -95,21 +104,10 @@ class VirtualPlc {
 
   hal::VirtualBus field_{};
   hal::VirtualBus link_{};
-  hal::VirtualPort* a_field_{nullptr};
-  hal::VirtualPort* b_field_{nullptr};
   hal::VirtualPort* drive_port_{nullptr};
-  hal::VirtualPort* a_link_{nullptr};
-  hal::VirtualPort* b_link_{nullptr};
   CoreA core_a_{};
   CoreB core_b_{};
-  CycleEngine a_{};
-  CycleEngine b_{};
-  EventSink* events_a_{nullptr};
-  EventSink* events_b_{nullptr};
-  bool a_alive_{true};
-  bool b_alive_{true};
-  std::uint64_t a_held_until_us_{0U};
-  std::uint64_t b_held_until_us_{0U};
+  std::array<Node, 2> nodes_{};  ///< channel A, then B: the order of every step
   canp::SrdoReceiver drive_rx_{};
   std::uint32_t sct_us_{0U};
   DriveView drive_{};
