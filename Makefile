@@ -109,7 +109,9 @@ TESTS := $(patsubst tests/unit/%.cpp,$(TESTBIN)/%,$(TEST_SRC))
 # Suites that need vcan: run-tests starts them inside scripts/with-vcan.
 VCAN_TESTS := $(patsubst tests/vcan/%.cpp,$(TESTBIN)/vcan/%,$(VCAN_TEST_SRC))
 
-all: $(APPS) $(SIM_APP) $(TESTS) $(VCAN_TESTS) vcan-guest target target-board
+# A preloaded shim that makes a process's clock reads fail (tests/vcan).
+VCAN_SHIMS := $(TESTBIN)/vcan/shims/clock_fail.so
+all: $(APPS) $(SIM_APP) $(TESTS) $(VCAN_TESTS) $(VCAN_SHIMS) vcan-guest target target-board
 
 # ---------------------------------------------------------------- vcan guest
 # What scripts/with-vcan's guests need from the build, always under
@@ -221,6 +223,11 @@ $(VCAN_TESTS): $(TESTBIN)/vcan/%: $(OBJ)/tests/vcan/%.o $(TEST_SUPPORT_OBJ) $(LI
 	@mkdir -p $(@D)
 	@echo "  LD    $@"
 	$(Q)$(CXX_A) $(LDFLAGS) $< $(TEST_SUPPORT_OBJ) $(LIB_TOOLS) $(PROJECT_LIBS) $(LDLIBS) -lcmocka -o $@
+
+$(TESTBIN)/vcan/shims/%.so: tests/vcan/shims/%.c
+	@mkdir -p $(@D)
+	@echo "  CC    $@"
+	$(Q)gcc $(HOST_CFLAGS) -shared -fPIC $< -ldl -o $@.tmp && mv $@.tmp $@
 
 -include $(shell find $(OBJ) -name '*.d' 2>/dev/null)
 

@@ -4,6 +4,7 @@
  */
 #include "hal/linux_clock.hpp"
 
+#include <atomic>
 #include <cerrno>
 #include <ctime>
 
@@ -13,23 +14,47 @@ namespace {
 constexpr std::uint64_t kUsPerS = 1000000U;
 constexpr std::uint64_t kNsPerUs = 1000U;
 
-std::uint64_t read_us(clockid_t id) {
+// Process-wide: the ports read the clock through their own temporaries.
+std::atomic<int> g_first_failure{0};
+
+bool read_us(clockid_t id, std::uint64_t& out_us) {
   timespec ts{};
-  if (clock_gettime(id, &ts) != 0) {
-    return 0U;
+  if (clock_gettime(id, &ts) != 0 || ts.tv_sec < 0) {
+    const int err = errno != 0 ? errno : EINVAL;
+    int none = 0;
+    (void)g_first_failure.compare_exchange_strong(none, err, std::memory_order_relaxed);
+    out_us = 0U;
+    return false;
   }
-  return static_cast<std::uint64_t>(ts.tv_sec) * kUsPerS +
-         static_cast<std::uint64_t>(ts.tv_nsec) / kNsPerUs;
+  out_us = static_cast<std::uint64_t>(ts.tv_sec) * kUsPerS +
+           static_cast<std::uint64_t>(ts.tv_nsec) / kNsPerUs;
+  return true;
 }
 
 }  // namespace
 
+bool read_monotonic_us(std::uint64_t& out_us) {
+  return read_us(CLOCK_MONOTONIC, out_us);
+}
+
+bool read_epoch_us(std::uint64_t& out_us) {
+  return read_us(CLOCK_REALTIME, out_us);
+}
+
+int clock_failure() {
+  return g_first_failure.load(std::memory_order_relaxed);
+}
+
 std::uint64_t MonotonicClock::now_us() const {
-  return read_us(CLOCK_MONOTONIC);
+  std::uint64_t t_us = 0U;
+  (void)read_monotonic_us(t_us);  // a failure is kept for clock_failure()
+  return t_us;
 }
 
 std::uint64_t epoch_now_us() {
-  return read_us(CLOCK_REALTIME);
+  std::uint64_t t_us = 0U;
+  (void)read_epoch_us(t_us);  // as now_us()
+  return t_us;
 }
 
 void LinuxPeriodicTimer::start(std::uint64_t first_us, std::uint32_t period_us) {
@@ -42,7 +67,10 @@ TimerTick LinuxPeriodicTimer::wait_next() {
   if (period_us_ == 0U) {
     return tick;  // not started
   }
-  const std::uint64_t now = read_us(CLOCK_MONOTONIC);
+  std::uint64_t now = 0U;
+  if (!read_monotonic_us(now)) {
+    return tick;  // not ok: a release it cannot time
+  }
   if (now > next_us_) {
     // Late: release now for the latest period that has begun, count the rest.
     const std::uint64_t behind = (now - next_us_) / period_us_;

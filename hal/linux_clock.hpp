@@ -11,13 +11,32 @@
 
 namespace hal {
 
-/// CLOCK_MONOTONIC in microseconds.
+/**
+ * @brief Read CLOCK_MONOTONIC into @p out_us. @return false when the clock
+ * cannot be read (@p out_us then 0); the failure is also kept in
+ * clock_failure(), which no later read clears.
+ */
+[[nodiscard]] bool read_monotonic_us(std::uint64_t& out_us);
+
+/// Read the wall clock (microseconds since 1970) into @p out_us, as read_monotonic_us.
+[[nodiscard]] bool read_epoch_us(std::uint64_t& out_us);
+
+/**
+ * @brief The errno of the first clock read that failed in this process, or 0.
+ * A process whose clock cannot be read can time nothing, and a failed read
+ * returns 0, time run backwards: a caller that acts on time asks this after
+ * its reads. Safe from any thread.
+ */
+[[nodiscard]] int clock_failure();
+
+/// CLOCK_MONOTONIC in microseconds; 0 when it cannot be read (clock_failure()).
 class MonotonicClock final : public Clock {
  public:
   [[nodiscard]] std::uint64_t now_us() const override;
 };
 
-/// Wall-clock time in microseconds since 1970 (for bus-log timestamps only).
+/// Wall-clock time in microseconds since 1970 (for bus-log timestamps only);
+/// 0 when it cannot be read (clock_failure()).
 [[nodiscard]] std::uint64_t epoch_now_us();
 
 /// Absolute-time periodic releases on CLOCK_MONOTONIC.

@@ -220,7 +220,7 @@ CanStatus SocketCanPort::receive(RxFrame& out, std::uint32_t timeout_us) {
   return receive_batch(&out, 1U).status;
 }
 
-void SocketCanPort::refresh_offset(std::uint32_t frames, std::uint64_t read_us) {
+bool SocketCanPort::refresh_offset(std::uint32_t frames, std::uint64_t read_us) {
   // Kernel receive times are wall-clock. NTP's slewing changes the rate of
   // the wall clock and the monotonic clock alike, so their offset moves only
   // when the wall clock steps; it is re-read every kOffsetRefresh frames, not
@@ -230,13 +230,17 @@ void SocketCanPort::refresh_offset(std::uint32_t frames, std::uint64_t read_us) 
   // kOffsetRefresh frames: they time out early, and the PLC trips.
   if (frames_since_offset_ == 0U) {
     ++calls_;
-    const std::uint64_t real = epoch_now_us();
+    std::uint64_t real = 0U;
+    if (!read_epoch_us(real)) {
+      return false;  // the offset stays due
+    }
     real_minus_mono_us_ = static_cast<std::int64_t>(real) - static_cast<std::int64_t>(read_us);
   }
   frames_since_offset_ += frames;
   if (frames_since_offset_ >= kOffsetRefresh) {
     frames_since_offset_ = 0U;
   }
+  return true;
 }
 
 bool SocketCanPort::take_message(msghdr& msg, std::size_t bytes, std::uint64_t read_us,
@@ -278,8 +282,12 @@ BatchResult SocketCanPort::receive_chunk(RxFrame* out, std::size_t want) {
   // Read after the frames: no frame of this chunk came later than read_us,
   // which bounds every stamp (mono_of_stamp).
   ++calls_;
-  const std::uint64_t read_us = MonotonicClock{}.now_us();
-  refresh_offset(static_cast<std::uint32_t>(got), read_us);
+  std::uint64_t read_us = 0U;
+  if (!read_monotonic_us(read_us) || !refresh_offset(static_cast<std::uint32_t>(got), read_us)) {
+    // Frames that cannot be timed are refused, not stamped 0: SRVT, SCT and
+    // the cycle's own time all stand on their stamps.
+    return BatchResult{0U, CanStatus::kIoError};
+  }
   bool ahead = false;
   std::array<bool, kMaxBatch> stamped{};
   while (r.count < static_cast<std::size_t>(got)) {
@@ -296,7 +304,9 @@ BatchResult SocketCanPort::receive_chunk(RxFrame* out, std::size_t want) {
     // step keep their spacing (SRVT) and their age (SCT) instead of all
     // taking the read time.
     frames_since_offset_ = 0U;
-    refresh_offset(0U, read_us);
+    if (!refresh_offset(0U, read_us)) {
+      return BatchResult{0U, CanStatus::kIoError};  // as above
+    }
     for (std::size_t i = 0U; i < r.count; ++i) {
       restamp(out[i], stamped[i], real_minus_mono_us_, read_us);
     }

@@ -86,8 +86,9 @@ class SocketCanPort final : public CanPort {
   /// unless a stamp showed the wall clock stepped forward.
   static constexpr std::uint32_t kOffsetRefresh = 256U;
   /// Re-read the offset when it is due; @p frames, read at monotonic time
-  /// @p read_us, are about to be stamped.
-  void refresh_offset(std::uint32_t frames, std::uint64_t read_us);
+  /// @p read_us, are about to be stamped. @return false when the wall clock
+  /// could not be read (hal::clock_failure())
+  [[nodiscard]] bool refresh_offset(std::uint32_t frames, std::uint64_t read_us);
   /// One recvmmsg of up to @p want (<= kMaxBatch) frames.
   [[nodiscard]] BatchResult receive_chunk(RxFrame* out, std::size_t want);
   /// Decode one message read at monotonic time @p read_us, stamping it with

@@ -8,13 +8,16 @@
  * cycle. SCHED_FIFO and mlockall when permitted (a warning when not).
  * SIGINT, SIGTERM, SIGHUP or SIGQUIT: sends safe torque off, logs the system
  * calls it made per cycle (kHealth records "syscalls_per_cycle" and
- * "syscalls_by_source") and exits 0. Refuses to start (exit 2) on a bad
- * configuration, a missing interface or a kernel without CAN.
+ * "syscalls_by_source") and exits 0. A clock that cannot be read stops it
+ * the same way, with a "clock" fault logged, and exit 3. Refuses to start
+ * (exit 2) on a bad configuration, a missing interface, a kernel without CAN
+ * or a clock it cannot read.
  */
 #include <fcntl.h>
 #include <poll.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <csignal>
@@ -22,6 +25,7 @@
 #include <cstring>
 #include <ctime>
 #include <limits>
+#include <span>
 
 #include "firmware/adapt/channel_cores.hpp"
 #include "firmware/app/cli.hpp"
@@ -85,8 +89,10 @@ constexpr const char* kUsage =
     "\n"
     "Exit status: 0 after a stop signal; 1 when the event log could not be\n"
     "written completely (a write error, or its reader stalled at shutdown); 2 for\n"
-    "a bad command line, a refused cell, an interface that cannot be opened or a\n"
-    "kernel without CAN.\n";
+    "a bad command line, a refused cell, an interface that cannot be opened, a\n"
+    "kernel without CAN or a clock that cannot be read; 3 when the clock could\n"
+    "not be read while running (torque off sent first, a \"fault\" event\n"
+    "\"clock\" logged).\n";
 
 enum : int {
   kOptChannel = plc::cli::kLongOnly,
@@ -276,15 +282,21 @@ bool start_engine(const Options& opt, const plc::CellConfig& cell, plc::CycleEng
  * the work on the frames of its last read); the engine judges it on the
  * fresh time. The stop signals are blocked except
  * inside the wait, so none is lost and none needs a periodic wake-up.
- * Nothing is allocated here.
+ * A clock that cannot be read (hal::clock_failure(), the ports' reads
+ * included) ends the part before the engine is given the bad time: a channel
+ * that cannot time its cycles must stop (the caller sends torque off).
+ * Nothing is allocated here. @return the last time read that was good
  */
-void run_cycles(plc::CycleEngine& engine, hal::SocketCanPort& field, hal::SocketCanPort& link,
-                plc::JsonEventLog& log, const hal::MonotonicClock& clock, const sigset_t& wait_mask,
-                LoopCalls& calls, const CallSources& sources, plc::CallsPerCycle& per_cycle) {
+std::uint64_t run_cycles(plc::CycleEngine& engine, hal::SocketCanPort& field,
+                         hal::SocketCanPort& link, plc::JsonEventLog& log,
+                         const hal::MonotonicClock& clock, const sigset_t& wait_mask,
+                         LoopCalls& calls, const CallSources& sources,
+                         plc::CallsPerCycle& per_cycle) {
   pollfd fds[2] = {{field.native_handle(), POLLIN, 0}, {link.native_handle(), POLLIN, 0}};
   ++calls.clock;
   std::uint64_t now = clock.now_us();
-  while (g_stop == 0) {
+  std::uint64_t good_us = now;
+  while (g_stop == 0 && hal::clock_failure() == 0) {
     const std::uint64_t due = engine.next_deadline_us();
     const std::uint64_t wait_us =
         due > now ? (due - now > kMaxWait_us ? kMaxWait_us : due - now) : 0U;
@@ -311,6 +323,10 @@ void run_cycles(plc::CycleEngine& engine, hal::SocketCanPort& field, hal::Socket
       ++calls.clock;
       now = clock.now_us();
     }
+    if (hal::clock_failure() != 0) {
+      break;
+    }
+    good_us = now;
     if (engine.due_at(now)) {
       engine.receive_queued<hal::kRxBatchFrames>(link, true, field, true, kMaxFramesPerWake);
       // These reads' times are not the clock's of this wake: taken here, so
@@ -325,6 +341,7 @@ void run_cycles(plc::CycleEngine& engine, hal::SocketCanPort& field, hal::Socket
     // while the cycle's STO half waits for the peer's verdict.
     (void)plc::log_after_wake(engine, log);
   }
+  return good_us;
 }
 
 /// A health record for the exit: the calls per cycle (@p detail: which figure).
@@ -366,24 +383,38 @@ std::array<plc::EngineEvent, 9> exit_health(const plc::CallsPerCycle& per_cycle,
   };
 }
 
-/// Safe torque off, then the rest of the log and the exit's health records:
-/// now it may wait for its reader, about a second in all. @return whether
-/// every event was written
+/// The fault that stops the channel when its clock cannot be read (kFault,
+/// check "clock"; number: the errno of the first failed read).
+plc::EngineEvent clock_fault_event(std::uint64_t now_us, int err) {
+  plc::EngineEvent e;
+  e.time_us = now_us;
+  e.kind = plc::EventKind::kFault;
+  e.check = "clock";
+  e.value = std::numeric_limits<double>::quiet_NaN();
+  e.bound = std::numeric_limits<double>::quiet_NaN();
+  e.detail = "read_failed";
+  e.number = static_cast<std::uint32_t>(err);
+  return e;
+}
+
+/// Safe torque off, then the rest of the log and @p closing (the exit's
+/// records): now it may wait for its reader, about a second in all.
+/// @return whether every event was written
 bool shut_down(plc::CycleEngine& engine, plc::JsonEventLog& log, std::uint64_t now_us,
-               const std::array<plc::EngineEvent, 9>& health) {
+               std::span<const plc::EngineEvent> closing) {
   engine.send_safe_stop(now_us);
   std::size_t written = 0U;
   for (int round = 0; round < 100; ++round) {
     (void)engine.drain_events(log);
-    while (engine.events().size() == 0U && written < health.size() && log.emit(health[written])) {
+    while (engine.events().size() == 0U && written < closing.size() && log.emit(closing[written])) {
       ++written;
     }
-    if (log.finish() && engine.events().size() == 0U && written == health.size()) {
+    if (log.finish() && engine.events().size() == 0U && written == closing.size()) {
       return true;
     }
   }
   (void)std::fprintf(stderr, "plc: the event log's reader is stalled: %zu events not written\n",
-                     engine.events().size() + health.size() - written);
+                     engine.events().size() + closing.size() - written);
   return false;
 }
 
@@ -417,7 +448,13 @@ int main(int argc, char** argv) {
   }
   static plc::CycleEngine engine;
   const hal::MonotonicClock clock;
-  if (!start_engine(opt, cell, engine, field, link, clock.now_us())) {
+  std::uint64_t start_us = 0U;
+  if (!hal::read_monotonic_us(start_us)) {
+    (void)std::fprintf(stderr, "plc: cannot read the monotonic clock: %s\n",
+                       std::strerror(hal::clock_failure()));
+    return 2;
+  }
+  if (!start_engine(opt, cell, engine, field, link, start_us)) {
     return 2;
   }
   struct sigaction sa {};
@@ -448,13 +485,30 @@ int main(int argc, char** argv) {
   LoopCalls calls;
   const CallSources sources{calls, field, link, log};
   static plc::CallsPerCycle per_cycle;
-  run_cycles(engine, field, link, log, clock, wait_mask, calls, sources, per_cycle);
-  const std::uint64_t stop_us = clock.now_us();
+  const std::uint64_t good_us =
+      run_cycles(engine, field, link, log, clock, wait_mask, calls, sources, per_cycle);
+  std::uint64_t stop_us = good_us;
+  const bool clock_ok = hal::clock_failure() == 0 && hal::read_monotonic_us(stop_us);
+  if (!clock_ok) {
+    stop_us = good_us;
+  }
+  // A clock fault first, then the exit's health records.
+  std::array<plc::EngineEvent, 10> closing{};
+  closing[0] = clock_fault_event(stop_us, hal::clock_failure());
   const std::array<plc::EngineEvent, 9> health =
       exit_health(per_cycle, calls, sources, engine.cycles_voted(), stop_us);
-  const bool complete = shut_down(engine, log, stop_us, health);
+  std::copy(health.begin(), health.end(), closing.begin() + 1);
+  const std::span<const plc::EngineEvent> all{closing};
+  const bool complete = shut_down(engine, log, stop_us, clock_ok ? all.subspan(1U) : all);
   if (events >= 0) {
     (void)::close(events);
+  }
+  if (!clock_ok) {
+    (void)std::fprintf(stderr,
+                       "plc: the monotonic or wall clock cannot be read (%s): torque off sent, "
+                       "channel stopped\n",
+                       std::strerror(hal::clock_failure()));
+    return 3;
   }
   return log.good() && complete ? 0 : 1;
 }
