@@ -15,6 +15,7 @@
  */
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -32,6 +33,7 @@
 #include "firmware/config/config_loader.hpp"
 #include "firmware/engine/cycle_engine.hpp"
 #include "firmware/linux/calls_per_cycle.hpp"
+#include "firmware/linux/file_relay.hpp"
 #include "firmware/linux/json_events.hpp"
 #include "firmware/linux/realtime.hpp"
 #include "hal/linux_clock.hpp"
@@ -238,6 +240,25 @@ int open_event_log(const Options& opt) {
   return fd;
 }
 
+/**
+ * The descriptor the event log writes to: @p events itself, or for a regular
+ * file the input of @p relay, whose thread alone waits for the file system
+ * (a regular file cannot be made non-blocking). @return it, -1 for no log,
+ * or -2 with the reason printed
+ */
+int log_descriptor(const Options& opt, int events, plc::FileRelay& relay) {
+  struct stat st {};
+  if (events < 0 || ::fstat(events, &st) != 0 || !S_ISREG(st.st_mode)) {
+    return events;  // a pipe, a FIFO or a terminal refuses rather than waits by itself
+  }
+  if (!relay.start(events)) {
+    (void)std::fprintf(stderr, "plc: event log %s: cannot start its writer: %s\n", opt.events,
+                       std::strerror(errno));
+    return -2;
+  }
+  return relay.input_fd();
+}
+
 /// The channel's engine on the cell. @return false with the reason printed
 bool start_engine(const Options& opt, const plc::CellConfig& cell, plc::CycleEngine& engine,
                   hal::SocketCanPort& field, hal::SocketCanPort& link, std::uint64_t now_us) {
@@ -441,7 +462,12 @@ int main(int argc, char** argv) {
   if (events == -2) {
     return 2;
   }
-  static plc::JsonEventLog log{events, opt.channel};
+  static plc::FileRelay relay;
+  const int log_fd = log_descriptor(opt, events, relay);
+  if (log_fd == -2) {
+    return 2;
+  }
+  static plc::JsonEventLog log{log_fd, opt.channel};
   if (!log.make_non_blocking()) {
     (void)std::fprintf(stderr, "plc: event log %s: %s\n", opt.events, std::strerror(errno));
     return 2;
@@ -499,7 +525,8 @@ int main(int argc, char** argv) {
       exit_health(per_cycle, calls, sources, engine.cycles_voted(), stop_us);
   std::copy(health.begin(), health.end(), closing.begin() + 1);
   const std::span<const plc::EngineEvent> all{closing};
-  const bool complete = shut_down(engine, log, stop_us, clock_ok ? all.subspan(1U) : all);
+  const bool logged = shut_down(engine, log, stop_us, clock_ok ? all.subspan(1U) : all);
+  const bool complete = relay.finish() && logged;  // the file has all the relay held
   if (events >= 0) {
     (void)::close(events);
   }

@@ -5,13 +5,15 @@
  *
  * The lines of one drain of the engine's events are gathered in a fixed
  * buffer and go to the file descriptor with one write(2) at its end
- * (commit()), no stdio: a killed process loses at most the drain it was in,
+ * (commit()), no stdio: a killed process loses at most the drain it was in
+ * (and, behind a FileRelay, what the relay had not yet copied),
  * and an event cycle costs one system call, not one per line. The
  * descriptor is made non-blocking: when a reader stalls (a full pipe), the
  * buffer keeps what it could not write, a line that no longer fits waits in
  * the line log, and emit() refuses further events until there is room, so
  * the engine's ring keeps them (and counts what it must drop) while the
- * cycle goes on.
+ * cycle goes on. A regular file ignores O_NONBLOCK: the PLC process puts a
+ * FileRelay (file_relay.hpp) between the log and such a file.
  */
 #pragma once
 
