@@ -13,7 +13,7 @@
 #include <utility>
 
 #include "firmware/config/cell_config.hpp"
-#include "firmware/engine/virtual_plc.hpp"
+#include "firmware/tools/virtual_plc.hpp"
 #include "hal/can_frame.hpp"
 #include "hal/linux_clock.hpp"
 #include "hal/socketcan_port.hpp"

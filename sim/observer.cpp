@@ -25,7 +25,7 @@ constexpr std::array<const char*, kCauseCount> kCauseNames{
 
 }  // namespace
 
-void Simulation::on_sto_pair(const StoSeen& pair) {
+void Simulation::on_sto_pair(const canp::StoSeen& pair) {
   Observed& o = out_.observed;
   const canp::StoSample& s = pair.sample;
   const std::uint32_t cycle =

@@ -192,7 +192,8 @@ void Simulation::take_frames() {
   }
 }
 
-void Simulation::step_plant(std::uint64_t t0_us, std::uint64_t t1_us, const TorqueChanges& ch) {
+void Simulation::step_plant(std::uint64_t t0_us, std::uint64_t t1_us,
+                            const canp::TorqueChanges& ch) {
   const double t0 = static_cast<double>(t0_us - t0_us_) * 1e-6;
   const double t1 = static_cast<double>(t1_us - t0_us_) * 1e-6;
   if (torque_) {
@@ -273,7 +274,7 @@ RunResult Simulation::run() {
     const double t_s = static_cast<double>(t_us - t0_us_) * 1e-6;
     take_frames();
     drive_.advance_to(t_us);
-    const TorqueChanges ch = drive_.take_changes();
+    const canp::TorqueChanges ch = drive_.take_changes();
     if (cycle_ > 0U) {
       step_plant(t_prev_us, t_us, ch);
     }
@@ -330,7 +331,7 @@ RunResult Simulation::run() {
   }
   out_.observed.cycles = cycle_;
   out_.observed.final_state = drive_.last_pair().valid ? drive_.last_pair().sample.state : kStartup;
-  const DriveStats& drive = drive_.stats();
+  const canp::DriveStats& drive = drive_.stats();
   out_.observed.drive_torque_losses = drive.torque_losses;
   if (drive.torque_losses > 0U) {
     out_.observed.drive_first_loss_cause = drive.first_loss_cause;

@@ -18,11 +18,11 @@
 #include "can_protocol/icd.hpp"
 #include "firmware/config/cell_config.hpp"
 #include "firmware/tools/bus_log_file.hpp"
+#include "firmware/tools/sto_drive.hpp"
 #include "hal/can_frame.hpp"
 #include "sim/admittance.hpp"
 #include "sim/brake.hpp"
 #include "sim/bus_links.hpp"
-#include "sim/drive.hpp"
 #include "sim/plant_checks.hpp"
 #include "sim/plant_kinematics.hpp"
 #include "sim/program.hpp"
@@ -92,8 +92,8 @@ class Simulation {
  private:
   bool set_up(std::string& error);
   void take_frames();
-  void on_sto_pair(const StoSeen& pair);
-  void step_plant(std::uint64_t t0_us, std::uint64_t t1_us, const TorqueChanges& ch);
+  void on_sto_pair(const canp::StoSeen& pair);
+  void step_plant(std::uint64_t t0_us, std::uint64_t t1_us, const canp::TorqueChanges& ch);
   void advance_phases(double t_s, bool went_off);
   void begin_phase(std::size_t index, double t_s);
   [[nodiscard]] const Phase& phase() const { return sc_.phases[run_.index]; }
@@ -123,7 +123,7 @@ class Simulation {
   PlantKinematics kin_;
   SimLimits limits_{};
   Brakes brakes_;
-  StoDrive drive_;
+  canp::StoDrive drive_;
   AdmittanceController adm_;
   double period_s_{0.0};
   std::uint64_t period_us_{0U};

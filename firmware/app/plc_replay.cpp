@@ -21,8 +21,8 @@
 
 #include "firmware/app/cli.hpp"
 #include "firmware/config/config_loader.hpp"
-#include "firmware/engine/virtual_plc.hpp"
 #include "firmware/tools/bus_log_file.hpp"
+#include "firmware/tools/virtual_plc.hpp"
 
 namespace {
 

@@ -7,7 +7,7 @@
  * Frames go in, in receive order, from either bus (a log or the sockets);
  * the encoder and handle pairs are validated as a receiver does
  * (canp::SrdoReceiver: inverted image, CRC, counter, SRVT), the link
- * verdicts by their own CRCs; the STO pair as a drive holds it (sim::StoDrive,
+ * verdicts by their own CRCs; the STO pair as a drive holds it (canp::StoDrive,
  * on the same receiver), each STO half shown by its own CRC. Pose, capsules, distances and
  * the TCP speed are the simulator's (sim/plant_kinematics, sim/plant_geometry:
  * KDL), never a channel's.
@@ -23,8 +23,8 @@
 #include "can_protocol/link.hpp"
 #include "can_protocol/srdo_receiver.hpp"
 #include "firmware/config/cell_config.hpp"
+#include "firmware/tools/sto_drive.hpp"
 #include "hal/can_frame.hpp"
-#include "sim/drive.hpp"
 #include "sim/plant_checks.hpp"
 #include "sim/plant_kinematics.hpp"
 #include "sim/vec3.hpp"
@@ -148,7 +148,7 @@ class Timeline {
   HalfSeen sto_a_{};
   HalfSeen sto_b_{};
   /// Torque as a drive built to the ICD holds it: the simulator's own drive.
-  sim::StoDrive drive_{};
+  canp::StoDrive drive_{};
   bool permitted_{false};
   std::uint8_t last_state_{canp::state_byte(canp::PlcState::kStartup)};
   bool state_seen_{false};

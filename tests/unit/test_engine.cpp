@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "firmware/engine/virtual_plc.hpp"
+#include "firmware/tools/virtual_plc.hpp"
 #include "tests/support/cells.hpp"
 #include "tests/support/cmocka.hpp"
 #include "tests/support/frames.hpp"

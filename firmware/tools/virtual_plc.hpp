@@ -13,25 +13,27 @@
 #include <array>
 #include <cstdint>
 
-#include "can_protocol/srdo_receiver.hpp"
 #include "firmware/adapt/channel_cores.hpp"
 #include "firmware/engine/cycle_engine.hpp"
+#include "firmware/tools/sto_drive.hpp"
 #include "hal/expected.hpp"
 #include "hal/virtual_bus.hpp"
 
 namespace plc {
 
-/// What a drive on the field bus sees of the STO pair at a moment.
+/// What a drive on the field bus (canp::StoDrive) sees of the STO pair at a moment.
 struct DriveView {
-  /// A valid pair with 0xA5, not older than SCT, and in sequence.
+  /// Torque as the drive holds it: a valid pair with 0xA5, not older than
+  /// SCT, in sequence, and no rejection since.
   bool torque_permitted{false};
-  /// The held pair followed the counter last taken: not the first after power-up or a resync.
+  /// The last accepted pair followed the counter last taken: not the first
+  /// after power-up or a resync.
   bool in_sequence{false};
-  std::uint8_t command{canp::kSafeTorqueOff};
+  std::uint8_t command{canp::kSafeTorqueOff};                ///< the last accepted pair's command
   std::uint8_t state{canp::state_byte(PlcState::kStartup)};  ///< the pair's state byte
   std::uint8_t counter{0U};
   std::uint64_t pair_time_us{0U};
-  std::uint32_t rejections{0U};  ///< pairs the drive refused (or halves it let expire) so far
+  std::uint32_t rejections{0U};  ///< frames or pairs the drive refused (halves let expire too)
 };
 
 /// The dual-channel PLC in virtual time.
@@ -74,7 +76,8 @@ class VirtualPlc {
   void hold(ChannelId id, std::uint64_t until_us) { node(id).held_until_us = until_us; }
 
   [[nodiscard]] CycleEngine& engine(ChannelId id) { return node(id).engine; }
-  [[nodiscard]] const DriveView& drive() const { return drive_; }
+  /// The drive at the time of the last run_until().
+  [[nodiscard]] DriveView drive() const;
   [[nodiscard]] std::uint64_t now_us() const { return field_.clock().now_us(); }
   [[nodiscard]] hal::VirtualBus& field_bus() { return field_; }
   [[nodiscard]] hal::VirtualBus& link_bus() { return link_; }
@@ -97,8 +100,6 @@ class VirtualPlc {
 
   [[nodiscard]] Node& node(ChannelId id) { return id == ChannelId::kA ? nodes_[0] : nodes_[1]; }
   void drain(std::uint64_t now_us);
-  /// What the drive makes of what its STO receiver reports (a frame taken, or time passed).
-  void on_drive_event(const canp::PairEvent& e);
   /// The front end's step: each engine's events to its sink (if any).
   void drain_events();
 
@@ -108,9 +109,7 @@ class VirtualPlc {
   CoreA core_a_{};
   CoreB core_b_{};
   std::array<Node, 2> nodes_{};  ///< channel A, then B: the order of every step
-  canp::SrdoReceiver drive_rx_{};
-  std::uint32_t sct_us_{0U};
-  DriveView drive_{};
+  canp::StoDrive drive_{};
 };
 
 }  // namespace plc

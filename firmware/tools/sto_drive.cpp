@@ -1,10 +1,10 @@
 /**
- * @file drive.cpp
- * @brief STO logic of the drives (see drive.hpp and can_protocol/ICD.md).
+ * @file sto_drive.cpp
+ * @brief STO logic of the drives (see sto_drive.hpp and can_protocol/ICD.md).
  */
-#include "sim/drive.hpp"
+#include "firmware/tools/sto_drive.hpp"
 
-namespace sim {
+namespace canp {
 namespace {
 
 /// Timeouts handled in one advance_to() at most (each moves time by SCT).
@@ -18,7 +18,7 @@ bool StoDrive::configure(std::uint32_t srvt_us, std::uint32_t sct_us, std::uint6
   last_ = StoSeen{};
   changes_ = TorqueChanges{};
   stats_ = DriveStats{};
-  return rx_.configure(canp::SrdoConfig{canp::kStoCobId, canp::kStoDlc, srvt_us, sct_us}, now_us);
+  return rx_.configure(SrdoConfig{kStoCobId, kStoDlc, srvt_us, sct_us}, now_us);
 }
 
 void StoDrive::set_permitted(bool on, std::uint64_t t_us) {
@@ -38,20 +38,21 @@ void StoDrive::set_permitted(bool on, std::uint64_t t_us) {
   }
 }
 
-void StoDrive::note(const canp::PairEvent& e) {
-  if (e.kind == canp::PairEvent::Kind::kAccepted) {
+void StoDrive::note(const PairEvent& e) {
+  if (e.kind == PairEvent::Kind::kAccepted) {
     ++stats_.accepted;
     last_.valid = true;
-    last_.sample = canp::decode_sto(e.payload.data());
+    last_.sample = decode_sto(e.payload.data());
     last_.time_us = e.time_us;
+    last_.in_sequence = e.in_sequence;
     // The first pair after a resynchronisation only sets the counter: a
     // sender stuck on its last 0xA5 pair would otherwise release torque
     // once every SCT, its repetitions rejected in between.
-    set_permitted(e.in_sequence && last_.sample.command == canp::kTorquePermitted, e.time_us);
-  } else if (e.kind == canp::PairEvent::Kind::kRejected) {
+    set_permitted(e.in_sequence && last_.sample.command == kTorquePermitted, e.time_us);
+  } else if (e.kind == PairEvent::Kind::kRejected) {
     // ICD: a rejected pair means safe torque off, whatever was held before.
     ++stats_.rejected;
-    lose_torque(canp::rejection_name(e.cause), e.time_us);
+    lose_torque(rejection_name(e.cause), e.time_us);
   }
 }
 
@@ -100,4 +101,4 @@ TorqueChanges StoDrive::take_changes() {
   return out;
 }
 
-}  // namespace sim
+}  // namespace canp

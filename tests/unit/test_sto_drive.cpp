@@ -1,5 +1,5 @@
 /**
- * @file test_sim_drive.cpp
+ * @file test_sto_drive.cpp
  * @brief The drives' STO logic, rule by rule of can_protocol/ICD.md: torque
  * only while a valid STO pair with 0xA5 not older than SCT is held; no pair,
  * 0x00 or another command, a missing half, a wrong inversion, a wrong CRC or
@@ -8,7 +8,7 @@
  * after power-up or a resynchronisation only sets the counter.
  */
 #include "can_protocol/icd.hpp"
-#include "sim/drive.hpp"
+#include "firmware/tools/sto_drive.hpp"
 #include "tests/support/cmocka.hpp"
 
 namespace {
@@ -27,47 +27,47 @@ canp::FramePair sto(std::uint8_t command, std::uint8_t counter, std::uint8_t sta
 }
 
 /// A drive fed with pair @p p: normal at @p t, inverted 50 us later.
-void feed(sim::StoDrive& d, const canp::FramePair& p, std::uint64_t t) {
+void feed(canp::StoDrive& d, const canp::FramePair& p, std::uint64_t t) {
   d.on_frame(p.normal, t);
   d.on_frame(p.inverted, t + 50U);
   d.advance_to(t + 50U);
 }
 
 /// A drive just powered up: it holds no pair, its receiver takes any counter.
-sim::StoDrive powered_up() {
-  sim::StoDrive d;
+canp::StoDrive powered_up() {
+  canp::StoDrive d;
   assert_true(d.configure(kSrvt_us, kSct_us, kT0 - 8000U));
   return d;
 }
 
 /// A drive in step with the PLC: it took the start-up pair with counter 0.
-sim::StoDrive fresh() {
-  sim::StoDrive d = powered_up();
+canp::StoDrive fresh() {
+  canp::StoDrive d = powered_up();
   feed(d, sto(canp::kSafeTorqueOff, 0U, canp::state_byte(canp::PlcState::kStartup)), kT0 - 4000U);
   (void)d.take_changes();
   return d;
 }
 
 void without_any_pair_torque_is_off(void** /*state*/) {
-  sim::StoDrive d = powered_up();
+  canp::StoDrive d = powered_up();
   d.advance_to(kT0 + 5000U);
   assert_false(d.torque_permitted());
   assert_false(d.last_pair().valid);
 }
 
 void a_valid_pair_with_a5_permits_torque(void** /*state*/) {
-  sim::StoDrive d = fresh();
+  canp::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
   assert_true(d.torque_permitted());
   assert_int_equal(d.last_pair().sample.state, kRun);
   assert_int_equal(d.last_pair().sample.counter, 1U);
-  const sim::TorqueChanges c = d.take_changes();
+  const canp::TorqueChanges c = d.take_changes();
   assert_true(c.went_on);
   assert_int_equal(c.last_on_us, kT0 + 1050U);
 }
 
 void the_inverted_frame_may_come_first(void** /*state*/) {
-  sim::StoDrive d = fresh();
+  canp::StoDrive d = fresh();
   const canp::FramePair p = sto(canp::kTorquePermitted, 1U);
   d.on_frame(p.inverted, kT0 + 100U);
   d.on_frame(p.normal, kT0 + 300U);
@@ -75,26 +75,26 @@ void the_inverted_frame_may_come_first(void** /*state*/) {
 }
 
 void a_pair_with_00_takes_torque_off(void** /*state*/) {
-  sim::StoDrive d = fresh();
+  canp::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
   (void)d.take_changes();
   feed(d, sto(canp::kSafeTorqueOff, 2U, kTripped), kT0 + 5000U);
   assert_false(d.torque_permitted());
   assert_int_equal(d.last_pair().sample.state, kTripped);
-  const sim::TorqueChanges c = d.take_changes();
+  const canp::TorqueChanges c = d.take_changes();
   assert_true(c.went_off);
   assert_int_equal(c.first_off_us, kT0 + 5050U);
 }
 
 void any_command_but_a5_takes_torque_off(void** /*state*/) {
-  sim::StoDrive d = fresh();
+  canp::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
   feed(d, sto(0x5AU, 2U), kT0 + 5000U);
   assert_false(d.torque_permitted());
 }
 
 void a_normal_frame_without_its_partner_is_rejected_after_srvt(void** /*state*/) {
-  sim::StoDrive d = fresh();
+  canp::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
   (void)d.take_changes();
   const canp::FramePair p = sto(canp::kTorquePermitted, 2U);
@@ -103,7 +103,7 @@ void a_normal_frame_without_its_partner_is_rejected_after_srvt(void** /*state*/)
   assert_true(d.torque_permitted());
   d.advance_to(kT0 + 8000U);
   assert_false(d.torque_permitted());
-  const sim::TorqueChanges c = d.take_changes();
+  const canp::TorqueChanges c = d.take_changes();
   assert_int_equal(c.first_off_us, kT0 + 5000U + kSrvt_us + 1U);
   assert_int_equal(d.receiver().diagnostics().count(canp::Rejection::kSrvtTimeout), 1U);
 }
@@ -111,7 +111,7 @@ void a_normal_frame_without_its_partner_is_rejected_after_srvt(void** /*state*/)
 void the_channels_halves_of_two_cycles_back_to_back_keep_torque_on(void** /*state*/) {
   // After a stall channel A sends its halves of two cycles before channel
   // B's: two valid pairs, torque stays on, nothing is rejected.
-  sim::StoDrive d = fresh();
+  canp::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 1U), kT0);
   const canp::FramePair p6 = sto(canp::kTorquePermitted, 2U);
   const canp::FramePair p7 = sto(canp::kTorquePermitted, 3U);
@@ -126,7 +126,7 @@ void the_channels_halves_of_two_cycles_back_to_back_keep_torque_on(void** /*stat
 }
 
 void each_half_left_waiting_takes_torque_off_at_its_own_srvt(void** /*state*/) {
-  sim::StoDrive d = fresh();
+  canp::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 1U), kT0);
   d.on_frame(sto(canp::kTorquePermitted, 2U).normal, kT0 + 1000U);
   d.on_frame(sto(canp::kTorquePermitted, 3U).normal, kT0 + 1500U);
@@ -146,7 +146,7 @@ void each_half_left_waiting_takes_torque_off_at_its_own_srvt(void** /*state*/) {
 }
 
 void a_wrong_inversion_takes_torque_off(void** /*state*/) {
-  sim::StoDrive d = fresh();
+  canp::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
   canp::FramePair p = sto(canp::kTorquePermitted, 2U);
   p.inverted.data[1] ^= 0x01U;
@@ -156,7 +156,7 @@ void a_wrong_inversion_takes_torque_off(void** /*state*/) {
 }
 
 void a_wrong_crc_takes_torque_off(void** /*state*/) {
-  sim::StoDrive d = fresh();
+  canp::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
   canp::FramePair p = sto(canp::kTorquePermitted, 2U);
   p.normal.data[3] ^= 0x10U;
@@ -167,7 +167,7 @@ void a_wrong_crc_takes_torque_off(void** /*state*/) {
 }
 
 void a_skipped_or_repeated_counter_takes_torque_off_until_the_right_one(void** /*state*/) {
-  sim::StoDrive d = fresh();
+  canp::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
   feed(d, sto(canp::kTorquePermitted, 3U), kT0 + 5000U);  // 2 skipped
   assert_false(d.torque_permitted());
@@ -178,7 +178,7 @@ void a_skipped_or_repeated_counter_takes_torque_off_until_the_right_one(void** /
 }
 
 void a_wrong_dlc_takes_torque_off(void** /*state*/) {
-  sim::StoDrive d = fresh();
+  canp::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
   canp::FramePair p = sto(canp::kTorquePermitted, 2U);
   p.normal.len = 5U;
@@ -187,7 +187,7 @@ void a_wrong_dlc_takes_torque_off(void** /*state*/) {
 }
 
 void an_undefined_state_byte_takes_torque_off(void** /*state*/) {
-  sim::StoDrive d = fresh();
+  canp::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
   feed(d, sto(canp::kTorquePermitted, 2U, 4U), kT0 + 5000U);
   assert_false(d.torque_permitted());
@@ -195,7 +195,7 @@ void an_undefined_state_byte_takes_torque_off(void** /*state*/) {
 }
 
 void a_pair_older_than_sct_takes_torque_off_and_the_receiver_resynchronises(void** /*state*/) {
-  sim::StoDrive d = fresh();
+  canp::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
   (void)d.take_changes();
   const std::uint64_t accepted = kT0 + 1050U;
@@ -215,7 +215,7 @@ void a_pair_older_than_sct_takes_torque_off_and_the_receiver_resynchronises(void
 }
 
 void the_first_pair_after_power_up_only_sets_the_counter(void** /*state*/) {
-  sim::StoDrive d = powered_up();
+  canp::StoDrive d = powered_up();
   feed(d, sto(canp::kTorquePermitted, 7U), kT0);
   assert_true(d.last_pair().valid);
   assert_false(d.torque_permitted());
@@ -226,7 +226,7 @@ void the_first_pair_after_power_up_only_sets_the_counter(void** /*state*/) {
 void a_sender_stuck_on_its_last_a5_pair_never_releases_torque_again(void** /*state*/) {
   // Every repetition is rejected; each SCT timeout resynchronises the
   // receiver, and the repetition it then accepts must not count as fresh.
-  sim::StoDrive d = fresh();
+  canp::StoDrive d = fresh();
   const canp::FramePair stuck = sto(canp::kTorquePermitted, 1U);
   feed(d, stuck, kT0);
   assert_true(d.torque_permitted());
@@ -240,7 +240,7 @@ void a_sender_stuck_on_its_last_a5_pair_never_releases_torque_again(void** /*sta
 }
 
 void a_timeout_that_takes_torque_off_is_counted_as_lost_with_its_time(void** /*state*/) {
-  sim::StoDrive d = fresh();
+  canp::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
   const std::uint64_t accepted = kT0 + 1050U;
   d.advance_to(accepted + kSct_us + 1U);
@@ -250,7 +250,7 @@ void a_timeout_that_takes_torque_off_is_counted_as_lost_with_its_time(void** /*s
 }
 
 void a_rejected_pair_that_takes_torque_off_is_counted_as_lost_with_its_cause(void** /*state*/) {
-  sim::StoDrive d = fresh();
+  canp::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
   feed(d, sto(canp::kTorquePermitted, 3U), kT0 + 5000U);  // counter 2 skipped
   assert_false(d.torque_permitted());
@@ -259,7 +259,7 @@ void a_rejected_pair_that_takes_torque_off_is_counted_as_lost_with_its_cause(voi
 }
 
 void a_commanded_torque_off_is_no_loss(void** /*state*/) {
-  sim::StoDrive d = fresh();
+  canp::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
   feed(d, sto(canp::kSafeTorqueOff, 2U), kT0 + 5000U);
   assert_false(d.torque_permitted());
@@ -267,7 +267,7 @@ void a_commanded_torque_off_is_no_loss(void** /*state*/) {
 }
 
 void a_timeout_while_torque_is_already_off_is_no_loss(void** /*state*/) {
-  sim::StoDrive d = fresh();
+  canp::StoDrive d = fresh();
   feed(d, sto(canp::kSafeTorqueOff, 1U), kT0 + 1000U);
   d.advance_to(kT0 + 1050U + kSct_us + 1U);
   assert_int_equal(d.stats().timeouts, 1U);
@@ -275,7 +275,7 @@ void a_timeout_while_torque_is_already_off_is_no_loss(void** /*state*/) {
 }
 
 void frames_of_other_objects_are_ignored(void** /*state*/) {
-  sim::StoDrive d = fresh();
+  canp::StoDrive d = fresh();
   feed(d, sto(canp::kTorquePermitted, 1U), kT0 + 1000U);
   canp::FramePair enc;
   assert_true(canp::encode_encoder(1U, canp::EncoderSample{0, 0, 5U}, enc));

@@ -1,8 +1,9 @@
 /**
- * @file drive.hpp
+ * @file sto_drive.hpp
  * @brief The drives' Safe Torque Off logic, exactly as can_protocol/ICD.md
  * states it for the STO pair (SRDO 1: 0x101 normal from channel A, 0x102
- * inverted from channel B, DLC 4).
+ * inverted from channel B, DLC 4): the one drive model of the host-side
+ * tools, the simulator's drive, plc-view's and the replay's (VirtualPlc).
  *
  * Torque is permitted only while the drive holds a valid STO pair (accepted by
  * a canp::SrdoReceiver) whose byte 0 is 0xA5 and which is not older than SCT.
@@ -22,7 +23,7 @@
 #include "can_protocol/srdo_receiver.hpp"
 #include "hal/can_frame.hpp"
 
-namespace sim {
+namespace canp {
 
 /// Changes of the drive's torque permission since the last take_changes().
 struct TorqueChanges {
@@ -49,8 +50,10 @@ struct DriveStats {
 /// One STO pair as the drive accepted it.
 struct StoSeen {
   bool valid{false};
-  canp::StoSample sample{};
+  StoSample sample{};
   std::uint64_t time_us{0U};
+  /// It followed the counter last taken: not the first after power-up or a resync.
+  bool in_sequence{false};
 };
 
 /// A drive's STO input.
@@ -79,15 +82,15 @@ class StoDrive {
   [[nodiscard]] const StoSeen& last_pair() const { return last_; }
 
   [[nodiscard]] const DriveStats& stats() const { return stats_; }
-  [[nodiscard]] const canp::SrdoReceiver& receiver() const { return rx_; }
+  [[nodiscard]] const SrdoReceiver& receiver() const { return rx_; }
 
  private:
   void set_permitted(bool on, std::uint64_t t_us);
   /// Torque off by the drive itself at @p t_us (counted when it was on).
   void lose_torque(const char* cause, std::uint64_t t_us);
-  void note(const canp::PairEvent& e);
+  void note(const PairEvent& e);
 
-  canp::SrdoReceiver rx_{};
+  SrdoReceiver rx_{};
   std::uint32_t sct_us_{0U};
   bool permitted_{false};
   StoSeen last_{};
@@ -95,4 +98,4 @@ class StoDrive {
   DriveStats stats_{};
 };
 
-}  // namespace sim
+}  // namespace canp

@@ -2,7 +2,7 @@
  * @file virtual_plc.cpp
  * @brief The virtual-time loop: deliver, dispatch, poll, until the target time.
  */
-#include "firmware/engine/virtual_plc.hpp"
+#include "firmware/tools/virtual_plc.hpp"
 
 #include <algorithm>
 #include <iterator>
@@ -47,7 +47,6 @@ hal::Expected<void, StartRefusal> VirtualPlc::init(const CellConfig& cell, const
   drive_port_ = field_.attach();
   a.link = link_.attach();
   b.link = link_.attach();
-  sct_us_ = cell.cycle.sct_us;
   a.events = events_a;
   b.events = events_b;
   const hal::CanFilter sto[] = {{canp::kStoCobId, 0x7FFU},
@@ -56,9 +55,7 @@ hal::Expected<void, StartRefusal> VirtualPlc::init(const CellConfig& cell, const
       b.link == nullptr || drive_port_->set_filters(sto, 2U) != hal::CanStatus::kOk) {
     return refused_by("the virtual buses refused a port or the drives' filters");
   }
-  if (!drive_rx_.configure(
-          canp::SrdoConfig{canp::kStoCobId, canp::kStoDlc, cell.cycle.srvt_us, cell.cycle.sct_us},
-          start_us)) {
+  if (!drive_.configure(cell.cycle.srvt_us, cell.cycle.sct_us, start_us)) {
     return refused_by("the drives' STO receiver refused cycle.srvt_ms or cycle.sct_ms");
   }
   if (hal::Expected<void, StartRefusal> started =
@@ -81,21 +78,19 @@ bool VirtualPlc::inject(const hal::CanFrame& frame, std::uint64_t at_us) {
   return field_.inject(frame, at_us);
 }
 
-void VirtualPlc::on_drive_event(const canp::PairEvent& e) {
-  if (e.kind == canp::PairEvent::Kind::kRejected || e.half_expired) {
-    // The ICD: a rejected pair means torque off, also a half left alone past
-    // SRVT, whatever the frame that revealed it brings.
-    drive_.command = canp::kSafeTorqueOff;
-    ++drive_.rejections;
+DriveView VirtualPlc::drive() const {
+  DriveView v;
+  const canp::StoSeen& last = drive_.last_pair();
+  v.torque_permitted = drive_.torque_permitted();
+  if (last.valid) {
+    v.in_sequence = last.in_sequence;
+    v.command = last.sample.command;
+    v.state = last.sample.state;
+    v.counter = last.sample.counter;
+    v.pair_time_us = last.time_us;
   }
-  if (e.kind == canp::PairEvent::Kind::kAccepted) {
-    const canp::StoSample s = canp::decode_sto(e.payload.data());
-    drive_.command = s.command;
-    drive_.state = s.state;
-    drive_.counter = s.counter;
-    drive_.pair_time_us = e.time_us;
-    drive_.in_sequence = e.in_sequence;
-  }
+  v.rejections = drive_.stats().rejected;
+  return v;
 }
 
 bool VirtualPlc::Node::runs(std::uint64_t now_us) {
@@ -136,26 +131,14 @@ void VirtualPlc::drain(std::uint64_t now_us) {
       deliver(*n.link, n.alive, [&n](const hal::RxFrame& rx) { n.engine.on_link_frame(rx); });
     }
   }
-  deliver(*drive_port_, true, [this](const hal::RxFrame& rx) {
-    on_drive_event(drive_rx_.on_frame(rx.frame, rx.rx_time_us));
-  });
+  deliver(*drive_port_, true,
+          [this](const hal::RxFrame& rx) { drive_.on_frame(rx.frame, rx.rx_time_us); });
   for (std::size_t i = 0U; i < nodes_.size(); ++i) {
     if (nodes_[i].alive && running[i]) {
       nodes_[i].engine.poll(now_us);
     }
   }
-  on_drive_event(drive_rx_.poll(now_us));
-  if (drive_rx_.timed_out(now_us) && drive_rx_.has_accepted()) {
-    // A drive resynchronises after an STO timeout (can_protocol/ICD.md): the
-    // PLC's counter may have jumped when its producer (re)started.
-    drive_rx_.reset(now_us);
-    drive_.command = canp::kSafeTorqueOff;
-    drive_.in_sequence = false;
-  }
-  // The first pair after a resynchronisation only sets the counter: a sender
-  // stuck on its last 0xA5 pair must not release torque once every SCT.
-  drive_.torque_permitted = drive_.command == canp::kTorquePermitted && drive_.in_sequence &&
-                            !drive_rx_.timed_out(now_us) && drive_rx_.has_accepted();
+  drive_.advance_to(now_us);  // SRVT and SCT as the drive judges them
 }
 
 void VirtualPlc::run_until(std::uint64_t t_us) {
