@@ -19,8 +19,10 @@ std::atomic<int> g_first_failure{0};
 
 bool read_us(clockid_t id, std::uint64_t& out_us) {
   timespec ts{};
-  if (clock_gettime(id, &ts) != 0 || ts.tv_sec < 0) {
-    const int err = errno != 0 ? errno : EINVAL;
+  const bool read = clock_gettime(id, &ts) == 0;
+  if (!read || ts.tv_sec < 0) {
+    // errno only when the call failed; a time before the epoch is none.
+    const int err = !read && errno != 0 ? errno : EOVERFLOW;
     int none = 0;
     (void)g_first_failure.compare_exchange_strong(none, err, std::memory_order_relaxed);
     out_us = 0U;

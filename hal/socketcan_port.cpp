@@ -283,7 +283,10 @@ BatchResult SocketCanPort::receive_chunk(RxFrame* out, std::size_t want) {
   // which bounds every stamp (mono_of_stamp).
   ++calls_;
   std::uint64_t read_us = 0U;
-  if (!read_monotonic_us(read_us) || !refresh_offset(static_cast<std::uint32_t>(got), read_us)) {
+  // Once any clock read of the process failed, none of its times is trusted
+  // (one that reads well again may follow one that did not).
+  if (!read_monotonic_us(read_us) || clock_failure() != 0 ||
+      !refresh_offset(static_cast<std::uint32_t>(got), read_us)) {
     // Frames that cannot be timed are refused, not stamped 0: SRVT, SCT and
     // the cycle's own time all stand on their stamps.
     return BatchResult{0U, CanStatus::kIoError};

@@ -241,15 +241,23 @@ int open_event_log(const Options& opt) {
 }
 
 /**
- * The descriptor the event log writes to: @p events itself, or for a regular
- * file the input of @p relay, whose thread alone waits for the file system
- * (a regular file cannot be made non-blocking). @return it, -1 for no log,
+ * The descriptor the event log writes to: @p events itself for a pipe, a
+ * socket or a terminal, or else (a regular file, a block device: they ignore
+ * O_NONBLOCK) the input of @p relay, whose writer process alone waits for
+ * the file system. @return it, -1 for no log,
  * or -2 with the reason printed
  */
 int log_descriptor(const Options& opt, int events, plc::FileRelay& relay) {
+  if (events < 0) {
+    return events;
+  }
   struct stat st {};
-  if (events < 0 || ::fstat(events, &st) != 0 || !S_ISREG(st.st_mode)) {
-    return events;  // a pipe, a FIFO or a terminal refuses rather than waits by itself
+  if (::fstat(events, &st) != 0) {
+    (void)std::fprintf(stderr, "plc: event log %s: %s\n", opt.events, std::strerror(errno));
+    return -2;
+  }
+  if (S_ISFIFO(st.st_mode) || S_ISSOCK(st.st_mode) || S_ISCHR(st.st_mode)) {
+    return events;  // these honour O_NONBLOCK: the log refuses rather than waits by itself
   }
   if (!relay.start(events)) {
     (void)std::fprintf(stderr, "plc: event log %s: cannot start its writer: %s\n", opt.events,
@@ -306,17 +314,18 @@ bool start_engine(const Options& opt, const plc::CellConfig& cell, plc::CycleEng
  * A clock that cannot be read (hal::clock_failure(), the ports' reads
  * included) ends the part before the engine is given the bad time: a channel
  * that cannot time its cycles must stop (the caller sends torque off).
- * Nothing is allocated here. @return the last time read that was good
+ * Nothing is allocated here. @p start_us: the start-up's time, good.
+ * @return the last time read that was good
  */
 std::uint64_t run_cycles(plc::CycleEngine& engine, hal::SocketCanPort& field,
                          hal::SocketCanPort& link, plc::JsonEventLog& log,
-                         const hal::MonotonicClock& clock, const sigset_t& wait_mask,
-                         LoopCalls& calls, const CallSources& sources,
+                         const hal::MonotonicClock& clock, std::uint64_t start_us,
+                         const sigset_t& wait_mask, LoopCalls& calls, const CallSources& sources,
                          plc::CallsPerCycle& per_cycle) {
   pollfd fds[2] = {{field.native_handle(), POLLIN, 0}, {link.native_handle(), POLLIN, 0}};
   ++calls.clock;
   std::uint64_t now = clock.now_us();
-  std::uint64_t good_us = now;
+  std::uint64_t good_us = hal::clock_failure() == 0 ? now : start_us;
   while (g_stop == 0 && hal::clock_failure() == 0) {
     const std::uint64_t due = engine.next_deadline_us();
     const std::uint64_t wait_us =
@@ -512,7 +521,7 @@ int main(int argc, char** argv) {
   const CallSources sources{calls, field, link, log};
   static plc::CallsPerCycle per_cycle;
   const std::uint64_t good_us =
-      run_cycles(engine, field, link, log, clock, wait_mask, calls, sources, per_cycle);
+      run_cycles(engine, field, link, log, clock, start_us, wait_mask, calls, sources, per_cycle);
   std::uint64_t stop_us = good_us;
   const bool clock_ok = hal::clock_failure() == 0 && hal::read_monotonic_us(stop_us);
   if (!clock_ok) {
@@ -526,7 +535,14 @@ int main(int argc, char** argv) {
   std::copy(health.begin(), health.end(), closing.begin() + 1);
   const std::span<const plc::EngineEvent> all{closing};
   const bool logged = shut_down(engine, log, stop_us, clock_ok ? all.subspan(1U) : all);
-  const bool complete = relay.finish() && logged;  // the file has all the relay held
+  const bool relayed = relay.finish();  // the file has everything the relay held
+  if (!relayed) {
+    (void)std::fprintf(stderr,
+                       "plc: event log %s: its writer failed a write or had not finished "
+                       "within %d ms\n",
+                       opt.events, plc::FileRelay::kFinishWait_ms);
+  }
+  const bool complete = relayed && logged;
   if (events >= 0) {
     (void)::close(events);
   }

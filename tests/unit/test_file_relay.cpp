@@ -1,12 +1,16 @@
 /**
  * @file test_file_relay.cpp
  * @brief The event log's relay to a regular file: what the log takes reaches
- * the file in order; a file that does not take its writes makes the log
- * refuse, never the cycle task wait; a failed write is reported; the
- * relay's thread leaves the stop signals to the cycle task.
+ * the file in order, also when the PLC is killed; a file that does not take
+ * its writes makes the log refuse, never the cycle task wait, and the
+ * shutdown waits for it no longer than its bound; a failed write is
+ * reported; the writer process ignores the stop signals and runs at the
+ * lowest normal priority.
  */
-#include <dirent.h>
 #include <fcntl.h>
+#include <sched.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -89,52 +93,99 @@ void every_line_the_log_takes_reaches_the_file_in_order_once_the_relay_finishes(
   (void)::unlink(path);
 }
 
+/// A "file" that takes no writes: a pipe filled to the brim, so that the
+/// writer's write waits, and the bytes that filled it.
+struct StalledFile {
+  int fds[2]{-1, -1};
+  std::size_t prefill{0U};
+};
+
+StalledFile stalled_file() {
+  StalledFile f;
+  assert_int_equal(::pipe(f.fds), 0);
+  const int flags = ::fcntl(f.fds[1], F_GETFL);
+  assert_int_equal(::fcntl(f.fds[1], F_SETFL, flags | O_NONBLOCK), 0);
+  const char filler[512] = {};
+  for (ssize_t n = 1; n > 0;) {
+    n = ::write(f.fds[1], filler, sizeof filler);
+    f.prefill += n > 0 ? static_cast<std::size_t>(n) : 0U;
+  }
+  assert_int_equal(::fcntl(f.fds[1], F_SETFL, flags), 0);
+  return f;
+}
+
+/// Emit and commit until the log refuses (at most 200,000 events). @return
+/// the events it took, 0 if it never refused
+std::uint32_t emit_until_refused(plc::JsonEventLog& log) {
+  for (std::uint32_t i = 0U; i < 200000U; ++i) {
+    if (!log.emit(numbered(i))) {
+      return i;
+    }
+    (void)log.commit();
+  }
+  return 0U;
+}
+
 void a_file_that_takes_no_writes_makes_the_log_refuse_and_never_the_cycle_task_wait(
     void** /*state*/) {
   (void)alarm(kWatchdog_s);  // a commit that waited for the file would end here
-  // The "file": a pipe filled to the brim, so that the relay's write waits.
-  int file[2];
-  assert_int_equal(::pipe(file), 0);
-  const int flags = ::fcntl(file[1], F_GETFL);
-  assert_int_equal(::fcntl(file[1], F_SETFL, flags | O_NONBLOCK), 0);
-  std::size_t prefill = 0U;
-  const char filler[512] = {};
-  for (ssize_t n = 1; n > 0;) {
-    n = ::write(file[1], filler, sizeof filler);
-    prefill += n > 0 ? static_cast<std::size_t>(n) : 0U;
-  }
-  assert_int_equal(::fcntl(file[1], F_SETFL, flags), 0);
-
+  StalledFile file = stalled_file();
   plc::FileRelay relay;
-  assert_true(relay.start(file[1]));
+  assert_true(relay.start(file.fds[1]));
   plc::JsonEventLog log{relay.input_fd(), 'a'};
   assert_true(log.make_non_blocking());
   // The log's descriptor is the relay's own: the file's stays blocking, as
   // a regular file's always is, whatever the log does to its descriptor.
-  assert_int_equal(::fcntl(file[1], F_GETFL) & O_NONBLOCK, 0);
-  std::uint32_t taken = 0U;
-  bool refused = false;
-  for (std::uint32_t i = 0U; i < 200000U && !refused; ++i) {
-    refused = !log.emit(numbered(i));
-    taken += refused ? 0U : 1U;
-    (void)log.commit();
-  }
-  assert_true(refused);  // the relay's pipe filled: the log refused, nothing waited
+  assert_int_equal(::fcntl(file.fds[1], F_GETFL) & O_NONBLOCK, 0);
+  assert_true(emit_until_refused(log) > 0U);  // the relay's pipe filled: refused, not waited
+  (void)::close(file.fds[1]);
+  (void)::close(file.fds[0]);  // the writer's write fails now: it ends
+  (void)relay.finish();
+}
 
-  // The file takes its writes again: everything the log took arrives, in order.
+void what_the_log_took_while_the_file_took_no_writes_reaches_it_in_order_once_it_does(
+    void** /*state*/) {
+  (void)alarm(kWatchdog_s);
+  StalledFile file = stalled_file();
+  plc::FileRelay relay;
+  assert_true(relay.start(file.fds[1]));
+  plc::JsonEventLog log{relay.input_fd(), 'a'};
+  assert_true(log.make_non_blocking());
+  const std::uint32_t taken = emit_until_refused(log);
+  assert_true(taken > 0U);
   std::string received;
-  std::thread reader{[&received, &file] { received = read_all(file[0]); }};
+  std::thread reader{[&received, &file] { received = read_all(file.fds[0]); }};
   assert_true(log.finish());
   assert_true(relay.finish());
-  (void)::close(file[1]);
+  (void)::close(file.fds[1]);  // the writer, ended, holds it no more: the reader's end
   reader.join();
-  (void)::close(file[0]);
-  assert_true(received.size() > prefill);
-  const std::vector<long> got = numbers_of(received.substr(prefill));
+  (void)::close(file.fds[0]);
+  assert_true(received.size() > file.prefill);
+  const std::vector<long> got = numbers_of(received.substr(file.prefill));
   assert_int_equal(got.size(), taken);
   for (std::size_t i = 0U; i < got.size(); ++i) {
     assert_int_equal(got[i], static_cast<long>(i));
   }
+}
+
+void a_writer_that_has_not_finished_within_its_bound_is_reported_and_finishes_alone(
+    void** /*state*/) {
+  (void)alarm(kWatchdog_s);  // a finish that waited for ever would end here
+  StalledFile file = stalled_file();
+  plc::FileRelay relay;
+  assert_true(relay.start(file.fds[1]));
+  const char line[] = "a line the stalled file cannot take\n";
+  assert_int_equal(::write(relay.input_fd(), line, sizeof line - 1U),
+                   static_cast<ssize_t>(sizeof line - 1U));
+  assert_false(relay.finish());  // after its bound, not for ever
+  assert_true(relay.writer() != 0);
+  const std::string received = [&file] {
+    (void)::close(file.fds[1]);
+    return read_all(file.fds[0]);  // the file takes its writes again
+  }();
+  (void)::close(file.fds[0]);
+  assert_true(relay.finish());  // it ended by itself, everything written
+  assert_string_equal(received.substr(file.prefill).c_str(), line);
 }
 
 void a_write_the_file_fails_makes_the_relay_report_a_loss(void** /*state*/) {
@@ -146,64 +197,111 @@ void a_write_the_file_fails_makes_the_relay_report_a_loss(void** /*state*/) {
   plc::JsonEventLog log{relay.input_fd(), 'a'};
   assert_true(log.make_non_blocking());
   assert_true(log.emit(numbered(1U)));
-  assert_true(log.finish());  // the pipe took it: the loss is the relay's to report
+  assert_true(log.finish());  // the pipe took it: the loss is the writer's to report
   assert_false(relay.finish());
   (void)::close(full);
 }
 
-/// The SigBlk mask of the thread named @p name, or 0 when there is none.
-unsigned long long blocked_signals_of_thread(const char* name) {
-  DIR* tasks = ::opendir("/proc/self/task");
-  assert_non_null(tasks);
-  unsigned long long mask = 0U;
-  for (const dirent* d = ::readdir(tasks); d != nullptr; d = ::readdir(tasks)) {
-    const std::string dir = std::string{"/proc/self/task/"} + d->d_name;
-    FILE* comm = std::fopen((dir + "/comm").c_str(), "r");
-    char got[32] = {};
-    const bool named = comm != nullptr && std::fgets(got, sizeof got, comm) != nullptr &&
-                       std::strncmp(got, name, std::strlen(name)) == 0;
-    if (comm != nullptr) {
-      (void)std::fclose(comm);
+void what_the_pipe_holds_reaches_the_file_though_the_plc_is_killed(void** /*state*/) {
+  (void)alarm(kWatchdog_s);
+  char path[] = "/tmp/test_file_relay.XXXXXX";
+  const int file = ::mkstemp(path);
+  assert_true(file >= 0);
+  const pid_t plc = ::fork();
+  assert_true(plc >= 0);
+  if (plc == 0) {  // the PLC: 300 lines into the relay, then killed
+    plc::FileRelay relay;
+    plc::JsonEventLog log{-1, 'a'};
+    if (!relay.start(file)) {
+      ::_exit(1);
     }
-    FILE* status = named ? std::fopen((dir + "/status").c_str(), "r") : nullptr;
-    char line[256];
-    while (status != nullptr && std::fgets(line, sizeof line, status) != nullptr) {
-      if (std::strncmp(line, "SigBlk:", 7U) == 0) {
-        mask = std::strtoull(line + 7, nullptr, 16);
+    for (std::uint32_t i = 0U; i < 300U; ++i) {
+      const std::string text = "{\"number\":" + std::to_string(i) + "}\n";
+      if (::write(relay.input_fd(), text.data(), text.size()) !=
+          static_cast<ssize_t>(text.size())) {
+        ::_exit(1);
       }
     }
-    if (status != nullptr) {
-      (void)std::fclose(status);
+    (void)::raise(SIGKILL);
+  }
+  int status = 0;
+  assert_int_equal(::waitpid(plc, &status, 0), plc);
+  assert_true(WIFSIGNALED(status));
+  std::vector<long> got;
+  for (int i = 0; i < 5000 && got.size() < 300U; ++i) {  // the writer copies what it holds
+    (void)::usleep(1000U);
+    assert_int_equal(::lseek(file, 0, SEEK_SET), 0);
+    got = numbers_of(read_all(file));
+  }
+  assert_int_equal(got.size(), 300U);
+  for (std::size_t i = 0U; i < got.size(); ++i) {
+    assert_int_equal(got[i], static_cast<long>(i));
+  }
+  (void)::close(file);
+  (void)::unlink(path);
+}
+
+/// A line of /proc/PID/status as a mask ("SigIgn:", "SigBlk:"), or 0.
+unsigned long long status_mask(pid_t pid, const char* key) {
+  const std::string path = "/proc/" + std::to_string(pid) + "/status";
+  FILE* status = std::fopen(path.c_str(), "r");
+  assert_non_null(status);
+  unsigned long long mask = 0U;
+  char line[256];
+  while (std::fgets(line, sizeof line, status) != nullptr) {
+    if (std::strncmp(line, key, std::strlen(key)) == 0) {
+      mask = std::strtoull(line + std::strlen(key), nullptr, 16);
     }
   }
-  (void)::closedir(tasks);
+  (void)std::fclose(status);
   return mask;
 }
 
-void the_relays_thread_blocks_every_stop_signal_so_that_the_cycle_tasks_wait_takes_them(
-    void** /*state*/) {
+void the_writer_ignores_the_stop_signals_and_ends_only_with_its_pipe(void** /*state*/) {
   (void)alarm(kWatchdog_s);
   char path[] = "/tmp/test_file_relay.XXXXXX";
   const int file = ::mkstemp(path);
   assert_true(file >= 0);
   plc::FileRelay relay;
-  assert_true(relay.start(file));
-  // A new thread starts with every signal blocked until it takes its
-  // creator's mask: its mask is read only once it has copied a byte.
-  const char byte = '\n';
-  assert_int_equal(::write(relay.input_fd(), &byte, 1U), 1);
-  for (int i = 0; i < 10000 && ::lseek(file, 0, SEEK_END) < 1; ++i) {
-    (void)::usleep(1000U);
+  assert_true(relay.start(file));  // returns once the writer has stepped aside
+  const unsigned long long ignored = status_mask(relay.writer(), "SigIgn:");
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) {
+    assert_true((ignored >> (sig - 1)) & 1U);
+    assert_int_equal(::kill(relay.writer(), sig), 0);
   }
-  assert_int_equal(::lseek(file, 0, SEEK_END), 1);
-  const unsigned long long blocked = blocked_signals_of_thread("plc-log");
-  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE}) {
-    assert_true((blocked >> (sig - 1)) & 1U);
+  const char line[] = "after the signals\n";
+  assert_int_equal(::write(relay.input_fd(), line, sizeof line - 1U),
+                   static_cast<ssize_t>(sizeof line - 1U));
+  assert_true(relay.finish());
+  assert_int_equal(::lseek(file, 0, SEEK_SET), 0);
+  assert_string_equal(read_all(file).c_str(), line);
+  (void)::close(file);
+  (void)::unlink(path);
+}
+
+void the_writer_takes_the_normal_policy_at_the_lowest_priority_whatever_its_creators(
+    void** /*state*/) {
+  (void)alarm(kWatchdog_s);
+  char path[] = "/tmp/test_file_relay.XXXXXX";
+  const int file = ::mkstemp(path);
+  assert_true(file >= 0);
+  // Started from a SCHED_FIFO creator where that is permitted (as the PLC
+  // may be, under chrt or a service manager).
+  const int own_policy = sched_getscheduler(0);
+  sched_param own{};
+  assert_int_equal(sched_getparam(0, &own), 0);
+  const sched_param fifo{10};
+  const bool fifo_creator = sched_setscheduler(0, SCHED_FIFO, &fifo) == 0;
+  plc::FileRelay relay;
+  const bool started = relay.start(file);
+  if (fifo_creator) {
+    assert_int_equal(sched_setscheduler(0, own_policy, &own), 0);
   }
-  // The creator's own mask is as it was.
-  sigset_t now;
-  assert_int_equal(pthread_sigmask(SIG_SETMASK, nullptr, &now), 0);
-  assert_int_equal(sigismember(&now, SIGINT), 0);
+  assert_true(started);
+  assert_int_equal(sched_getscheduler(relay.writer()), SCHED_OTHER);
+  errno = 0;
+  assert_int_equal(getpriority(PRIO_PROCESS, static_cast<id_t>(relay.writer())),
+                   plc::FileRelay::kWriterNice);
   assert_true(relay.finish());
   (void)::close(file);
   (void)::unlink(path);
@@ -212,6 +310,7 @@ void the_relays_thread_blocks_every_stop_signal_so_that_the_cycle_tasks_wait_tak
 void a_relay_never_started_has_no_input_and_finishes_without_a_loss(void** /*state*/) {
   plc::FileRelay relay;
   assert_int_equal(relay.input_fd(), -1);
+  assert_int_equal(relay.writer(), 0);
   assert_true(relay.finish());
 }
 
@@ -229,9 +328,15 @@ int main() {
       cmocka_unit_test(every_line_the_log_takes_reaches_the_file_in_order_once_the_relay_finishes),
       cmocka_unit_test(
           a_file_that_takes_no_writes_makes_the_log_refuse_and_never_the_cycle_task_wait),
-      cmocka_unit_test(a_write_the_file_fails_makes_the_relay_report_a_loss),
       cmocka_unit_test(
-          the_relays_thread_blocks_every_stop_signal_so_that_the_cycle_tasks_wait_takes_them),
+          what_the_log_took_while_the_file_took_no_writes_reaches_it_in_order_once_it_does),
+      cmocka_unit_test(
+          a_writer_that_has_not_finished_within_its_bound_is_reported_and_finishes_alone),
+      cmocka_unit_test(a_write_the_file_fails_makes_the_relay_report_a_loss),
+      cmocka_unit_test(what_the_pipe_holds_reaches_the_file_though_the_plc_is_killed),
+      cmocka_unit_test(the_writer_ignores_the_stop_signals_and_ends_only_with_its_pipe),
+      cmocka_unit_test(
+          the_writer_takes_the_normal_policy_at_the_lowest_priority_whatever_its_creators),
       cmocka_unit_test(a_relay_never_started_has_no_input_and_finishes_without_a_loss),
       cmocka_unit_test(a_relay_refuses_a_file_that_is_no_descriptor),
   };

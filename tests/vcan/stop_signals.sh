@@ -2,7 +2,8 @@
 # Each stop signal ends a channel process the orderly way: SIGINT, SIGTERM,
 # SIGHUP and SIGQUIT each make channel A send its torque-off half (the event
 # log's "stop" event says "sto_sent"), write its exit's health records and
-# exit 0. A signal that killed the process instead (status 128 + N) would
+# exit 0; its event log, a regular file, is written by a plc-log writer
+# process of its own. A signal that killed the process instead (status 128 + N) would
 # leave torque off to the peer's deadline and the drive's SCT alone. Runs
 # inside scripts/with-vcan, from the repository root:
 #   scripts/with-vcan bash tests/vcan/stop_signals.sh BUILD_DIR
@@ -27,6 +28,8 @@ for sig in INT TERM HUP QUIT; do
     failed=$((failed + 1))
     continue
   fi
+  # The event log is a regular file: its writer is a process of its own.
+  writers=$(pgrep -P "$pid" -x plc-log | wc -l)
   kill "-$sig" "$pid"
   for _ in $(seq 40); do kill -0 "$pid" 2>/dev/null || break; sleep 0.05; done
   kill -9 "$pid" 2>/dev/null
@@ -34,11 +37,12 @@ for sig in INT TERM HUP QUIT; do
   rc=$?
   stop=$(grep -c '"event":"stop".*"sto_sent"' "$events")
   health=$(grep -c 'syscalls_per_cycle' "$events")
-  if [ "$rc" -eq 0 ] && [ "$stop" -eq 1 ] && [ "$health" -ge 1 ]; then
-    echo "  SIG$sig: exit 0, torque-off half sent, health records written"
+  if [ "$rc" -eq 0 ] && [ "$stop" -eq 1 ] && [ "$health" -ge 1 ] && [ "$writers" -eq 1 ]; then
+    echo "  SIG$sig: exit 0, torque-off half sent, health records written (by its plc-log writer)"
     passed=$((passed + 1))
   else
-    echo "  SIG$sig: exit status $rc, $stop stop event(s) with sto_sent, $health health record(s)"
+    echo "  SIG$sig: exit status $rc, $stop stop event(s) with sto_sent, $health health record(s)," \
+      "$writers plc-log writer(s)"
     sed 's/^/    /' "$tmp/$sig.err"
     failed=$((failed + 1))
   fi
