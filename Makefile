@@ -219,8 +219,9 @@ CTUCAN_HOST_OBJ := $(OBJ)/hal/target/ctucan_port.o
 $(TESTBIN)/test_ctucan_port: $(CTUCAN_HOST_OBJ)
 $(TESTBIN)/test_ctucan_port: TEST_EXTRA_OBJ := $(CTUCAN_HOST_OBJ)
 
-# The Linux clock's failures, through a wrapped clock_gettime.
+# The Linux clock's failures, and a port's, through a wrapped clock_gettime.
 $(TESTBIN)/test_linux_clock: LDFLAGS += -Wl,--wrap=clock_gettime
+$(TESTBIN)/vcan/test_socketcan_clock: LDFLAGS += -Wl,--wrap=clock_gettime
 
 $(VCAN_TESTS): $(TESTBIN)/vcan/%: $(OBJ)/tests/vcan/%.o $(TEST_SUPPORT_OBJ) $(LIB_TOOLS) $(PROJECT_LIBS)
 	@mkdir -p $(@D)

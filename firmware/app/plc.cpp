@@ -10,8 +10,9 @@
  * calls it made per cycle (kHealth records "syscalls_per_cycle" and
  * "syscalls_by_source") and exits 0. A clock that cannot be read stops it
  * the same way, with a "clock" fault logged, and exit 3. Refuses to start
- * (exit 2) on a bad configuration, a missing interface, a kernel without CAN
- * or a clock it cannot read.
+ * (exit 2) on a bad configuration, a missing interface, a kernel without CAN,
+ * an event log it cannot open or start the writer of, signal handlers it
+ * cannot install or a clock it cannot read.
  */
 #include <fcntl.h>
 #include <poll.h>
@@ -92,9 +93,11 @@ constexpr const char* kUsage =
     "Exit status: 0 after a stop signal; 1 when the event log could not be\n"
     "written completely (a write error, or its reader stalled at shutdown); 2 for\n"
     "a bad command line, a refused cell, an interface that cannot be opened, a\n"
-    "kernel without CAN or a clock that cannot be read; 3 when the clock could\n"
-    "not be read while running (torque off sent first, a \"fault\" event\n"
-    "\"clock\" logged).\n";
+    "kernel without CAN, an event log that cannot be opened (or that another\n"
+    "channel's writer still writes), signal handlers that cannot be installed\n"
+    "or a clock that cannot be read; 3 when the clock could not be read while\n"
+    "running (torque off sent first, a \"fault\" event \"clock\" logged), also\n"
+    "when the log is incomplete too.\n";
 
 enum : int {
   kOptChannel = plc::cli::kLongOnly,
@@ -231,8 +234,9 @@ int open_event_log(const Options& opt) {
     return -1;
   }
   // Opened blocking (a FIFO waits for its reader at start-up); the log makes
-  // it non-blocking for the cyclic part.
-  const int fd = ::open(opt.events, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // it non-blocking for the cyclic part. Not truncated here: a regular file
+  // is, once its writer holds it (log_descriptor).
+  const int fd = ::open(opt.events, O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0) {
     (void)std::fprintf(stderr, "plc: %s: %s\n", opt.events, std::strerror(errno));
     return -2;
@@ -241,10 +245,12 @@ int open_event_log(const Options& opt) {
 }
 
 /**
- * The descriptor the event log writes to: @p events itself for a pipe, a
- * socket or a terminal, or else (a regular file, a block device: they ignore
- * O_NONBLOCK) the input of @p relay, whose writer process alone waits for
- * the file system. @return it, -1 for no log,
+ * The descriptor the event log writes to: @p events itself for a pipe or a
+ * socket, or else (a regular file or a device: O_NONBLOCK is ignored there,
+ * or a terminal may be held by flow control) the input of @p relay, whose
+ * writer process alone waits for the file system; a regular file is
+ * truncated once that writer holds it, never while an earlier channel's
+ * writer still writes it. @return it, -1 for no log,
  * or -2 with the reason printed
  */
 int log_descriptor(const Options& opt, int events, plc::FileRelay& relay) {
@@ -256,12 +262,21 @@ int log_descriptor(const Options& opt, int events, plc::FileRelay& relay) {
     (void)std::fprintf(stderr, "plc: event log %s: %s\n", opt.events, std::strerror(errno));
     return -2;
   }
-  if (S_ISFIFO(st.st_mode) || S_ISSOCK(st.st_mode) || S_ISCHR(st.st_mode)) {
+  if (S_ISFIFO(st.st_mode) || S_ISSOCK(st.st_mode)) {
     return events;  // these honour O_NONBLOCK: the log refuses rather than waits by itself
   }
   if (!relay.start(events)) {
-    (void)std::fprintf(stderr, "plc: event log %s: cannot start its writer: %s\n", opt.events,
-                       std::strerror(errno));
+    const int err = errno;
+    (void)std::fprintf(
+        stderr, "plc: event log %s: %s\n", opt.events,
+        err == EBUSY ? "another channel's writer still writes it" : "cannot start its writer");
+    if (err != EBUSY) {
+      (void)std::fprintf(stderr, "plc: event log writer: %s\n", std::strerror(err));
+    }
+    return -2;
+  }
+  if (S_ISREG(st.st_mode) && ::ftruncate(events, 0) != 0) {
+    (void)std::fprintf(stderr, "plc: event log %s: %s\n", opt.events, std::strerror(errno));
     return -2;
   }
   return relay.input_fd();
@@ -364,6 +379,9 @@ std::uint64_t run_cycles(plc::CycleEngine& engine, hal::SocketCanPort& field,
       std::uint64_t unused_us = 0U;
       (void)field.take_read_time(unused_us);
       (void)link.take_read_time(unused_us);
+      if (hal::clock_failure() != 0) {
+        break;  // a read of the queues above failed its clock: not even this poll
+      }
     }
     engine.poll(now);
     per_cycle.note(engine.cycles_voted(), sources.total());

@@ -6,6 +6,7 @@
 
 #include <fcntl.h>
 #include <sched.h>
+#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -56,6 +57,25 @@ bool step_aside() {
   return ok;
 }
 
+/// Descriptors a writer closes one by one where close_range is refused.
+constexpr unsigned int kMaxClosedOneByOne = 65536U;
+
+/// Close the descriptors @p first..@p last: with close_range, or where the
+/// kernel (before 5.9) or a seccomp profile refuses it, one by one up to the
+/// descriptor limit (kMaxClosedOneByOne at most; those not open say EBADF).
+void close_span(unsigned int first, unsigned int last) {
+  if (first > last || ::close_range(first, last, 0) == 0) {
+    return;
+  }
+  const long open_max = sysconf(_SC_OPEN_MAX);
+  const unsigned int bound = open_max > 0 && open_max < static_cast<long>(kMaxClosedOneByOne)
+                                 ? static_cast<unsigned int>(open_max)
+                                 : kMaxClosedOneByOne;
+  for (unsigned int fd = first; fd <= last && fd < bound; ++fd) {
+    (void)::close(static_cast<int>(fd));
+  }
+}
+
 /// Close every descriptor above stderr but the three of @p keep (ascending):
 /// the writer holds no socket or file of the PLC's.
 void close_all_but(const std::array<int, 3>& keep) {
@@ -63,17 +83,41 @@ void close_all_but(const std::array<int, 3>& keep) {
   for (const int fd : keep) {
     const auto k = static_cast<unsigned int>(fd);
     if (k > first) {
-      (void)::close_range(first, k - 1U, 0);
+      close_span(first, k - 1U);
     }
     first = k + 1U > first ? k + 1U : first;
   }
-  (void)::close_range(first, ~0U, 0);
+  close_span(first, ~0U);
 }
+
+/// stdin, stdout and stderr onto /dev/null: a writer that outlives the PLC
+/// (a stalled file) must not hold its supervisor's pipes open.
+bool quiet_stdio() {
+  const int null_fd = ::open("/dev/null", O_RDWR | O_CLOEXEC);
+  if (null_fd < 0) {
+    return false;
+  }
+  bool ok = true;
+  for (const int fd : {STDIN_FILENO, STDOUT_FILENO, STDERR_FILENO}) {
+    ok = ::dup2(null_fd, fd) == fd && ok;
+  }
+  return (null_fd <= STDERR_FILENO || ::close(null_fd) == 0) && ok;
+}
+
+/// The PLC's ends of the pipes, as the writer inherits them.
+struct PlcEnds {
+  int data_write{-1};
+  int ready_read{-1};
+};
 
 /// The writer: the pipe into the file until the pipe's end. Exit status 0
 /// when every byte was written, 1 when a write failed, 2 when it could not
-/// step aside (and so copied nothing).
-[[noreturn]] void run_writer(int read_fd, int file_fd, int ready_fd) {
+/// take its place (and so copied nothing).
+[[noreturn]] void run_writer(int read_fd, int file_fd, int ready_fd, PlcEnds plc) {
+  // The pipe ends only once no write end is left: the PLC's copy in here must go.
+  if (::close(plc.data_write) != 0 || ::close(plc.ready_read) != 0 || !quiet_stdio()) {
+    ::_exit(2);
+  }
   std::array<int, 3> keep{read_fd, file_fd, ready_fd};
   std::sort(keep.begin(), keep.end());
   close_all_but(keep);
@@ -136,9 +180,21 @@ bool FileRelay::start(int file_fd) {
     errno = EINVAL;
     return false;
   }
+  // One writer per file: the lock belongs to the open file, which the writer
+  // shares, so it is held until the writer too has closed it (one that
+  // outlived an earlier PLC would otherwise write over the new log).
+  if (::flock(file_fd, LOCK_EX | LOCK_NB) != 0) {
+    errno = errno == EWOULDBLOCK ? EBUSY : errno;
+    return false;
+  }
+  // The writer is reaped here: a SIGCHLD ignored by inheritance would have
+  // the kernel reap it, and its result lost.
+  struct sigaction child {};
+  child.sa_handler = SIG_DFL;
   int data[2] = {-1, -1};
   int ready[2] = {-1, -1};
-  if (::pipe2(data, O_CLOEXEC) != 0) {
+  if (sigemptyset(&child.sa_mask) != 0 || ::sigaction(SIGCHLD, &child, nullptr) != 0 ||
+      ::pipe2(data, O_CLOEXEC) != 0) {
     return false;
   }
   if (::pipe2(ready, O_CLOEXEC) != 0) {
@@ -153,8 +209,7 @@ bool FileRelay::start(int file_fd) {
   (void)::fcntl(data[1], F_SETPIPE_SZ, kPipeBytes);
   const pid_t pid = ::fork();
   if (pid == 0) {
-    // The pipe ends when the PLC's write end closes: the writer keeps none.
-    run_writer(data[0], file_fd, ready[1]);
+    run_writer(data[0], file_fd, ready[1], PlcEnds{data[1], ready[0]});
   }
   const int fork_errno = errno;
   // The PLC keeps only the write end: a writer that died makes its writes
@@ -173,7 +228,7 @@ bool FileRelay::start(int file_fd) {
     (void)::close(data[1]);
     int status = 0;
     (void)::waitpid(pid, &status, 0);  // it has ended or is about to: nothing to copy
-    errno = EPERM;
+    errno = word == kNoPriority ? EPERM : ECHILD;
     return false;
   }
   write_fd_ = data[1];

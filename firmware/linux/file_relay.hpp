@@ -16,10 +16,13 @@
  * killed PLC loses no line the pipe held.
  *
  * Contexts: start() runs in the PLC's start-up, single-threaded, before the
- * ports are opened (the writer inherits no socket) and before the PLC takes
- * SCHED_FIFO and locks its memory; finish() in its shutdown. The writer
- * sets itself to SCHED_OTHER at nice 19, whatever policy the PLC was started
- * with, so that it never takes the CPU from the cycle task (SCHED_IDLE could
+ * PLC takes SCHED_FIFO and locks its memory; finish() in its shutdown. The
+ * writer closes every descriptor it inherits but its pipe and the file (the
+ * ports' sockets among them) and puts stdin, stdout and stderr on
+ * /dev/null, so that one outliving the PLC holds nothing of its
+ * supervisor's; it takes an exclusive flock on the file, so that no second
+ * relay writes into it while it lives; it sets itself to SCHED_OTHER at nice 19, whatever policy
+ * the PLC was started with, so that it never takes the CPU from the cycle task (SCHED_IDLE could
  * starve the log for good on a busy host), and ignores the stop signals (a
  * terminal's ^C reaches the whole process group): it ends when the pipe
  * ends. start() returns only once the writer has taken that priority.
@@ -54,8 +57,10 @@ class FileRelay final {
 
   /**
    * @brief Start the writer, copying into @p file_fd (not owned). Call it
-   * while the process has one thread. @return false with errno set, nothing
-   * left running (EPERM: the writer could not take its priority)
+   * while the process has one thread; it sets SIGCHLD to its default.
+   * @return false with errno set, nothing left running (EBUSY: another
+   * writer holds the file; EPERM: the writer could not take its priority;
+   * ECHILD: it ended before it was ready)
    */
   [[nodiscard]] bool start(int file_fd);
 

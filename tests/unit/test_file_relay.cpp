@@ -204,15 +204,14 @@ void a_write_the_file_fails_makes_the_relay_report_a_loss(void** /*state*/) {
 
 void what_the_pipe_holds_reaches_the_file_though_the_plc_is_killed(void** /*state*/) {
   (void)alarm(kWatchdog_s);
-  char path[] = "/tmp/test_file_relay.XXXXXX";
-  const int file = ::mkstemp(path);
-  assert_true(file >= 0);
+  // The file takes no writes until the PLC is dead: every line is still in
+  // the relay's pipe when it is killed.
+  StalledFile file = stalled_file();
   const pid_t plc = ::fork();
   assert_true(plc >= 0);
   if (plc == 0) {  // the PLC: 300 lines into the relay, then killed
     plc::FileRelay relay;
-    plc::JsonEventLog log{-1, 'a'};
-    if (!relay.start(file)) {
+    if (!relay.start(file.fds[1])) {
       ::_exit(1);
     }
     for (std::uint32_t i = 0U; i < 300U; ++i) {
@@ -224,20 +223,41 @@ void what_the_pipe_holds_reaches_the_file_though_the_plc_is_killed(void** /*stat
     }
     (void)::raise(SIGKILL);
   }
+  (void)::close(file.fds[1]);  // the writer's copy is the last write end
   int status = 0;
   assert_int_equal(::waitpid(plc, &status, 0), plc);
   assert_true(WIFSIGNALED(status));
-  std::vector<long> got;
-  for (int i = 0; i < 5000 && got.size() < 300U; ++i) {  // the writer copies what it holds
-    (void)::usleep(1000U);
-    assert_int_equal(::lseek(file, 0, SEEK_SET), 0);
-    got = numbers_of(read_all(file));
-  }
+  const std::string received = read_all(file.fds[0]);  // to the end: the writer has ended
+  (void)::close(file.fds[0]);
+  assert_true(received.size() > file.prefill);
+  const std::string lines = received.substr(file.prefill);
+  assert_true(!lines.empty() && lines.back() == '\n');
+  const std::vector<long> got = numbers_of(lines);
   assert_int_equal(got.size(), 300U);
   for (std::size_t i = 0U; i < got.size(); ++i) {
     assert_int_equal(got[i], static_cast<long>(i));
   }
-  (void)::close(file);
+}
+
+void a_file_that_another_writer_still_writes_is_refused_until_that_writer_is_done(
+    void** /*state*/) {
+  (void)alarm(kWatchdog_s);
+  char path[] = "/tmp/test_file_relay.XXXXXX";
+  const int first_fd = ::mkstemp(path);
+  assert_true(first_fd >= 0);
+  plc::FileRelay first;
+  assert_true(first.start(first_fd));
+  const int second_fd = ::open(path, O_WRONLY | O_CLOEXEC);
+  assert_true(second_fd >= 0);
+  plc::FileRelay second;
+  assert_false(second.start(second_fd));
+  assert_int_equal(errno, EBUSY);
+  assert_int_equal(second.input_fd(), -1);
+  assert_true(first.finish());
+  (void)::close(first_fd);  // the file's last holder but the second
+  assert_true(second.start(second_fd));
+  assert_true(second.finish());
+  (void)::close(second_fd);
   (void)::unlink(path);
 }
 
@@ -291,12 +311,14 @@ void the_writer_takes_the_normal_policy_at_the_lowest_priority_whatever_its_crea
   sched_param own{};
   assert_int_equal(sched_getparam(0, &own), 0);
   const sched_param fifo{10};
-  const bool fifo_creator = sched_setscheduler(0, SCHED_FIFO, &fifo) == 0;
+  const sched_param batch{0};
+  // Else SCHED_BATCH, which any process may take: a policy other than the writer's all the same.
+  const bool other_creator = sched_setscheduler(0, SCHED_FIFO, &fifo) == 0 ||
+                             sched_setscheduler(0, SCHED_BATCH, &batch) == 0;
+  assert_true(other_creator);
   plc::FileRelay relay;
   const bool started = relay.start(file);
-  if (fifo_creator) {
-    assert_int_equal(sched_setscheduler(0, own_policy, &own), 0);
-  }
+  assert_int_equal(sched_setscheduler(0, own_policy, &own), 0);
   assert_true(started);
   assert_int_equal(sched_getscheduler(relay.writer()), SCHED_OTHER);
   errno = 0;
@@ -334,6 +356,8 @@ int main() {
           a_writer_that_has_not_finished_within_its_bound_is_reported_and_finishes_alone),
       cmocka_unit_test(a_write_the_file_fails_makes_the_relay_report_a_loss),
       cmocka_unit_test(what_the_pipe_holds_reaches_the_file_though_the_plc_is_killed),
+      cmocka_unit_test(
+          a_file_that_another_writer_still_writes_is_refused_until_that_writer_is_done),
       cmocka_unit_test(the_writer_ignores_the_stop_signals_and_ends_only_with_its_pipe),
       cmocka_unit_test(
           the_writer_takes_the_normal_policy_at_the_lowest_priority_whatever_its_creators),
