@@ -26,6 +26,9 @@
 #   d. its STO half for every exercised stall's cycle left once, permitting
 #      torque, and the channel neither tripped nor faulted from the run state
 #      to the peer's last cycle.
+# A run in which the peer itself sent a cycle more than T/2 late (the guest
+# stalled, which the channel's watchdog rightly answers with a trip) and a
+# check failed is void, said so, and run again: three runs per channel at most.
 # b and d fail (checked) when the process neither takes its queues once more
 # before judging what is due at its clock read nor looks at the link before
 # a vote without the peer's verdict; c and d fail (checked) without that
@@ -86,30 +89,32 @@ cleanup() {
 trap cleanup EXIT
 
 echo "config $config: period $period_ms ms; peer at ${rt[*]:-no real-time priority}"
+max_attempts=3
 for ch in a b; do
-  echo "channel $ch:"
-  "${pin[@]}" "$plc" --channel "$ch" --config "$config" --field vcan0 --link vcan1 \
-    --events "$tmp/$ch.jsonl" >"$tmp/$ch.out" 2>"$tmp/$ch.err" &
-  pid=$!
-  if ! scripts/wait-started 20 "$tmp/$ch.jsonl"; then
-    fail "channel $ch did not start" "$tmp/$ch.err"
-    kill "$pid" 2>/dev/null
+  for attempt in $(seq "$max_attempts"); do
+    if [ "$attempt" -eq 1 ]; then echo "channel $ch:"; else echo "channel $ch, run $attempt:"; fi
+    "${pin[@]}" "$plc" --channel "$ch" --config "$config" --field vcan0 --link vcan1 \
+      --events "$tmp/$ch.jsonl" >"$tmp/$ch.out" 2>"$tmp/$ch.err" &
+    pid=$!
+    if ! scripts/wait-started 20 "$tmp/$ch.jsonl"; then
+      fail "channel $ch did not start" "$tmp/$ch.err"
+      kill "$pid" 2>/dev/null
+      pid=
+      continue 2
+    fi
+    "${pin[@]}" "$py" "$peer" "${rt[@]}" --pid "$pid" --channel "$ch" --period-ms "$period_ms" --srvt-ms "$srvt_ms" \
+      --sto-log "$tmp/$ch.sto" >"$tmp/$ch.peer" 2>"$tmp/$ch.peer.err"
+    rc=$?
+    kill -CONT "$pid" 2>/dev/null
+    kill -TERM "$pid" 2>/dev/null
+    wait "$pid" 2>/dev/null
     pid=
-    continue
-  fi
-  "${pin[@]}" "$py" "$peer" "${rt[@]}" --pid "$pid" --channel "$ch" --period-ms "$period_ms" --srvt-ms "$srvt_ms" \
-    --sto-log "$tmp/$ch.sto" >"$tmp/$ch.peer" 2>"$tmp/$ch.peer.err"
-  rc=$?
-  kill -CONT "$pid" 2>/dev/null
-  kill -TERM "$pid" 2>/dev/null
-  wait "$pid" 2>/dev/null
-  pid=
-  sed 's/^/    /' "$tmp/$ch.peer"
-  if [ "$rc" -ne 0 ]; then
-    fail "channel $ch: the peer exited $rc" "$tmp/$ch.peer.err"
-    continue
-  fi
-  "$py" - "$tmp" "$ch" <<'EOF' >"$tmp/$ch.checks"
+    sed 's/^/    /' "$tmp/$ch.peer"
+    if [ "$rc" -ne 0 ]; then
+      fail "channel $ch: the peer exited $rc" "$tmp/$ch.peer.err"
+      continue 2
+    fi
+    "$py" - "$tmp" "$ch" <<'EOF' >"$tmp/$ch.checks"
 import json
 import sys
 
@@ -122,7 +127,7 @@ def check(ok, what):
     print(("  ok: " if ok else "  FAIL: ") + what)
 
 
-run_cycle, stalls, cycles = None, [], 0
+run_cycle, stalls, cycles, late = None, [], 0, []
 for line in open(f"{tmp}/{ch}.peer"):
     tag, *kv = line.split()
     d = dict(x.split("=", 1) for x in kv)
@@ -130,6 +135,8 @@ for line in open(f"{tmp}/{ch}.peer"):
         run_cycle = int(d["cycle"])
     elif tag == "stall":
         stalls.append((int(d["k"]), d["kind"], d["exercised"] == "1"))
+    elif tag == "late":
+        late.append(int(d["cycle"]))
     elif tag == "end":
         cycles = int(d["cycles"])
 events = [json.loads(line) for line in open(f"{tmp}/{ch}.jsonl")]
@@ -163,12 +170,22 @@ after = [e for e in events if e["event"] in ("trip", "fault") or
 after = [e for e in after if run_cycle is not None and run_cycle <= e["cycle"] < cycles]
 check(not after, f"no trip or fault from the run state to the peer's last cycle ({len(after)}: " +
       (", ".join(f"{e['event']} {e['check']} at {e['cycle']}" for e in after[:4]) or "none") + ")")
-print(f"checks {res['pass']} {res['fail']}")
+late = [c for c in late if run_cycle is not None and run_cycle <= c < cycles]
+# A run in which the peer itself sent a cycle more than T/2 late (the guest
+# stalled) says nothing of the channel: it is void, and run again.
+print(f"checks {res['pass']} {res['fail']} {1 if res['fail'] and late else 0} "
+      f"{' '.join(map(str, late)) or '-'}")
 EOF
-  grep -v '^checks ' "$tmp/$ch.checks"
-  read -r _ p f < <(grep '^checks ' "$tmp/$ch.checks" || echo "checks 0 1")
-  passed=$((passed + p))
-  failed=$((failed + f))
-  [ "$f" -eq 0 ] || failures+=("channel $ch: $f of the checks above")
+    grep -v '^checks ' "$tmp/$ch.checks"
+    read -r _ p f void late_cycles < <(grep '^checks ' "$tmp/$ch.checks" || echo "checks 0 1 0 -")
+    if [ "$void" -eq 1 ] && [ "$attempt" -lt "$max_attempts" ]; then
+      echo "  void: the peer itself sent cycle(s) $late_cycles more than T/2 late (a stall of the guest); run again"
+      continue
+    fi
+    passed=$((passed + p))
+    failed=$((failed + f))
+    [ "$f" -eq 0 ] || failures+=("channel $ch: $f of the checks above")
+    break
+  done
 done
 summary stalled_channel.sh

@@ -173,6 +173,8 @@ def main():
         cycle_of_counter[counter] = cycle
         field.send_all(frames)
         t_sent = time.monotonic()
+        if t_sent - t_cycle > T / 2:  # the peer itself was held up: a stall of the guest
+            out("late", cycle=cycle, ms=f"{(t_sent - t_cycle) * 1000.0:.1f}")
         if resume_after_send:
             os.kill(args.pid, signal.SIGCONT)
             resume_after_send = False
