@@ -24,20 +24,14 @@
 #include "firmware/tools/virtual_plc.hpp"
 #include "tests/support/cells.hpp"
 #include "tests/support/cmocka.hpp"
+#include "tests/support/events.hpp"
 #include "tests/support/producer.hpp"
 
 namespace {
 
 constexpr std::uint32_t kT = 4000U;
 
-plc::EngineEvent numbered(std::uint32_t n) {
-  plc::EngineEvent e;
-  e.time_us = n;
-  e.kind = plc::EventKind::kRejected;
-  e.check = "test";
-  e.number = n;
-  return e;
-}
+using testsupport::numbered;
 
 /// A sink that takes events while open and refuses them while closed.
 struct Gate final : plc::EventSink {

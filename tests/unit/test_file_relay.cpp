@@ -24,20 +24,14 @@
 #include "firmware/linux/file_relay.hpp"
 #include "firmware/linux/json_events.hpp"
 #include "tests/support/cmocka.hpp"
+#include "tests/support/events.hpp"
 
 namespace {
 
 /// A test that would wait forever fails instead.
 constexpr unsigned kWatchdog_s = 30U;
 
-plc::EngineEvent numbered(std::uint32_t n) {
-  plc::EngineEvent e;
-  e.time_us = n;
-  e.kind = plc::EventKind::kRejected;
-  e.check = "test";
-  e.number = n;
-  return e;
-}
+using testsupport::numbered;
 
 /// The "number" of each line of @p text, in order; -1 for a line without one.
 std::vector<long> numbers_of(const std::string& text) {

@@ -7,14 +7,13 @@
  * (-Wl,--wrap=clock_gettime); each test runs in a process of its own, the
  * failure being kept for the process's life.
  */
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cerrno>
 #include <ctime>
 
 #include "hal/linux_clock.hpp"
 #include "tests/support/cmocka.hpp"
+#include "tests/support/own_process.hpp"
 
 extern "C" int __real_clock_gettime(clockid_t id,
                                     timespec* ts);  // NOLINT(bugprone-reserved-identifier)
@@ -49,18 +48,7 @@ extern "C" int __wrap_clock_gettime(clockid_t id,
 
 namespace {
 
-/// Run @p body in a child process; fail unless it exits 0.
-void in_own_process(bool (*body)()) {
-  const pid_t pid = fork();
-  assert_true(pid >= 0);
-  if (pid == 0) {
-    _exit(body() ? 0 : 1);
-  }
-  int status = 0;
-  assert_int_equal(waitpid(pid, &status, 0), pid);
-  assert_true(WIFEXITED(status));
-  assert_int_equal(WEXITSTATUS(status), 0);
-}
+using testsupport::in_own_process;
 
 void a_clock_read_well_gives_its_time_and_no_failure(void** /*state*/) {
   in_own_process([] {

@@ -8,7 +8,6 @@
  * and each test runs in a process of its own (a failure is kept for the
  * process's life).
  */
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
@@ -19,6 +18,7 @@
 #include "hal/socketcan_port.hpp"
 #include "tests/support/cmocka.hpp"
 #include "tests/support/frames.hpp"
+#include "tests/support/own_process.hpp"
 
 extern "C" int __real_clock_gettime(clockid_t id,
                                     timespec* ts);  // NOLINT(bugprone-reserved-identifier)
@@ -45,18 +45,7 @@ extern "C" int __wrap_clock_gettime(clockid_t id,
 
 namespace {
 
-/// Run @p body in a child process; fail unless it exits 0.
-void in_own_process(bool (*body)()) {
-  const pid_t pid = fork();
-  assert_true(pid >= 0);
-  if (pid == 0) {
-    _exit(body() ? 0 : 1);
-  }
-  int status = 0;
-  assert_int_equal(waitpid(pid, &status, 0), pid);
-  assert_true(WIFEXITED(status));
-  assert_int_equal(WEXITSTATUS(status), 0);
-}
+using testsupport::in_own_process;
 
 /// A frame sent on vcan0 and the port's receive of it, with @p fail_reads
 /// reads of @p clock failing first. @return the receive's result
