@@ -115,7 +115,19 @@ struct PlcEnds {
 /// take its place (and so copied nothing).
 [[noreturn]] void run_writer(int read_fd, int file_fd, int ready_fd, PlcEnds plc) {
   // The pipe ends only once no write end is left: the PLC's copy in here must go.
-  if (::close(plc.data_write) != 0 || ::close(plc.ready_read) != 0 || !quiet_stdio()) {
+  if (::close(plc.data_write) != 0 || ::close(plc.ready_read) != 0) {
+    ::_exit(2);
+  }
+  // A PLC started with stdio closed may hold the file or a pipe end there:
+  // above stderr first, before /dev/null takes those places.
+  for (int* fd : {&read_fd, &file_fd, &ready_fd}) {
+    // NOLINTNEXTLINE(cppcoreguidelines-pro-type-vararg): fcntl is the kernel's API
+    *fd = *fd > STDERR_FILENO ? *fd : ::fcntl(*fd, F_DUPFD_CLOEXEC, STDERR_FILENO + 1);
+    if (*fd < 0) {
+      ::_exit(2);
+    }
+  }
+  if (!quiet_stdio()) {
     ::_exit(2);
   }
   std::array<int, 3> keep{read_fd, file_fd, ready_fd};

@@ -25,6 +25,7 @@
 #include "firmware/linux/json_events.hpp"
 #include "tests/support/cmocka.hpp"
 #include "tests/support/events.hpp"
+#include "tests/support/own_process.hpp"
 
 namespace {
 
@@ -323,6 +324,25 @@ void the_writer_takes_the_normal_policy_at_the_lowest_priority_whatever_its_crea
   (void)::unlink(path);
 }
 
+void a_file_opened_where_stdout_was_still_gets_every_line(void** /*state*/) {
+  (void)alarm(kWatchdog_s);
+  testsupport::in_own_process([] {
+    // A PLC started with stdout closed: its log's file takes descriptor 1.
+    char path[] = "/tmp/test_file_relay.XXXXXX";
+    (void)::close(STDOUT_FILENO);
+    const int file = ::mkstemp(path);
+    plc::FileRelay relay;
+    const char line[] = "a line for the file at descriptor 1\n";
+    const bool written = file == STDOUT_FILENO && relay.start(file) &&
+                         ::write(relay.input_fd(), line, sizeof line - 1U) ==
+                             static_cast<ssize_t>(sizeof line - 1U) &&
+                         relay.finish();
+    const bool read_back = ::lseek(file, 0, SEEK_SET) == 0 && read_all(file) == line;
+    (void)::unlink(path);
+    return written && read_back;
+  });
+}
+
 void a_relay_never_started_has_no_input_and_finishes_without_a_loss(void** /*state*/) {
   plc::FileRelay relay;
   assert_int_equal(relay.input_fd(), -1);
@@ -355,6 +375,7 @@ int main() {
       cmocka_unit_test(the_writer_ignores_the_stop_signals_and_ends_only_with_its_pipe),
       cmocka_unit_test(
           the_writer_takes_the_normal_policy_at_the_lowest_priority_whatever_its_creators),
+      cmocka_unit_test(a_file_opened_where_stdout_was_still_gets_every_line),
       cmocka_unit_test(a_relay_never_started_has_no_input_and_finishes_without_a_loss),
       cmocka_unit_test(a_relay_refuses_a_file_that_is_no_descriptor),
   };
