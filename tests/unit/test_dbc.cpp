@@ -122,7 +122,8 @@ void encoder_signals_extract_what_decode_encoder_decodes(void** /*state*/) {
 }
 
 void the_icd_encoder_example_reads_1_570796_rad_and_minus_1_234_rad_s(void** /*state*/) {
-  const Message& m = message_of(canp::dbc::messages(), canp::encoder_cob_id(1U));
+  const std::vector<Message> all = canp::dbc::messages();  // m refers into it
+  const Message& m = message_of(all, canp::encoder_cob_id(1U));
   const hal::CanFrame f = testframes::frame(0x103U, "ECF717002EFB07EC");
   const Signal& pos = m.signals.at(0);
   const Signal& vel = m.signals.at(1);
@@ -166,7 +167,8 @@ void handle_signals_extract_what_decode_handle_decodes(void** /*state*/) {
 }
 
 void a_reserved_handle_bit_is_refused_by_the_codec_and_read_by_handle_reserved(void** /*state*/) {
-  const Message& m = message_of(canp::dbc::messages(), canp::kHandleCobId);
+  const std::vector<Message> all = canp::dbc::messages();  // m refers into it
+  const Message& m = message_of(all, canp::kHandleCobId);
   for (unsigned bit = 2U; bit < 8U; ++bit) {
     const std::uint8_t p[] = {0x01U, static_cast<std::uint8_t>(0x01U | (1U << bit)), 0U, 0U};
     assert_false(canp::decode_handle(p).has_value());
