@@ -392,18 +392,24 @@ std::uint64_t run_cycles(plc::CycleEngine& engine, hal::SocketCanPort& field,
   return good_us;
 }
 
-/// A health record for the exit: the calls per cycle (@p detail: which figure).
-plc::EngineEvent calls_event(std::uint64_t now_us, const char* check, const char* detail,
-                             double value, std::uint64_t number) {
+/// A record of the exit (no bound): a health figure or the fault that stopped it.
+plc::EngineEvent exit_event(plc::EventKind kind, std::uint64_t now_us, const char* check,
+                            const char* detail, double value, std::uint64_t number) {
   plc::EngineEvent e;
   e.time_us = now_us;
-  e.kind = plc::EventKind::kHealth;
+  e.kind = kind;
   e.check = check;
   e.value = value;
   e.bound = std::numeric_limits<double>::quiet_NaN();
   e.detail = detail;
   e.number = number < UINT32_MAX ? static_cast<std::uint32_t>(number) : UINT32_MAX;
   return e;
+}
+
+/// A health record for the exit: the calls per cycle (@p detail: which figure).
+plc::EngineEvent calls_event(std::uint64_t now_us, const char* check, const char* detail,
+                             double value, std::uint64_t number) {
+  return exit_event(plc::EventKind::kHealth, now_us, check, detail, value, number);
 }
 
 /// The exit's health records: the system calls per cycle (median, p99, max,
@@ -434,15 +440,8 @@ std::array<plc::EngineEvent, 9> exit_health(const plc::CallsPerCycle& per_cycle,
 /// The fault that stops the channel when its clock cannot be read (kFault,
 /// check "clock"; number: the errno of the first failed read).
 plc::EngineEvent clock_fault_event(std::uint64_t now_us, int err) {
-  plc::EngineEvent e;
-  e.time_us = now_us;
-  e.kind = plc::EventKind::kFault;
-  e.check = "clock";
-  e.value = std::numeric_limits<double>::quiet_NaN();
-  e.bound = std::numeric_limits<double>::quiet_NaN();
-  e.detail = "read_failed";
-  e.number = static_cast<std::uint32_t>(err);
-  return e;
+  return exit_event(plc::EventKind::kFault, now_us, "clock", "read_failed",
+                    std::numeric_limits<double>::quiet_NaN(), static_cast<std::uint64_t>(err));
 }
 
 /// Safe torque off, then the rest of the log and @p closing (the exit's
